@@ -1,0 +1,38 @@
+cmake_minimum_required(VERSION 3.20)
+project(qsc VERSION 0.1.0 LANGUAGES CXX)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(QSC_BUILD_TESTS "Build the GoogleTest suites" ON)
+
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+
+find_package(Threads REQUIRED)
+find_package(nlohmann_json 3.10 REQUIRED)
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(Boost 1.74 REQUIRED COMPONENTS graph)
+find_package(CGAL REQUIRED)
+find_package(CLI11 CONFIG REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(GMPXX REQUIRED IMPORTED_TARGET gmpxx gmp)
+
+add_subdirectory(runtime)
+add_subdirectory(synth)
+
+if(QSC_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+
+install(EXPORT qscTargets NAMESPACE qsc:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/qsc)
+configure_package_config_file(cmake/qscConfig.cmake.in
+  ${CMAKE_CURRENT_BINARY_DIR}/qscConfig.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/qsc)
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/qscConfigVersion.cmake
+  COMPATIBILITY SameMajorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/qscConfig.cmake
+              ${CMAKE_CURRENT_BINARY_DIR}/qscConfigVersion.cmake
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/qsc)

@@ -1,0 +1,31 @@
+add_library(qsc_synth
+  src/exact.cpp
+  src/json_tree.cpp
+  src/spec.cpp
+  src/grid.cpp
+  src/image_shape.cpp
+  src/abstraction.cpp
+  src/fixpoint.cpp
+  src/controller.cpp
+  src/certify.cpp
+  src/synthesis.cpp
+  src/report.cpp)
+add_library(qsc::synth ALIAS qsc_synth)
+set_target_properties(qsc_synth PROPERTIES EXPORT_NAME synth)
+target_compile_features(qsc_synth PUBLIC cxx_std_20)
+target_include_directories(qsc_synth PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(qsc_synth
+  PUBLIC qsc::runtime PkgConfig::GMPXX nlohmann_json::nlohmann_json
+  PRIVATE CGAL::CGAL Boost::graph Threads::Threads)
+target_compile_options(qsc_synth PRIVATE -Wall -Wextra)
+
+add_executable(qsc-synth app/qsc_synth.cpp)
+target_link_libraries(qsc-synth PRIVATE qsc::synth CLI11::CLI11)
+
+install(TARGETS qsc_synth qsc-synth EXPORT qscTargets
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

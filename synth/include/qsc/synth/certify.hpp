@@ -1,0 +1,42 @@
+#pragma once
+/// The independent checker of a controller table. It shares no geometry with the abstraction:
+/// each table entry's successors are recomputed by exact linear programs (CGAL's QP solver, strict
+/// upper faces through a slack variable), the closed loop is analysed with Boost.Graph.
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "qsc/runtime/table.hpp"
+#include "qsc/synth/spec.hpp"
+
+namespace qsc::synth {
+
+struct Certificate {
+  /// The table is sound: closed in its domain inside K, every closed-loop cycle in H (for `reach`:
+  /// no cycle avoids H), and every claimed `steps` equals the recomputed worst case.
+  bool ok = false;
+  /// Every J cell has an entry (with `ok`: the table solves the spec).
+  bool j_covered = false;
+  std::string failure;                       // the first failure, naming its cell; empty when ok
+  std::optional<std::vector<std::int64_t>> failing_cell;
+  std::uint64_t entries = 0;
+  std::uint64_t transitions = 0;             // closed-loop successor cells found
+  std::uint64_t linear_programs = 0;
+  std::uint64_t j_cells = 0, j_cells_uncovered = 0;
+  std::optional<std::uint32_t> max_steps;    // over entries with a bound
+  std::uint64_t unbounded_entries = 0;
+  double seconds = 0;
+
+  bool solves_spec() const { return ok && j_covered; }
+};
+
+Certificate Certify(const Spec& spec, const runtime::ControllerTable& table);
+
+/// Whether some state of the half-open cell under input u (and some w in W) lands in the half-open
+/// target cell, decided by one exact LP. Exposed for tests.
+bool LpMeets(const Spec& spec, const std::vector<std::int64_t>& cell, std::size_t input,
+             const std::vector<std::int64_t>& target);
+
+}  // namespace qsc::synth

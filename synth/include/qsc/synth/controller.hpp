@@ -1,0 +1,32 @@
+#pragma once
+/// Picking one input per basin cell: the closed-loop abstraction stays in the basin, every
+/// closed-loop cycle lies in H, and inputs minimise the worst-case steps (ties: smallest |u|₁).
+
+#include <cstdint>
+#include <vector>
+
+#include "qsc/runtime/table.hpp"
+#include "qsc/synth/abstraction.hpp"
+#include "qsc/synth/fixpoint.hpp"
+
+namespace qsc::synth {
+
+inline constexpr std::int32_t kNoInput = -1;
+
+struct ControllerChoice {
+  std::vector<std::int32_t> input;   // per K cell; kNoInput outside the basin (or none required)
+  std::vector<std::uint32_t> steps;  // per K cell; kUnreached: unbounded, or outside the basin
+};
+
+/// Alphabet indices by increasing L1 norm, ties by index.
+std::vector<std::uint32_t> InputPreference(const Spec& spec);
+
+ControllerChoice ChooseController(const Abstraction& abstraction, const FixpointResult& fixpoint,
+                                  const CellSet& h, Objective objective,
+                                  const std::vector<std::uint32_t>& preference);
+
+/// The table of the basin cells, with the spec's grid and alphabet.
+runtime::ControllerTable MakeTable(const Spec& spec, const Abstraction& abstraction,
+                                   const FixpointResult& fixpoint, const ControllerChoice& choice);
+
+}  // namespace qsc::synth

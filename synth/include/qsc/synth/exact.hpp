@@ -1,0 +1,33 @@
+#pragma once
+/// Exact numbers: GMP rationals (the number type under CGAL::Gmpq), parsed from text lexemes.
+
+#include <gmpxx.h>
+
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace qsc::synth {
+
+using Rational = mpq_class;
+using Integer = mpz_class;
+using RationalVector = std::vector<Rational>;
+using RationalMatrix = std::vector<RationalVector>;  // row-major
+
+/// Parses "3", "-0.125", "2.5e-3", "1/3" exactly; rejects anything else (nan, inf, hex, blanks).
+std::optional<Rational> ParseRational(std::string_view text);
+
+/// "p/q" in lowest terms, or "p" for integers.
+std::string ToString(const Rational& value);
+
+double ToDouble(const Rational& value);
+
+/// Floor and ceiling of a rational as exact integers.
+Integer Floor(const Rational& value);
+Integer Ceil(const Rational& value);
+
+/// Least common multiple of the denominators of `values` (1 for an empty list).
+Integer CommonDenominator(const std::vector<Rational>& values);
+
+}  // namespace qsc::synth

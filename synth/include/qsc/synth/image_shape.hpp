@@ -1,0 +1,49 @@
+#pragma once
+/// The exact successor test. Every cell's image `A·cell ⊕ W` is one zonotope translated, so the
+/// facet normals of `A·cell ⊕ W ⊕ cell` and their radii are computed once per problem; scaled by a
+/// common denominator, each separating-axis comparison becomes an exact integer comparison.
+/// Half-open cells are the limit of closed boxes shrunk by a symbolic ε → 0+: the ε-terms are the
+/// same for every cell, so they reduce to a closed/open flag at each end of each normal's interval.
+
+#include <cstdint>
+#include <memory>
+#include <string_view>
+#include <vector>
+
+#include "qsc/synth/grid.hpp"
+#include "qsc/synth/spec.hpp"
+
+namespace qsc::synth {
+
+/// Integer arithmetic the comparisons need, chosen from a bound on every intermediate value.
+enum class Arithmetic { kInt64, kInt128, kGmp };
+
+std::string_view ArithmeticName(Arithmetic arithmetic);
+
+class ImageShape {
+ public:
+  /// `k_cells` bounds the source cells; `arithmetic` forces a wider kind than the bound needs (tests).
+  ImageShape(const Spec& spec, const CellRange& k_cells,
+             std::optional<Arithmetic> arithmetic = std::nullopt);
+  ~ImageShape();
+  ImageShape(ImageShape&&) noexcept;
+  ImageShape& operator=(ImageShape&&) noexcept;
+
+  /// Post(cell, input) inside K: appends K-grid ids (ascending) and returns true, or returns false
+  /// when some state of the cell can reach a point outside the cells of K (the pair is *out*).
+  bool Successors(const CellIndex& cell, std::size_t input, const Grid& k_grid,
+                  std::vector<std::uint32_t>& successors) const;
+
+  /// Whether some state of `cell` under `input` (and some w in W) lands in `target`.
+  bool Meets(const CellIndex& cell, std::size_t input, const CellIndex& target) const;
+
+  std::size_t normal_count() const;
+  Arithmetic arithmetic() const;
+
+  class Kernel;
+
+ private:
+  std::unique_ptr<Kernel> kernel_;
+};
+
+}  // namespace qsc::synth

@@ -1,0 +1,31 @@
+#pragma once
+/// report.json, and writing a set of output files atomically.
+
+#include <filesystem>
+#include <stdexcept>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "qsc/synth/synthesis.hpp"
+
+namespace qsc::synth {
+
+/// The report.json text (keys of DESIGN.md §3, plus details).
+std::string ReportJson(const Spec& spec, const SynthesisResult& result);
+
+/// A status word for the report: "realizable", "unrealizable" or "uncertified".
+std::string Status(const SynthesisResult& result);
+
+class OutputError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// Creates `dir` if needed, writes every file to a temporary name beside its target, then renames
+/// them all into place; on any failure removes the temporaries and throws OutputError, leaving the
+/// existing files untouched.
+void WriteFilesAtomically(const std::filesystem::path& dir,
+                          const std::vector<std::pair<std::string, std::string>>& files);
+
+}  // namespace qsc::synth

@@ -1,0 +1,47 @@
+#pragma once
+/// The whole pipeline on one spec: abstraction, fixed points, controller, certificate.
+
+#include <functional>
+#include <string>
+
+#include "qsc/runtime/table.hpp"
+#include "qsc/synth/abstraction.hpp"
+#include "qsc/synth/certify.hpp"
+#include "qsc/synth/controller.hpp"
+#include "qsc/synth/fixpoint.hpp"
+#include "qsc/synth/spec.hpp"
+
+namespace qsc::synth {
+
+struct SynthesisOptions {
+  AbstractionOptions abstraction;
+  bool certify = true;
+  /// Phase names ("abstraction", ...) as they start, for a progress line.
+  std::function<void(const std::string&)> phase;
+};
+
+struct SetCounts {
+  std::uint64_t k_cells = 0, h_cells = 0, j_cells = 0;
+  std::uint64_t j_cells_outside_k = 0;  // J cells that are not K cells (never in the basin)
+  std::uint64_t j_cells_outside_basin = 0;
+};
+
+struct SynthesisResult {
+  Abstraction abstraction;
+  CellSet h;
+  FixpointResult fixpoint;
+  ControllerChoice choice;
+  runtime::ControllerTable table;
+  Certificate certificate;
+  bool certificate_checked = false;
+  SetCounts sets;
+  bool realizable = false;  // every J cell is in the basin
+  double abstraction_seconds = 0, fixpoint_seconds = 0, controller_seconds = 0, certify_seconds = 0;
+};
+
+SynthesisResult Synthesize(const Spec& spec, const SynthesisOptions& options = {});
+
+/// The H cells of the K grid as a set.
+CellSet CellsOf(const Grid& grid, const CellRange& range);
+
+}  // namespace qsc::synth

@@ -1,0 +1,95 @@
+#include "qsc/synth/controller.hpp"
+
+#include <algorithm>
+#include <numeric>
+
+namespace qsc::synth {
+
+std::vector<std::uint32_t> InputPreference(const Spec& spec) {
+  std::vector<Rational> norm;
+  for (const RationalVector& u : spec.inputs) {
+    Rational sum = 0;
+    for (const Rational& x : u) sum += abs(x);
+    norm.push_back(sum);
+  }
+  std::vector<std::uint32_t> order(spec.inputs.size());
+  std::iota(order.begin(), order.end(), 0);
+  std::stable_sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) { return norm[a] < norm[b]; });
+  return order;
+}
+
+ControllerChoice ChooseController(const Abstraction& abstraction, const FixpointResult& fixpoint,
+                                  const CellSet& h, Objective objective,
+                                  const std::vector<std::uint32_t>& preference) {
+  const std::uint32_t cells = abstraction.cell_count();
+  ControllerChoice choice{std::vector<std::int32_t>(cells, kNoInput), std::vector<std::uint32_t>(cells, kUnreached)};
+  const auto& rank = fixpoint.rank;
+  const auto& layer = fixpoint.layer;
+  auto first_pair = [&](std::uint32_t cell, auto accepts) -> std::int32_t {
+    for (std::uint32_t u : preference) {
+      const std::uint64_t p = abstraction.Pair(cell, u);
+      if (abstraction.out(p)) continue;
+      const auto succ = abstraction.successors(p);
+      if (std::all_of(succ.begin(), succ.end(), accepts)) return static_cast<std::int32_t>(u);
+    }
+    return kNoInput;
+  };
+  auto in_basin = [&](std::uint32_t t) { return fixpoint.basin[t] != 0; };
+
+  for (std::uint32_t c = 0; c < cells; ++c) {
+    if (!fixpoint.basin[c]) continue;
+    if (rank[c] != kUnreached) {
+      choice.steps[c] = rank[c];
+      if (rank[c] > 0) {
+        // Strictly down the ranks: the optimal worst case, and no cycle outside the target.
+        choice.input[c] = first_pair(c, [&](std::uint32_t t) { return rank[t] < rank[c]; });
+      } else if (objective == Objective::kReach) {
+        // H reached; keep the state in the basin if the alphabet allows it.
+        choice.input[c] = first_pair(c, in_basin);
+      } else {
+        choice.input[c] = first_pair(c, [&](std::uint32_t t) { return fixpoint.invariant[t] != 0; });
+      }
+      continue;
+    }
+    // Joined the basin only through the persistence fixpoint at outer round layer[c]: go to an
+    // earlier round if possible, else (c is in H) stay within the round's set.
+    choice.input[c] = first_pair(c, [&](std::uint32_t t) { return in_basin(t) && layer[t] < layer[c]; });
+    if (choice.input[c] == kNoInput && h[c])
+      choice.input[c] = first_pair(c, [&](std::uint32_t t) { return in_basin(t) && layer[t] <= layer[c]; });
+  }
+  return choice;
+}
+
+runtime::ControllerTable MakeTable(const Spec& spec, const Abstraction& abstraction,
+                                   const FixpointResult& fixpoint, const ControllerChoice& choice) {
+  runtime::ControllerTable table;
+  table.spec_name = spec.name;
+  table.objective = std::string(ObjectiveName(spec.objective));
+  for (std::size_t i = 0; i < spec.n(); ++i) {
+    table.step.push_back(ToDouble(spec.step[i]));
+    table.offset.push_back(ToDouble(spec.offset[i]));
+    table.step_exact.push_back(ToString(spec.step[i]));
+    table.offset_exact.push_back(ToString(spec.offset[i]));
+  }
+  for (const RationalVector& u : spec.inputs) {
+    std::vector<double> value;
+    std::vector<std::string> exact;
+    for (const Rational& x : u) {
+      value.push_back(ToDouble(x));
+      exact.push_back(ToString(x));
+    }
+    table.inputs.push_back(std::move(value));
+    table.inputs_exact.push_back(std::move(exact));
+  }
+  for (std::uint32_t c = 0; c < abstraction.cell_count(); ++c) {
+    if (!fixpoint.basin[c]) continue;
+    runtime::TableEntry entry;
+    entry.cell = abstraction.grid().Index(c);
+    entry.input = choice.input[c];
+    if (choice.steps[c] != kUnreached) entry.steps = choice.steps[c];
+    table.entries.push_back(std::move(entry));
+  }
+  return table;
+}
+
+}  // namespace qsc::synth

@@ -1,0 +1,94 @@
+#include "qsc/synth/exact.hpp"
+
+#include <cctype>
+
+namespace qsc::synth {
+namespace {
+
+bool AllDigits(std::string_view s) {
+  if (s.empty()) return false;
+  for (char c : s)
+    if (!std::isdigit(static_cast<unsigned char>(c))) return false;
+  return true;
+}
+
+std::optional<Integer> ParseInteger(std::string_view s) {
+  bool negative = false;
+  if (!s.empty() && (s.front() == '-' || s.front() == '+')) {
+    negative = s.front() == '-';
+    s.remove_prefix(1);
+  }
+  if (!AllDigits(s)) return std::nullopt;
+  Integer value(std::string(s), 10);
+  return negative ? Integer(-value) : value;
+}
+
+std::optional<Rational> ParseDecimal(std::string_view s) {
+  bool negative = false;
+  if (!s.empty() && (s.front() == '-' || s.front() == '+')) {
+    negative = s.front() == '-';
+    s.remove_prefix(1);
+  }
+  std::string_view mantissa = s;
+  long exponent = 0;
+  if (auto e = s.find_first_of("eE"); e != std::string_view::npos) {
+    mantissa = s.substr(0, e);
+    auto exp = ParseInteger(s.substr(e + 1));
+    if (!exp || !exp->fits_slong_p() || abs(*exp) > 100000) return std::nullopt;
+    exponent = exp->get_si();
+  }
+  std::string_view whole = mantissa, fraction;
+  if (auto dot = mantissa.find('.'); dot != std::string_view::npos) {
+    whole = mantissa.substr(0, dot);
+    fraction = mantissa.substr(dot + 1);
+    if (!fraction.empty() && !AllDigits(fraction)) return std::nullopt;
+  }
+  if (whole.empty() && fraction.empty()) return std::nullopt;
+  if (!whole.empty() && !AllDigits(whole)) return std::nullopt;
+  std::string digits = std::string(whole) + std::string(fraction);
+  Integer numerator(digits.empty() ? std::string("0") : digits, 10);
+  exponent -= static_cast<long>(fraction.size());
+  Integer power;
+  mpz_ui_pow_ui(power.get_mpz_t(), 10, static_cast<unsigned long>(exponent < 0 ? -exponent : exponent));
+  Rational value = exponent < 0 ? Rational(numerator, power) : Rational(numerator * power);
+  value.canonicalize();
+  return negative ? Rational(-value) : value;
+}
+
+}  // namespace
+
+std::optional<Rational> ParseRational(std::string_view text) {
+  if (auto slash = text.find('/'); slash != std::string_view::npos) {
+    auto p = ParseInteger(text.substr(0, slash));
+    auto q = ParseInteger(text.substr(slash + 1));
+    if (!p || !q || *q == 0) return std::nullopt;
+    Rational value(*p, *q);
+    value.canonicalize();
+    return value;
+  }
+  return ParseDecimal(text);
+}
+
+std::string ToString(const Rational& value) { return value.get_str(); }
+
+double ToDouble(const Rational& value) { return value.get_d(); }
+
+Integer Floor(const Rational& value) {
+  Integer result;
+  mpz_fdiv_q(result.get_mpz_t(), value.get_num_mpz_t(), value.get_den_mpz_t());
+  return result;
+}
+
+Integer Ceil(const Rational& value) {
+  Integer result;
+  mpz_cdiv_q(result.get_mpz_t(), value.get_num_mpz_t(), value.get_den_mpz_t());
+  return result;
+}
+
+Integer CommonDenominator(const std::vector<Rational>& values) {
+  Integer result = 1;
+  for (const Rational& v : values) mpz_lcm(result.get_mpz_t(), result.get_mpz_t(), v.get_den_mpz_t());
+  return result;
+}
+
+}  // namespace qsc::synth

@@ -1,0 +1,74 @@
+#include "qsc/synth/synthesis.hpp"
+
+#include <chrono>
+
+namespace qsc::synth {
+namespace {
+
+double SecondsSince(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+}  // namespace
+
+CellSet CellsOf(const Grid& grid, const CellRange& range) {
+  CellSet set(grid.size(), 0);
+  for (std::uint32_t c = 0; c < grid.size(); ++c) set[c] = range.Contains(grid.Index(c));
+  return set;
+}
+
+SynthesisResult Synthesize(const Spec& spec, const SynthesisOptions& options) {
+  auto phase = [&](const char* name) {
+    if (options.phase) options.phase(name);
+  };
+  SynthesisResult result;
+  auto start = std::chrono::steady_clock::now();
+  phase("abstraction");
+  result.abstraction = BuildAbstraction(spec, options.abstraction);
+  result.abstraction_seconds = SecondsSince(start);
+  const Grid& grid = result.abstraction.grid();
+
+  start = std::chrono::steady_clock::now();
+  phase("fixed points");
+  result.h = CellsOf(grid, InnerCells(spec.H, spec.step, spec.offset));
+  result.fixpoint = Solve(result.abstraction, result.h, spec.objective);
+  result.fixpoint_seconds = SecondsSince(start);
+
+  start = std::chrono::steady_clock::now();
+  phase("controller");
+  result.choice = ChooseController(result.abstraction, result.fixpoint, result.h, spec.objective,
+                                   InputPreference(spec));
+  result.table = MakeTable(spec, result.abstraction, result.fixpoint, result.choice);
+  result.controller_seconds = SecondsSince(start);
+
+  SetCounts& sets = result.sets;
+  sets.k_cells = grid.size();
+  for (std::uint8_t f : result.h) sets.h_cells += f;
+  const CellRange j = OuterCells(spec.J, spec.step, spec.offset);
+  sets.j_cells = j.Count().get_ui();
+  CellIndex cell = j.lower;
+  for (;;) {
+    if (!grid.Contains(cell)) {
+      ++sets.j_cells_outside_k;
+      ++sets.j_cells_outside_basin;
+    } else if (!result.fixpoint.basin[grid.Id(cell)]) {
+      ++sets.j_cells_outside_basin;
+    }
+    std::size_t i = cell.size();
+    while (i > 0 && cell[i - 1] == j.upper[i - 1]) cell[i - 1] = j.lower[i - 1], --i;
+    if (i == 0) break;
+    ++cell[i - 1];
+  }
+  result.realizable = sets.j_cells_outside_basin == 0;
+
+  if (options.certify) {
+    start = std::chrono::steady_clock::now();
+    phase("certificate");
+    result.certificate = Certify(spec, result.table);
+    result.certificate_checked = true;
+    result.certify_seconds = SecondsSince(start);
+  }
+  return result;
+}
+
+}  // namespace qsc::synth

@@ -1,0 +1,13 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+set(QSC_TESTS exact spec grid image_shape abstraction fixpoint controller certify table end_to_end)
+foreach(name IN LISTS QSC_TESTS)
+  add_executable(${name}_test ${name}_test.cpp)
+  target_link_libraries(${name}_test PRIVATE qsc::synth GTest::gtest_main)
+  target_compile_definitions(${name}_test PRIVATE
+    QSC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    QSC_SYNTH_EXE="$<TARGET_FILE:qsc-synth>")
+  gtest_discover_tests(${name}_test DISCOVERY_TIMEOUT 60)
+endforeach()
+add_dependencies(end_to_end_test qsc-synth)
