@@ -4,7 +4,7 @@ include(GoogleTest)
 set(QSC_TESTS exact spec grid image_shape abstraction fixpoint controller certify table end_to_end)
 foreach(name IN LISTS QSC_TESTS)
   add_executable(${name}_test ${name}_test.cpp)
-  target_link_libraries(${name}_test PRIVATE qsc::synth GTest::gtest_main)
+  target_link_libraries(${name}_test PRIVATE qsc::synth GTest::gtest_main nlohmann_json::nlohmann_json)
   target_compile_definitions(${name}_test PRIVATE
     QSC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     QSC_SYNTH_EXE="$<TARGET_FILE:qsc-synth>")

@@ -11,6 +11,21 @@ std::uint64_t Abstraction::out_pair_count() const {
   return static_cast<std::uint64_t>(std::count(out_.begin(), out_.end(), std::uint8_t{1}));
 }
 
+Abstraction Abstraction::FromSuccessors(Grid grid, std::uint32_t inputs,
+                                        const std::vector<std::vector<std::uint32_t>>& successors,
+                                        std::vector<std::uint8_t> out) {
+  Abstraction abstraction;
+  abstraction.grid_ = std::move(grid);
+  abstraction.input_count_ = inputs;
+  abstraction.out_ = std::move(out);
+  abstraction.offsets_.push_back(0);
+  for (const auto& list : successors) {
+    abstraction.targets_.insert(abstraction.targets_.end(), list.begin(), list.end());
+    abstraction.offsets_.push_back(abstraction.targets_.size());
+  }
+  return abstraction;
+}
+
 namespace {
 
 struct Chunk {

@@ -1,5 +1,6 @@
 #include "qsc/synth/certify.hpp"
 
+#define CGAL_QP_NO_ASSERTIONS
 #include <CGAL/Gmpz.h>
 #include <CGAL/QP_functions.h>
 #include <CGAL/QP_models.h>

@@ -63,7 +63,7 @@ const JsonNode& ExpectArray(const JsonNode& node, const std::string& path) {
 RationalVector ReadVector(const JsonNode& node, const std::string& path, std::size_t length) {
   ExpectArray(node, path);
   if (node.items.size() != length)
-    throw SpecError(path, "expected " + std::to_string(length) + " entries, found " +
+    throw SpecError(path, "expected " + std::to_string(length) + (length == 1 ? " entry" : " entries") + ", found " +
                               std::to_string(node.items.size()));
   RationalVector values;
   for (std::size_t i = 0; i < length; ++i) values.push_back(ReadNumber(node.items[i], Indexed(path, i)));

@@ -47,6 +47,12 @@ class Abstraction {
   std::size_t normal_count() const { return normal_count_; }
   unsigned threads() const { return threads_; }
 
+  /// An abstraction given explicitly (tests, imported models): successors[pair] for every pair
+  /// `cell * inputs + input`, ascending ids; out pairs must have no successors.
+  static Abstraction FromSuccessors(Grid grid, std::uint32_t inputs,
+                                    const std::vector<std::vector<std::uint32_t>>& successors,
+                                    std::vector<std::uint8_t> out);
+
   friend Abstraction BuildAbstraction(const Spec& spec, const AbstractionOptions& options);
 
  private:

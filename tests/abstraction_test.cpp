@@ -1,0 +1,198 @@
+#include "qsc/synth/abstraction.hpp"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <limits>
+
+#include "qsc/synth/certify.hpp"
+#include "test_support.hpp"
+
+namespace qsc::synth {
+namespace {
+
+using testing::ExactCell;
+using testing::Image;
+using testing::RandomSpec;
+
+Spec Canon() { return ReadSpec(QSC_SOURCE_DIR "/specs/canon_unstable.json"); }
+
+TEST(Abstraction, CanonicalExampleMatchesIndependentCounts) {
+  const Abstraction a = BuildAbstraction(Canon());
+  EXPECT_EQ(a.cell_count(), 289u);
+  EXPECT_EQ(a.input_count(), 25u);
+  EXPECT_EQ(a.transition_count(), 7685u);  // successors over the pairs that stay in K
+}
+
+TEST(Abstraction, ThreadCountDoesNotChangeTheResult) {
+  const Spec spec = Canon();
+  AbstractionOptions one, two;
+  one.threads = 1;
+  two.threads = 2;
+  const Abstraction a = BuildAbstraction(spec, one), b = BuildAbstraction(spec, two);
+  ASSERT_EQ(a.pair_count(), b.pair_count());
+  for (std::uint64_t p = 0; p < a.pair_count(); ++p) {
+    ASSERT_EQ(a.out(p), b.out(p));
+    ASSERT_TRUE(std::ranges::equal(a.successors(p), b.successors(p)));
+  }
+}
+
+// Samples of a half-open cell: per axis the lower face, interior points and points just below the
+// upper face; all combinations (corners included), exact rationals.
+std::vector<RationalVector> CellSamples(const Spec& spec, const CellIndex& cell) {
+  const std::vector<Rational> fractions = {Rational(0), Rational(1, 3), Rational(1, 2), Rational(999, 1000)};
+  std::vector<RationalVector> samples(1);
+  for (std::size_t i = 0; i < spec.n(); ++i) {
+    const Rational lower = spec.offset[i] + (Rational(Integer(static_cast<long>(cell[i]))) - Rational(1, 2)) * spec.step[i];
+    std::vector<RationalVector> next;
+    for (const RationalVector& s : samples)
+      for (const Rational& f : fractions) {
+        RationalVector t = s;
+        t.push_back(lower + f * spec.step[i]);
+        next.push_back(std::move(t));
+      }
+    samples = std::move(next);
+  }
+  return samples;
+}
+
+std::vector<RationalVector> DisturbanceSamples(const Spec& spec) {
+  if (!spec.disturbance) return {RationalVector{}};
+  std::vector<RationalVector> samples(1);
+  for (std::size_t i = 0; i < spec.n(); ++i) {
+    std::vector<RationalVector> next;
+    for (const RationalVector& s : samples)
+      for (const Rational& w : {spec.disturbance->lower[i], spec.disturbance->upper[i]}) {
+        RationalVector t = s;
+        t.push_back(w);
+        next.push_back(std::move(t));
+      }
+    samples = std::move(next);
+  }
+  return samples;
+}
+
+// Cells meeting the closed interval hull of the image, widened by one cell: a superset of Post.
+std::vector<CellIndex> HullCells(const Spec& spec, const CellIndex& cell, std::size_t input) {
+  std::vector<std::int64_t> lo(spec.n(), std::numeric_limits<std::int64_t>::max()),
+      hi(spec.n(), std::numeric_limits<std::int64_t>::min());
+  for (const RationalVector& x : CellSamples(spec, cell))
+    for (const RationalVector& w : DisturbanceSamples(spec)) {
+      const CellIndex t = ExactCell(spec, Image(spec, x, input, w));
+      for (std::size_t i = 0; i < spec.n(); ++i) {
+        lo[i] = std::min(lo[i], t[i]);
+        hi[i] = std::max(hi[i], t[i]);
+      }
+    }
+  // The samples come within (1/1000)·Σ|A_ij|Δ_j < Δ_i of the true hull: one more cell each side.
+  std::vector<CellIndex> cells(1);
+  for (std::size_t i = 0; i < spec.n(); ++i) {
+    std::vector<CellIndex> next;
+    for (const CellIndex& c : cells)
+      for (std::int64_t k = lo[i] - 1; k <= hi[i] + 1; ++k) {
+        CellIndex t = c;
+        t.push_back(k);
+        next.push_back(std::move(t));
+      }
+    cells = std::move(next);
+  }
+  return cells;
+}
+
+class RandomSystems : public ::testing::TestWithParam<int> {};
+
+// (a) soundness: every sampled concrete successor is in Post, or outside K only for an out pair;
+// (b) exactness: Post is exactly the set of cells an independent exact LP says are met, and every
+//     out pair has an LP-witnessed cell outside K.
+TEST_P(RandomSystems, PostIsSoundAndExact) {
+  const int seed = GetParam();
+  std::mt19937 rng(seed);
+  const std::size_t n = 1 + seed % 3;
+  const Spec spec = RandomSpec(rng, n);
+  const Abstraction a = BuildAbstraction(spec);
+  const Grid& grid = a.grid();
+  const std::uint32_t stride = n == 3 ? 7 : 1;  // 3-D: every 7th cell keeps the exact LPs affordable
+  for (std::uint32_t c = 0; c < grid.size(); c += stride) {
+    const CellIndex cell = grid.Index(c);
+    for (std::uint32_t u = 0; u < a.input_count(); ++u) {
+      const std::uint64_t p = a.Pair(c, u);
+      const auto post = a.successors(p);
+      bool sampled_outside = false;
+      for (const RationalVector& x : CellSamples(spec, cell))
+        for (const RationalVector& w : DisturbanceSamples(spec)) {
+          const CellIndex t = ExactCell(spec, Image(spec, x, u, w));
+          if (!grid.Contains(t)) {
+            sampled_outside = true;
+            ASSERT_TRUE(a.out(p)) << "seed " << seed << ": a sampled state leaves K but the pair is not out";
+            continue;
+          }
+          if (!a.out(p))
+            ASSERT_TRUE(std::binary_search(post.begin(), post.end(), grid.Id(t)))
+                << "seed " << seed << ": sampled successor missing from Post";
+        }
+      bool lp_outside = false;
+      for (const CellIndex& t : HullCells(spec, cell, u)) {
+        const bool met = LpMeets(spec, cell, u, t);
+        if (!grid.Contains(t)) {
+          lp_outside = lp_outside || met;
+          continue;
+        }
+        if (!a.out(p))
+          ASSERT_EQ(met, std::binary_search(post.begin(), post.end(), grid.Id(t))) << "seed " << seed;
+      }
+      ASSERT_EQ(a.out(p), lp_outside) << "seed " << seed;
+      if (sampled_outside) ASSERT_TRUE(lp_outside);
+    }
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Seeds, RandomSystems, ::testing::Range(0, 24));
+
+// Wider exact arithmetic (int128, GMP) decides exactly as the int64 fast path does.
+TEST(Abstraction, AllArithmeticsAgree) {
+  std::mt19937 rng(99);
+  for (int trial = 0; trial < 9; ++trial) {
+    const Spec spec = RandomSpec(rng, 1 + trial % 3);
+    const Abstraction fast = BuildAbstraction(spec);
+    ASSERT_EQ(fast.arithmetic(), Arithmetic::kInt64);
+    for (Arithmetic wide : {Arithmetic::kInt128, Arithmetic::kGmp}) {
+      AbstractionOptions options;
+      options.arithmetic = wide;
+      const Abstraction slow = BuildAbstraction(spec, options);
+      ASSERT_EQ(slow.arithmetic(), wide);
+      ASSERT_EQ(fast.pair_count(), slow.pair_count());
+      for (std::uint64_t p = 0; p < fast.pair_count(); ++p) {
+        ASSERT_EQ(fast.out(p), slow.out(p));
+        ASSERT_TRUE(std::ranges::equal(fast.successors(p), slow.successors(p)));
+      }
+    }
+  }
+}
+
+// Coefficients near 2^62 force the wider integer kernels; sampled successors must still be listed.
+TEST(Abstraction, HugeDenominatorsSwitchToWideArithmetic) {
+  Spec spec;
+  spec.A = {{Rational(Integer("4611686018427387905"), Integer("4611686018427387904"))}};  // 1 + 2^-62
+  spec.B = {{1}};
+  spec.inputs = {{Rational(0)}, {Rational(1, 3)}};
+  spec.step = {Rational(1, 2)};
+  spec.offset = {Rational(0)};
+  spec.K = Box{{Rational(-11, 4)}, {Rational(11, 4)}};
+  spec.H = spec.K;
+  spec.J = spec.K;
+  const Abstraction a = BuildAbstraction(spec);
+  EXPECT_NE(a.arithmetic(), Arithmetic::kInt64);
+  for (std::uint32_t c = 0; c < a.cell_count(); ++c)
+    for (std::uint32_t u = 0; u < a.input_count(); ++u) {
+      const std::uint64_t p = a.Pair(c, u);
+      if (a.out(p)) continue;
+      for (const RationalVector& x : CellSamples(spec, a.grid().Index(c))) {
+        const CellIndex t = ExactCell(spec, Image(spec, x, u, {}));
+        const auto post = a.successors(p);
+        ASSERT_TRUE(std::binary_search(post.begin(), post.end(), a.grid().Id(t)));
+      }
+    }
+}
+
+}  // namespace
+}  // namespace qsc::synth

@@ -1,0 +1,113 @@
+#include "qsc/synth/certify.hpp"
+
+#include <gtest/gtest.h>
+
+#include "qsc/synth/synthesis.hpp"
+#include "test_support.hpp"
+
+namespace qsc::synth {
+namespace {
+
+Spec Canon() { return ReadSpec(QSC_SOURCE_DIR "/specs/canon_unstable.json"); }
+
+runtime::ControllerTable CanonTable() { return Synthesize(Canon(), {{}, false, {}}).table; }
+
+TEST(Certify, AcceptsTheSynthesizedController) {
+  const Certificate c = Certify(Canon(), CanonTable());
+  EXPECT_TRUE(c.ok) << c.failure;
+  EXPECT_TRUE(c.j_covered);
+  EXPECT_EQ(c.entries, 265u);
+  EXPECT_EQ(c.j_cells, 169u);
+  EXPECT_TRUE(c.max_steps.has_value());
+}
+
+TEST(Certify, RejectsAnInputThatLeadsOutOfTheBasin) {
+  runtime::ControllerTable table = CanonTable();
+  // The largest input from the corner cell of H throws the state far out of K.
+  runtime::TableEntry* entry = nullptr;
+  for (auto& e : table.entries)
+    if (e.cell == std::vector<std::int64_t>{3, 3}) entry = &e;
+  ASSERT_NE(entry, nullptr);
+  entry->input = static_cast<std::int32_t>(table.inputs.size()) - 1;
+  const Certificate c = Certify(Canon(), table);
+  EXPECT_FALSE(c.ok);
+  ASSERT_TRUE(c.failing_cell.has_value());
+  EXPECT_EQ(*c.failing_cell, (std::vector<std::int64_t>{3, 3}));
+  EXPECT_NE(c.failure.find("[3, 3]"), std::string::npos) << c.failure;
+}
+
+TEST(Certify, RejectsAClaimedStepCountThatIsWrong) {
+  runtime::ControllerTable table = CanonTable();
+  for (auto& e : table.entries)
+    if (e.steps && *e.steps > 0) {
+      e.steps = *e.steps - 1;
+      break;
+    }
+  const Certificate c = Certify(Canon(), table);
+  EXPECT_FALSE(c.ok);
+  EXPECT_NE(c.failure.find("claims steps"), std::string::npos) << c.failure;
+}
+
+TEST(Certify, RejectsAMissingSuccessorAndAnUncoveredJCell) {
+  runtime::ControllerTable table = CanonTable();
+  table.entries.erase(std::find_if(table.entries.begin(), table.entries.end(),
+                                   [](const auto& e) { return e.cell == std::vector<std::int64_t>{0, 0}; }));
+  const Certificate c = Certify(Canon(), table);
+  EXPECT_FALSE(c.ok);
+  EXPECT_NE(c.failure.find("[0, 0], which has no entry"), std::string::npos) << c.failure;
+}
+
+TEST(Certify, ReportsUncoveredJCells) {
+  runtime::ControllerTable table = CanonTable();
+  // Drop every entry outside H: the rest is still a sound controller, but J is not covered.
+  std::erase_if(table.entries, [](const auto& e) { return std::abs(e.cell[0]) > 3 || std::abs(e.cell[1]) > 3; });
+  const Certificate c = Certify(Canon(), table);
+  EXPECT_TRUE(c.ok) << c.failure;
+  EXPECT_FALSE(c.j_covered);
+  EXPECT_EQ(c.j_cells_uncovered, 169u - 49u);
+  EXPECT_FALSE(c.solves_spec());
+}
+
+TEST(Certify, RejectsATableForAnotherGrid) {
+  runtime::ControllerTable table = CanonTable();
+  table.step_exact[1] = "1/8";
+  EXPECT_FALSE(Certify(Canon(), table).ok);
+  table = CanonTable();
+  table.inputs_exact[3] = {"7"};
+  EXPECT_FALSE(Certify(Canon(), table).ok);
+}
+
+TEST(Certify, RejectsACycleOutsideH) {
+  // x+ = x + u on a line: input 0 keeps every cell in place, a self-loop outside H.
+  Spec spec;
+  spec.A = {{1}};
+  spec.B = {{1}};
+  spec.inputs = {{Rational(0)}, {Rational(-1)}};
+  spec.step = {1};
+  spec.offset = {0};
+  spec.K = Box{{Rational(-7, 2)}, {Rational(7, 2)}};
+  spec.H = Box{{Rational(-1, 2)}, {Rational(1, 2)}};
+  spec.J = spec.H;
+  runtime::ControllerTable table = Synthesize(spec, {{}, false, {}}).table;
+  ASSERT_TRUE(Certify(spec, table).ok);
+  for (auto& e : table.entries) e.input = 0, e.steps = 0;
+  const Certificate c = Certify(spec, table);
+  EXPECT_FALSE(c.ok);
+  EXPECT_NE(c.failure.find("cycle"), std::string::npos) << c.failure;
+}
+
+TEST(LpMeets, DecidesHalfOpenFaceContacts) {
+  Spec spec;
+  spec.A = {{1}};
+  spec.B = {{1}};
+  spec.inputs = {{Rational(1)}};
+  spec.step = {1};
+  spec.offset = {0};
+  // [k - 1/2, k + 1/2) + 1 meets cell k + 1 only.
+  EXPECT_TRUE(LpMeets(spec, {0}, 0, {1}));
+  EXPECT_FALSE(LpMeets(spec, {0}, 0, {0}));
+  EXPECT_FALSE(LpMeets(spec, {0}, 0, {2}));
+}
+
+}  // namespace
+}  // namespace qsc::synth

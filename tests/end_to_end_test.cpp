@@ -1,0 +1,153 @@
+// Runs the qsc-synth command on the shipped specs and on one broken spec per validation rule.
+
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <sstream>
+
+namespace {
+
+namespace fs = std::filesystem;
+
+struct CommandResult {
+  int status;
+  std::string output;  // stdout and stderr
+};
+
+CommandResult Execute(const std::string& args) {
+  const std::string command = std::string(QSC_SYNTH_EXE) + " " + args + " 2>&1";
+  FILE* pipe = popen(command.c_str(), "r");
+  std::string output;
+  std::array<char, 4096> buffer;
+  while (std::size_t n = fread(buffer.data(), 1, buffer.size(), pipe)) output.append(buffer.data(), n);
+  const int status = pclose(pipe);
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, output};
+}
+
+std::string Slurp(const fs::path& path) {
+  std::ifstream in(path);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+fs::path TempDir(const std::string& name) {
+  const fs::path dir = fs::temp_directory_path() / ("qsc_e2e_" + std::to_string(::getpid()) + "_" + name);
+  fs::remove_all(dir);
+  return dir;
+}
+
+const fs::path kSpecs = fs::path(QSC_SOURCE_DIR) / "specs";
+
+std::vector<fs::path> ShippedSpecs() {
+  std::vector<fs::path> specs;
+  for (const auto& entry : fs::directory_iterator(kSpecs))
+    if (entry.path().extension() == ".json" && entry.path().stem() != "schema") specs.push_back(entry.path());
+  std::sort(specs.begin(), specs.end());
+  return specs;
+}
+
+TEST(EndToEnd, EveryShippedSpecSynthesizesAndCertifies) {
+  const std::vector<fs::path> specs = ShippedSpecs();
+  ASSERT_GE(specs.size(), 5u);
+  for (const fs::path& spec : specs) {
+    SCOPED_TRACE(spec.filename().string());
+    const fs::path out = TempDir(spec.stem().string());
+    ASSERT_EQ(Execute("check " + spec.string()).status, 0);
+    const CommandResult run = Execute("synth " + spec.string() + " -o " + out.string());
+    const nlohmann::json report = nlohmann::json::parse(Slurp(out / "report.json"));
+    for (const char* key : {"qsc_report", "spec", "status", "abstraction", "sets", "invariant", "basin",
+                            "practical_stability", "certificate", "timing"})
+      EXPECT_TRUE(report.contains(key)) << key;
+    for (const char* key : {"cells", "inputs", "transitions", "out_pairs", "seconds"})
+      EXPECT_TRUE(report["abstraction"].contains(key)) << key;
+    EXPECT_TRUE(report["certificate"]["ok"].get<bool>()) << run.output;
+    const bool realizable = report["status"] == "realizable";
+    EXPECT_EQ(run.status, realizable ? 0 : 10) << run.output;
+    EXPECT_EQ(report["practical_stability"]["holds"].get<bool>(), realizable);
+    // The written controller passes the separate certify command.
+    const CommandResult certify = Execute("certify " + spec.string() + " " + (out / "controller.json").string());
+    EXPECT_EQ(certify.status, realizable ? 0 : 10) << certify.output;
+    fs::remove_all(out);
+  }
+}
+
+TEST(EndToEnd, CanonicalExampleFigures) {
+  const fs::path out = TempDir("canon");
+  ASSERT_EQ(Execute("synth " + (kSpecs / "canon_unstable.json").string() + " -o " + out.string()).status, 0);
+  const nlohmann::json r = nlohmann::json::parse(Slurp(out / "report.json"));
+  EXPECT_EQ(r["abstraction"]["cells"], 289);
+  EXPECT_EQ(r["abstraction"]["inputs"], 25);
+  EXPECT_EQ(r["abstraction"]["transitions"], 7685);
+  EXPECT_EQ(r["sets"]["H_cells"], 49);
+  EXPECT_EQ(r["sets"]["J_cells"], 169);
+  EXPECT_EQ(r["invariant"]["cells"], 49);
+  EXPECT_EQ(r["basin"]["cells"], 265);
+  const nlohmann::json c = nlohmann::json::parse(Slurp(out / "controller.json"));
+  EXPECT_EQ(c["qsc_controller"], 1);
+  EXPECT_EQ(c["cells"].size(), 265u);
+  fs::remove_all(out);
+}
+
+TEST(EndToEnd, HandEditedControllerIsRejectedNamingTheCell) {
+  const fs::path out = TempDir("edited");
+  const std::string spec = (kSpecs / "canon_unstable.json").string();
+  ASSERT_EQ(Execute("synth " + spec + " -o " + out.string()).status, 0);
+  nlohmann::json c = nlohmann::json::parse(Slurp(out / "controller.json"));
+  for (auto& entry : c["cells"])
+    if (entry["cell"] == nlohmann::json::array({0, 0})) entry["input"] = 24;  // u = 6 from the origin
+  std::ofstream(out / "edited.json") << c.dump();
+  const CommandResult run = Execute("certify " + spec + " " + (out / "edited.json").string());
+  EXPECT_EQ(run.status, 10);
+  EXPECT_NE(run.output.find("cell [0, 0]"), std::string::npos) << run.output;
+  fs::remove_all(out);
+}
+
+TEST(EndToEnd, BrokenSpecsExit65AndLeaveOutputsUntouched) {
+  const fs::path broken = kSpecs / "broken";
+  const nlohmann::json expected = nlohmann::json::parse(Slurp(broken / "expected.json"));
+  std::set<std::string> listed;
+  for (const auto& [file, _] : expected.items()) listed.insert(file);
+  std::set<std::string> present;
+  for (const auto& entry : fs::directory_iterator(broken))
+    if (entry.path().filename() != "expected.json") present.insert(entry.path().filename().string());
+  EXPECT_EQ(listed, present) << "every broken spec needs an expectation";
+
+  const fs::path out = TempDir("broken");
+  fs::create_directories(out);
+  std::ofstream(out / "controller.json") << "previous";
+  for (const auto& [file, want] : expected.items()) {
+    SCOPED_TRACE(file);
+    const CommandResult run = Execute("synth " + (broken / file).string() + " -o " + out.string());
+    EXPECT_EQ(run.status, 65) << run.output;
+    EXPECT_NE(run.output.find(want["path"].get<std::string>() + ":"), std::string::npos) << run.output;
+    EXPECT_NE(run.output.find(want["message"].get<std::string>()), std::string::npos) << run.output;
+    EXPECT_EQ(Execute("check " + (broken / file).string()).status, 65);
+  }
+  EXPECT_EQ(Slurp(out / "controller.json"), "previous");
+  EXPECT_EQ(std::distance(fs::directory_iterator(out), fs::directory_iterator()), 1);
+  fs::remove_all(out);
+}
+
+TEST(EndToEnd, UsageAndIoErrorsHaveTheirExitCodes) {
+  EXPECT_EQ(Execute("").status, 64);
+  EXPECT_EQ(Execute("frobnicate").status, 64);
+  EXPECT_EQ(Execute("synth").status, 64);
+  EXPECT_EQ(Execute("--help").status, 0);
+  EXPECT_EQ(Execute("synth --help").status, 0);
+  EXPECT_EQ(Execute("check /nonexistent/spec.json").status, 66);
+  // Output below a regular file cannot be created.
+  const fs::path file = TempDir("file");
+  std::ofstream(file) << "x";
+  EXPECT_EQ(Execute("synth " + (kSpecs / "canon_unstable.json").string() + " -o " + (file / "sub").string()).status,
+            73);
+  fs::remove(file);
+}
+
+}  // namespace

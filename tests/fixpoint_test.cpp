@@ -1,0 +1,148 @@
+#include "qsc/synth/fixpoint.hpp"
+
+#include <gtest/gtest.h>
+
+#include <array>
+
+#include "qsc/synth/synthesis.hpp"
+#include "random_abstraction.hpp"
+#include "test_support.hpp"
+
+namespace qsc::synth {
+namespace {
+
+using testing::RefBasin;
+using testing::RefInvariant;
+using testing::RefRanks;
+using testing::ToRef;
+
+Spec Canon() { return ReadSpec(QSC_SOURCE_DIR "/specs/canon_unstable.json"); }
+
+std::size_t Count(const CellSet& s) { return static_cast<std::size_t>(std::count(s.begin(), s.end(), 1)); }
+
+TEST(Fixpoint, CanonicalExampleInvariantIsAllOfH) {
+  const Spec spec = Canon();
+  const Abstraction a = BuildAbstraction(spec);
+  const CellSet h = CellsOf(a.grid(), InnerCells(spec.H, spec.step, spec.offset));
+  const FixpointResult r = Solve(a, h, Objective::kPracticalStability);
+  EXPECT_EQ(Count(h), 49u);
+  EXPECT_EQ(r.invariant, h);  // h* = (μ + Δ‖a‖₁)/2 = 0.875 is tight
+  EXPECT_EQ(Count(r.basin), 265u);
+}
+
+// Closed cells (an image touching a face counts) in the canonical example, by a separating-axis
+// test with non-strict comparisons: the invariant set collapses to nothing.
+TEST(Fixpoint, ClosedCellsWouldLoseTheInvariantSet) {
+  const Spec spec = Canon();
+  const Grid grid(InnerCells(spec.K, spec.step, spec.offset));
+  const auto& A = spec.A;
+  const Rational half = spec.step[0] / 2;  // both axes
+  // Normals of the parallelogram A·cell ⊕ cell: the axes and the perpendiculars of A's columns.
+  const std::vector<std::array<Rational, 2>> normals = {
+      {1, 0}, {0, 1}, {A[1][0], -A[0][0]}, {A[1][1], -A[0][1]}};
+  auto closed_meets = [&](const CellIndex& k, std::size_t u, const CellIndex& j) {
+    Rational d[2];
+    for (int i = 0; i < 2; ++i)
+      d[i] = A[i][0] * spec.step[0] * k[0] + A[i][1] * spec.step[1] * k[1] + spec.B[i][0] * spec.inputs[u][0] -
+             spec.step[i] * j[i];
+    for (const auto& c : normals) {
+      const Rational proj = c[0] * d[0] + c[1] * d[1];
+      Rational radius = 0;
+      for (int g = 0; g < 2; ++g) radius += abs(c[0] * A[0][g] + c[1] * A[1][g]) * half + abs(c[g]) * half;
+      if (abs(proj) > radius) return false;
+    }
+    return true;
+  };
+  std::vector<std::vector<std::uint32_t>> successors;
+  std::vector<std::uint8_t> out;
+  for (std::uint32_t c = 0; c < grid.size(); ++c)
+    for (std::size_t u = 0; u < spec.inputs.size(); ++u) {
+      const CellIndex k = grid.Index(c);
+      std::vector<std::uint32_t> list;
+      bool leaves = false;
+      // The image spans at most ±1 cell (axis 0) and ±3 cells (axis 1) around its centre.
+      std::int64_t centre[2];
+      for (int i = 0; i < 2; ++i)
+        centre[i] = Floor((A[i][0] * spec.step[0] * k[0] + A[i][1] * spec.step[1] * k[1] +
+                           spec.B[i][0] * spec.inputs[u][0]) / spec.step[i]).get_si();
+      for (std::int64_t j0 = centre[0] - 3; j0 <= centre[0] + 3; ++j0)
+        for (std::int64_t j1 = centre[1] - 5; j1 <= centre[1] + 5; ++j1) {
+          if (!closed_meets(k, u, {j0, j1})) continue;
+          if (grid.Contains({j0, j1})) {
+            list.push_back(grid.Id({j0, j1}));
+          } else {
+            leaves = true;
+          }
+        }
+      if (leaves) list.clear();
+      successors.push_back(list);
+      out.push_back(leaves);
+    }
+  const Abstraction closed = Abstraction::FromSuccessors(grid, static_cast<std::uint32_t>(spec.inputs.size()),
+                                                         successors, out);
+  EXPECT_GT(closed.transition_count(), 0u);
+  const CellSet h = CellsOf(grid, InnerCells(spec.H, spec.step, spec.offset));
+  const auto invariant = RefInvariant(closed, ToRef(h));
+  EXPECT_EQ(std::count(invariant.begin(), invariant.end(), true), 0);
+  EXPECT_EQ(Count(Solve(BuildAbstraction(spec), h, Objective::kInvariance).invariant), 49u);
+}
+
+void ExpectMatchesReference(const Abstraction& a, const CellSet& h, const std::string& what) {
+  const auto ref_inv = RefInvariant(a, ToRef(h));
+  for (Objective objective : {Objective::kPracticalStability, Objective::kInvariance, Objective::kReach}) {
+    const FixpointResult r = Solve(a, h, objective);
+    ASSERT_EQ(ToRef(r.invariant), ref_inv) << what;
+    ASSERT_EQ(ToRef(r.basin), RefBasin(a, ToRef(h), objective)) << what << " " << ObjectiveName(objective);
+    const auto ranks = RefRanks(a, objective == Objective::kReach ? ToRef(h) : ref_inv);
+    for (std::uint32_t c = 0; c < a.cell_count(); ++c) {
+      if (objective == Objective::kInvariance) {
+        ASSERT_EQ(r.rank[c] == 0, ref_inv[c] != 0);
+        continue;
+      }
+      const std::uint32_t expected = ranks[c] < 0 ? kUnreached : static_cast<std::uint32_t>(ranks[c]);
+      ASSERT_EQ(r.rank[c], expected) << what << " cell " << c;
+    }
+  }
+}
+
+TEST(Fixpoint, MatchesReferenceOnRandomGames) {
+  std::mt19937 rng(2024);
+  int basin_beyond_attractor = 0;
+  for (int trial = 0; trial < 400; ++trial) {
+    const testing::RandomGame game = testing::MakeRandomGame(rng);
+    ExpectMatchesReference(game.abstraction, game.h, "game " + std::to_string(trial));
+    const FixpointResult r = Solve(game.abstraction, game.h, Objective::kPracticalStability);
+    for (std::uint32_t c = 0; c < game.abstraction.cell_count(); ++c)
+      basin_beyond_attractor += r.basin[c] && r.rank[c] == kUnreached;
+  }
+  // The random games must exercise the case where the basin is larger than Attr(Inv).
+  EXPECT_GT(basin_beyond_attractor, 0);
+}
+
+TEST(Fixpoint, MatchesReferenceOnRandomSystems) {
+  std::mt19937 rng(5);
+  for (int trial = 0; trial < 30; ++trial) {
+    const Spec spec = testing::RandomSpec(rng, 1 + trial % 3);
+    const Abstraction a = BuildAbstraction(spec);
+    ExpectMatchesReference(a, CellsOf(a.grid(), InnerCells(spec.H, spec.step, spec.offset)),
+                           "system " + std::to_string(trial));
+  }
+}
+
+TEST(Fixpoint, PredecessorsInvertSuccessors) {
+  std::mt19937 rng(3);
+  const testing::RandomGame game = testing::MakeRandomGame(rng);
+  const Abstraction& a = game.abstraction;
+  const Predecessors pred(a);
+  std::uint64_t total = 0;
+  for (std::uint32_t c = 0; c < a.cell_count(); ++c)
+    for (std::uint32_t p : pred.of(c)) {
+      const auto succ = a.successors(p);
+      ASSERT_TRUE(std::find(succ.begin(), succ.end(), c) != succ.end());
+      ++total;
+    }
+  EXPECT_EQ(total, a.transition_count());
+}
+
+}  // namespace
+}  // namespace qsc::synth
