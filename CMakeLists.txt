@@ -21,10 +21,14 @@ pkg_check_modules(GMPXX REQUIRED IMPORTED_TARGET gmpxx gmp)
 
 add_subdirectory(runtime)
 add_subdirectory(synth)
+add_subdirectory(examples)
 
 if(QSC_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+  add_test(NAME Examples.SynthesizeInCode
+           COMMAND synthesize_in_code ${PROJECT_SOURCE_DIR}/specs/canon_unstable.json)
+  set_tests_properties(Examples.SynthesizeInCode PROPERTIES PASS_REGULAR_EXPRESSION "certified: true")
 endif()
 
 install(EXPORT qscTargets NAMESPACE qsc:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/qsc)

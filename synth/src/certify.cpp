@@ -73,8 +73,12 @@ class LinearSystem {
 
 }  // namespace
 
-bool LpMeets(const Spec& spec, const std::vector<std::int64_t>& cell, std::size_t input,
-             const std::vector<std::int64_t>& target) {
+namespace {
+
+// The meeting test depends on cell, input and target only through the offset
+// d = A·centre(cell) + B·u − centre(target): with ξ = x − centre(cell) in [−Δ/2, Δ/2),
+// y − centre(target) = A·ξ + d + w must lie in [−Δ/2, Δ/2). One LP over (ξ, w, s).
+bool LpMeetsAtOffset(const Spec& spec, const RationalVector& d) {
   const std::size_t n = spec.n();
   const bool has_w = spec.disturbance.has_value();
   const std::size_t x0 = 0, w0 = n, s = has_w ? 2 * n : n, vars = s + 1;
@@ -84,34 +88,47 @@ bool LpMeets(const Spec& spec, const std::vector<std::int64_t>& cell, std::size_
     a[j] = value;
     return a;
   };
-  RationalVector bu(n, Rational(0));
-  for (std::size_t r = 0; r < n; ++r)
-    for (std::size_t j = 0; j < spec.m(); ++j) bu[r] += spec.B[r][j] * spec.inputs[input][j];
   for (std::size_t i = 0; i < n; ++i) {
-    const Rational lo = Centre(spec, i, cell[i]) - spec.step[i] / 2;
-    const Rational hi = Centre(spec, i, cell[i]) + spec.step[i] / 2;
-    system.Add(unit(x0 + i, -1), -lo);  // x_i >= lo
+    const Rational half = spec.step[i] / 2;
+    system.Add(unit(x0 + i, -1), half);  // ξ_i >= −Δ_i/2
     auto strict = unit(x0 + i, 1);
     strict[s] = 1;
-    system.Add(strict, hi);  // x_i + s <= hi
+    system.Add(strict, half);  // ξ_i + s <= Δ_i/2
     if (has_w) {
       system.Add(unit(w0 + i, -1), -spec.disturbance->lower[i]);
       system.Add(unit(w0 + i, 1), spec.disturbance->upper[i]);
     }
-    // y_i = (A x)_i + (B u)_i + w_i within [tlo, thi): y_i >= tlo and y_i + s <= thi.
-    const Rational tlo = Centre(spec, i, target[i]) - spec.step[i] / 2;
-    const Rational thi = Centre(spec, i, target[i]) + spec.step[i] / 2;
-    std::vector<Rational> y(vars, Rational(0));
-    for (std::size_t j = 0; j < n; ++j) y[x0 + j] = spec.A[i][j];
-    if (has_w) y[w0 + i] = 1;
-    std::vector<Rational> minus_y = y;
-    for (Rational& a : minus_y) a = -a;
-    system.Add(minus_y, bu[i] - tlo);
-    y[s] = 1;
-    system.Add(y, thi - bu[i]);
+    // η_i = (A ξ)_i + w_i + d_i with η_i >= −Δ_i/2 and η_i + s <= Δ_i/2.
+    std::vector<Rational> eta(vars, Rational(0));
+    for (std::size_t j = 0; j < n; ++j) eta[x0 + j] = spec.A[i][j];
+    if (has_w) eta[w0 + i] = 1;
+    std::vector<Rational> minus_eta = eta;
+    for (Rational& a : minus_eta) a = -a;
+    system.Add(minus_eta, half + d[i]);
+    eta[s] = 1;
+    system.Add(eta, half - d[i]);
   }
   system.Add(unit(s, 1), 1);  // bounded objective
   return system.PositiveSlackFeasible();
+}
+
+RationalVector Offset(const Spec& spec, const std::vector<std::int64_t>& cell, std::size_t input,
+                      const std::vector<std::int64_t>& target) {
+  const std::size_t n = spec.n();
+  RationalVector d(n, Rational(0));
+  for (std::size_t i = 0; i < n; ++i) {
+    for (std::size_t j = 0; j < n; ++j) d[i] += spec.A[i][j] * Centre(spec, j, cell[j]);
+    for (std::size_t j = 0; j < spec.m(); ++j) d[i] += spec.B[i][j] * spec.inputs[input][j];
+    d[i] -= Centre(spec, i, target[i]);
+  }
+  return d;
+}
+
+}  // namespace
+
+bool LpMeets(const Spec& spec, const std::vector<std::int64_t>& cell, std::size_t input,
+             const std::vector<std::int64_t>& target) {
+  return LpMeetsAtOffset(spec, Offset(spec, cell, input, target));
 }
 
 namespace {
@@ -192,6 +209,7 @@ Certificate Certify(const Spec& spec, const runtime::ControllerTable& table) {
   using Graph = boost::adjacency_list<boost::vecS, boost::vecS, boost::directedS>;
   Graph graph(count);
   std::vector<std::vector<std::size_t>> successors(count);
+  std::map<RationalVector, bool> lp_answers;
   for (std::size_t e = 0; e < count; ++e) {
     const runtime::TableEntry& entry = table.entries[e];
     const std::string name = "cell " + CellText(entry.cell);
@@ -202,9 +220,17 @@ Certificate Certify(const Spec& spec, const runtime::ControllerTable& table) {
       if (reach && in_h[e]) continue;
       return finish(name + " has no input", entry.cell);
     }
-    for (const auto& target : Candidates(spec, entry.cell, static_cast<std::size_t>(entry.input))) {
-      ++result.linear_programs;
-      if (!LpMeets(spec, entry.cell, static_cast<std::size_t>(entry.input), target)) continue;
+    const std::size_t input = static_cast<std::size_t>(entry.input);
+    for (const auto& target : Candidates(spec, entry.cell, input)) {
+      // Translates of one configuration share the LP's answer: solve each offset once.
+      ++result.candidates;
+      const RationalVector d = Offset(spec, entry.cell, input, target);
+      auto [known, inserted] = lp_answers.try_emplace(d, false);
+      if (inserted) {
+        known->second = LpMeetsAtOffset(spec, d);
+        ++result.linear_programs;
+      }
+      if (!known->second) continue;
       if (!CellInside(spec, target, spec.K))
         return finish(name + " with input " + std::to_string(entry.input) + " can leave K (reaches cell " +
                           CellText(target) + ")",

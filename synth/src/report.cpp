@@ -56,10 +56,11 @@ std::string ReportJson(const Spec& spec, const SynthesisResult& result) {
   const Certificate& cert = result.certificate;
   ordered_json certificate = {{"ok", cert.ok},
                               {"j_covered", cert.j_covered},
-                              {"method", "exact LP per successor candidate (CGAL QP solver, Gmpz); "
-                                         "Boost.Graph strong_components"},
+                              {"method", "exact LP per distinct cell-to-candidate offset (CGAL QP solver, "
+                                         "Gmpz); Boost.Graph strong_components"},
                               {"entries", cert.entries},
                               {"transitions", cert.transitions},
+                              {"candidates", cert.candidates},
                               {"linear_programs", cert.linear_programs},
                               {"unbounded_entries", cert.unbounded_entries},
                               {"seconds", cert.seconds}};

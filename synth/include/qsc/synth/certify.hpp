@@ -23,7 +23,8 @@ struct Certificate {
   std::optional<std::vector<std::int64_t>> failing_cell;
   std::uint64_t entries = 0;
   std::uint64_t transitions = 0;             // closed-loop successor cells found
-  std::uint64_t linear_programs = 0;
+  std::uint64_t candidates = 0;       // (entry, cell) pairs decided
+  std::uint64_t linear_programs = 0;  // distinct LPs solved (answers are shared by translates)
   std::uint64_t j_cells = 0, j_cells_uncovered = 0;
   std::optional<std::uint32_t> max_steps;    // over entries with a bound
   std::uint64_t unbounded_entries = 0;
