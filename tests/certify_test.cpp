@@ -48,7 +48,7 @@ TEST(Certify, RejectsAClaimedStepCountThatIsWrong) {
   EXPECT_NE(c.failure.find("claims steps"), std::string::npos) << c.failure;
 }
 
-TEST(Certify, RejectsAMissingSuccessorAndAnUncoveredJCell) {
+TEST(Certify, RejectsAMissingSuccessor) {
   runtime::ControllerTable table = CanonTable();
   table.entries.erase(std::find_if(table.entries.begin(), table.entries.end(),
                                    [](const auto& e) { return e.cell == std::vector<std::int64_t>{0, 0}; }));
@@ -94,6 +94,43 @@ TEST(Certify, RejectsACycleOutsideH) {
   const Certificate c = Certify(spec, table);
   EXPECT_FALSE(c.ok);
   EXPECT_NE(c.failure.find("cycle"), std::string::npos) << c.failure;
+}
+
+// Reach: a cycle through cells outside H fails even inside a component that also holds an H
+// cell. x+ = x + u: cell 0 (H) with u = 1/2 reaches {0, 1}; cell 1 with u = -1/2 reaches {0, 1}.
+TEST(Certify, RejectsAReachTableThatCanCircleOutsideH) {
+  Spec spec;
+  spec.A = {{1}};
+  spec.B = {{1}};
+  spec.inputs = {{Rational(-1)}, {Rational(-1, 2)}, {Rational(0)}, {Rational(1, 2)}};
+  spec.step = {1};
+  spec.offset = {0};
+  spec.K = Box{{Rational(-7, 2)}, {Rational(7, 2)}};
+  spec.H = Box{{Rational(-1, 2)}, {Rational(1, 2)}};
+  spec.J = spec.H;
+  spec.objective = Objective::kReach;
+  runtime::ControllerTable table = Synthesize(spec, {{}, false, {}}).table;
+  const Certificate good = Certify(spec, table);
+  ASSERT_TRUE(good.ok) << good.failure;
+  ASSERT_NE(table.Lookup({1}), nullptr);
+  for (auto& e : table.entries) {
+    if (e.cell == std::vector<std::int64_t>{0}) e.input = 3;
+    if (e.cell == std::vector<std::int64_t>{1}) e.input = 1, e.steps.reset();
+  }
+  const Certificate bad = Certify(spec, table);
+  EXPECT_FALSE(bad.ok);
+  EXPECT_NE(bad.failure.find("cell [1] lies on a closed-loop cycle"), std::string::npos) << bad.failure;
+}
+
+// With a disturbance box the certificate must account for every w: the synthesized table passes,
+// and the same table checked against a wider disturbance fails.
+TEST(Certify, AccountsForTheDisturbance) {
+  Spec spec = ReadSpec(QSC_SOURCE_DIR "/specs/double_integrator.json");
+  const runtime::ControllerTable table = Synthesize(spec, {{}, false, {}}).table;
+  ASSERT_TRUE(Certify(spec, table).solves_spec());
+  for (auto& x : spec.disturbance->upper) x *= 20;
+  for (auto& x : spec.disturbance->lower) x *= 20;
+  EXPECT_FALSE(Certify(spec, table).ok);
 }
 
 TEST(LpMeets, DecidesHalfOpenFaceContacts) {

@@ -37,27 +37,25 @@ void ExpectValidController(const Abstraction& a, const CellSet& h, Objective obj
       next[c].push_back(t);
     }
   }
-  // reachable[c][d]: d reachable from c in one or more steps.
+  // reachable[c][d]: d reachable from c in one or more steps (for reach: stopping in H).
   std::vector<std::vector<bool>> reachable(n, std::vector<bool>(n, false));
+  auto moves = [&](std::uint32_t c) {
+    return objective == Objective::kReach && h[c] ? std::vector<std::uint32_t>{} : next[c];
+  };
   for (std::uint32_t c = 0; c < n; ++c) {
-    std::vector<std::uint32_t> stack = next[c];
+    std::vector<std::uint32_t> stack = moves(c);
     while (!stack.empty()) {
       const std::uint32_t d = stack.back();
       stack.pop_back();
       if (reachable[c][d]) continue;
       reachable[c][d] = true;
-      for (std::uint32_t e : next[d]) stack.push_back(e);
+      for (std::uint32_t e : moves(d)) stack.push_back(e);
     }
   }
   for (std::uint32_t c = 0; c < n; ++c) {
     if (!reachable[c][c]) continue;
-    if (objective == Objective::kReach) {
-      bool visits_h = false;
-      for (std::uint32_t d = 0; d < n; ++d) visits_h = visits_h || (reachable[c][d] && reachable[d][c] && h[d]);
-      ASSERT_TRUE(visits_h) << what << " cycle avoiding H";
-    } else {
-      ASSERT_TRUE(h[c]) << what << " cell " << c << " on a cycle outside H";
-    }
+    ASSERT_TRUE(objective != Objective::kReach) << what << " cell " << c << " on a cycle before reaching H";
+    ASSERT_TRUE(h[c]) << what << " cell " << c << " on a cycle outside H";
   }
   // F: H for reach; else the cells of H whose every descendant is in H.
   std::vector<bool> in_f(n);

@@ -27,6 +27,14 @@ TEST(ParseRational, RejectsNonNumbers) {
     EXPECT_FALSE(ParseRational(text).has_value()) << text;
 }
 
+TEST(ToDouble, RoundsToNearest) {
+  EXPECT_EQ(ToDouble(Rational(1, 10)), 0.1);
+  EXPECT_EQ(ToDouble(Rational(-1, 10)), -0.1);
+  EXPECT_EQ(ToDouble(Rational(1, 3)), 1.0 / 3.0);
+  EXPECT_EQ(ToDouble(Rational(2, 3)), 2.0 / 3.0);
+  EXPECT_EQ(ToDouble(Rational(5, 4)), 1.25);
+}
+
 TEST(Rounding, FloorAndCeilAreExact) {
   EXPECT_EQ(Floor(Rational(-1, 2)), -1);
   EXPECT_EQ(Ceil(Rational(-1, 2)), 0);

@@ -130,7 +130,7 @@ ControllerTable ParseControllerJson(const std::string& text) {
 
 ControllerTable ReadControllerJson(const std::filesystem::path& path) {
   std::ifstream in(path, std::ios::binary);
-  if (!in) throw TableError("cannot open " + path.string());
+  if (!in || std::filesystem::is_directory(path)) throw TableUnreadable("cannot open " + path.string());
   std::ostringstream content;
   content << in.rdbuf();
   return ParseControllerJson(content.str());

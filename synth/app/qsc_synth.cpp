@@ -55,15 +55,22 @@ int RunSynth(const std::string& spec_path, const std::string& out_dir, unsigned 
   }
   const synth::SynthesisResult result = synth::Synthesize(spec, options);
   if (terminal) std::cerr << "\r\033[K";
-  synth::WriteFilesAtomically(out_dir, {{"controller.json", qsc::runtime::ControllerJson(result.table)},
-                                        {"report.json", synth::ReportJson(spec, result)}});
-  const std::string status = synth::Status(result);
-  std::cout << status << ": basin " << result.table.entries.size() << " of " << result.sets.k_cells
+  // A controller the checker rejects is not handed out: only the report, which says why.
+  const bool rejected = result.certificate_checked && !result.certificate.ok;
+  std::vector<std::pair<std::string, std::string>> files;
+  if (!rejected) files.emplace_back("controller.json", qsc::runtime::ControllerJson(result.table));
+  files.emplace_back("report.json", synth::ReportJson(spec, result));
+  synth::WriteFilesAtomically(out_dir, files);
+  std::cout << synth::Status(result) << ": basin " << result.table.entries.size() << " of " << result.sets.k_cells
             << " K cells, " << result.sets.j_cells_outside_basin << " J cells outside; certificate "
             << (result.certificate_checked ? (result.certificate.ok ? "ok" : "FAILED: " + result.certificate.failure)
                                            : std::string("not run"))
             << "\n";
-  if (status == "uncertified") return kInternal;
+  if (rejected) {
+    std::cerr << "qsc-synth: internal error: the synthesized controller failed its certificate; "
+                 "controller.json not written\n";
+    return kInternal;
+  }
   return result.realizable ? kRealizable : kUnrealizable;
 }
 
@@ -72,8 +79,11 @@ int RunCertify(const std::string& spec_path, const std::string& controller_path)
   qsc::runtime::ControllerTable table;
   try {
     table = qsc::runtime::ReadControllerJson(controller_path);
+  } catch (const qsc::runtime::TableUnreadable& e) {
+    std::cerr << "qsc-synth: " << e.what() << "\n";
+    return kUnreadable;
   } catch (const qsc::runtime::TableError& e) {
-    std::cerr << "qsc-synth: " << controller_path << ": " << e.what() << "\n";
+    std::cerr << "qsc-synth: invalid controller " << controller_path << ": " << e.what() << "\n";
     return kInvalidSpec;
   }
   const synth::Certificate certificate = synth::Certify(spec, table);

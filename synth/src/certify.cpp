@@ -242,26 +242,23 @@ Certificate Certify(const Spec& spec, const runtime::ControllerTable& table) {
                       entry.cell);
       const std::size_t t = static_cast<std::size_t>(next - table.entries.data());
       successors[e].push_back(t);
-      boost::add_edge(e, t, graph);
+      // For reach the run is over once in H: H cells' edges do not count towards cycles.
+      if (!(reach && in_h[e])) boost::add_edge(e, t, graph);
       ++result.transitions;
     }
   }
 
-  // Cycles: for practical stability / invariance each must lie in H; for reach none may avoid H.
+  // Cycles: for practical stability / invariance each must lie in H; for reach there may be none
+  // before H is reached (the graph has no edges out of H cells then).
   std::vector<int> component(count);
   const int components = count ? boost::strong_components(graph, component.data()) : 0;
-  std::vector<std::size_t> size(components, 0), outside_h(components, 0);
+  std::vector<std::size_t> size(components, 0);
+  for (std::size_t e = 0; e < count; ++e) ++size[component[e]];
   for (std::size_t e = 0; e < count; ++e) {
-    ++size[component[e]];
-    outside_h[component[e]] += !in_h[e];
-  }
-  for (std::size_t e = 0; e < count; ++e) {
-    const int c = component[e];
-    bool cyclic = size[c] > 1;
-    for (std::size_t t : successors[e]) cyclic = cyclic || t == e;
+    bool cyclic = size[component[e]] > 1;
+    for (std::size_t t : successors[e]) cyclic = cyclic || (t == e && !(reach && in_h[e]));
     if (!cyclic) continue;
-    const bool bad = reach ? outside_h[c] == size[c] : !in_h[e];
-    if (bad)
+    if (reach || !in_h[e])
       return finish("cell " + CellText(table.entries[e].cell) + " lies on a closed-loop cycle " +
                         (reach ? "that never visits H" : "that leaves H"),
                     table.entries[e].cell);

@@ -1,6 +1,9 @@
 #include "qsc/synth/exact.hpp"
 
 #include <cctype>
+#include <cmath>
+#include <cstdint>
+#include <cstring>
 
 namespace qsc::synth {
 namespace {
@@ -71,7 +74,20 @@ std::optional<Rational> ParseRational(std::string_view text) {
 
 std::string ToString(const Rational& value) { return value.get_str(); }
 
-double ToDouble(const Rational& value) { return value.get_d(); }
+// GMP truncates toward zero; pick the nearer of the two neighbouring doubles (ties to even), so
+// that 1/10 becomes the double 0.1.
+double ToDouble(const Rational& value) {
+  const double toward_zero = value.get_d();
+  if (!std::isfinite(toward_zero) || Rational(toward_zero) == value) return toward_zero;
+  const double away = std::nextafter(toward_zero, value > 0 ? HUGE_VAL : -HUGE_VAL);
+  if (!std::isfinite(away)) return toward_zero;
+  const Rational below_error = abs(value - Rational(toward_zero));
+  const Rational above_error = abs(Rational(away) - value);
+  if (above_error != below_error) return above_error < below_error ? away : toward_zero;
+  std::uint64_t bits;
+  std::memcpy(&bits, &toward_zero, sizeof bits);
+  return (bits & 1) == 0 ? toward_zero : away;
+}
 
 Integer Floor(const Rational& value) {
   Integer result;

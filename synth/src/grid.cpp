@@ -6,8 +6,10 @@
 namespace qsc::synth {
 namespace {
 
+// Far beyond any grid that fits in memory, and small enough that extents and products of indices
+// with 2^20-sized coefficients stay far from int64 overflow.
 std::int64_t ToIndex(const Integer& value) {
-  constexpr long kLimit = 1L << 62;
+  constexpr long kLimit = 1L << 40;
   if (!value.fits_slong_p() || value.get_si() > kLimit || value.get_si() < -kLimit)
     throw std::overflow_error("cell index " + value.get_str() + " out of range");
   return value.get_si();
@@ -24,7 +26,7 @@ bool CellRange::empty() const {
 Integer CellRange::Count() const {
   if (empty()) return 0;
   Integer count = 1;
-  for (std::size_t i = 0; i < lower.size(); ++i) count *= Integer(upper[i] - lower[i] + 1);
+  for (std::size_t i = 0; i < lower.size(); ++i) count *= Integer(upper[i]) - Integer(lower[i]) + 1;
   return count;
 }
 

@@ -4,6 +4,7 @@
 #include <limits>
 #include <numeric>
 #include <set>
+#include <stdexcept>
 
 namespace qsc::synth {
 
@@ -366,7 +367,8 @@ class TypedKernel final : public ImageShape::Kernel {
 
 }  // namespace
 
-ImageShape::ImageShape(const Spec& spec, const CellRange& k_cells, std::optional<Arithmetic> arithmetic) {
+ImageShape::ImageShape(const Spec& spec, const CellRange& k_cells, std::optional<Arithmetic> arithmetic)
+    : k_cells_(k_cells) {
   std::vector<ScaledNormal> normals;
   for (const IntegerVector& c : FacetNormals(spec)) normals.push_back(ScaleNormal(spec, c));
   // Every intermediate value is at most `bound` (with j inside K) or a quotient of such values.
@@ -399,6 +401,9 @@ bool ImageShape::Successors(const CellIndex& cell, std::size_t input, const Grid
 }
 
 bool ImageShape::Meets(const CellIndex& cell, std::size_t input, const CellIndex& target) const {
+  for (std::size_t i = 0; i < target.size(); ++i)
+    if (target[i] < k_cells_.lower[i] - 1 || target[i] > k_cells_.upper[i] + 1 || !k_cells_.Contains(cell))
+      throw std::out_of_range("ImageShape::Meets: cell or target far outside K");
   return kernel_->Meets(cell, input, target);
 }
 

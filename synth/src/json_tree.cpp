@@ -28,9 +28,11 @@ class TreeBuilder : public nlohmann::json_sax<nlohmann::json> {
   bool end_object() override { return Close(); }
   bool start_array(std::size_t) override { return Open(JsonNode::Kind::kArray); }
   bool end_array() override { return Close(); }
-  bool parse_error(std::size_t position, const std::string&,
+  bool parse_error(std::size_t position, const std::string& last_token,
                    const nlohmann::detail::exception& error) override {
-    throw JsonSyntaxError("malformed JSON at byte " + std::to_string(position) + ": " + error.what());
+    if (error.id == 406)  // the lexer refuses numbers a double cannot hold
+      throw JsonSyntaxError(CurrentPath(), "number " + last_token + " is out of range");
+    throw JsonSyntaxError("$", "malformed JSON at byte " + std::to_string(position) + ": " + error.what());
   }
 
  private:
@@ -52,6 +54,8 @@ class TreeBuilder : public nlohmann::json_sax<nlohmann::json> {
   }
 
   bool Open(JsonNode::Kind kind) {
+    if (stack_.size() >= kMaxJsonDepth)
+      throw JsonSyntaxError(CurrentPath(), "nesting deeper than " + std::to_string(kMaxJsonDepth) + " levels");
     JsonNode* node = Slot();
     node->kind = kind;
     stack_.push_back(node);
@@ -61,6 +65,21 @@ class TreeBuilder : public nlohmann::json_sax<nlohmann::json> {
   bool Close() {
     stack_.pop_back();
     return true;
+  }
+
+  // Where the next value goes, as a JSON path.
+  std::string CurrentPath() const {
+    std::string path = "$";
+    for (std::size_t i = 0; i < stack_.size(); ++i) {
+      const JsonNode* node = stack_[i];
+      const bool innermost = i + 1 == stack_.size();
+      if (node->kind == JsonNode::Kind::kArray) {
+        path += "[" + std::to_string(node->items.size() - (innermost ? 0 : 1)) + "]";
+      } else {
+        path += "." + (innermost ? pending_key_ : node->members.back().first);
+      }
+    }
+    return path;
   }
 
   // Pointers stay valid: a container is only appended to while it is the top of the stack.

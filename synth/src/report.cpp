@@ -1,5 +1,6 @@
 #include "qsc/synth/report.hpp"
 
+#include <fcntl.h>
 #include <unistd.h>
 
 #include <fstream>
@@ -8,10 +9,7 @@
 
 namespace qsc::synth {
 
-std::string Status(const SynthesisResult& result) {
-  if (result.certificate_checked && !result.certificate.ok) return "uncertified";
-  return result.realizable ? "realizable" : "unrealizable";
-}
+std::string Status(const SynthesisResult& result) { return result.realizable ? "realizable" : "unrealizable"; }
 
 std::string ReportJson(const Spec& spec, const SynthesisResult& result) {
   using nlohmann::ordered_json;
@@ -54,7 +52,8 @@ std::string ReportJson(const Spec& spec, const SynthesisResult& result) {
   report["practical_stability"] = {{"holds", result.realizable},
                                    {"J_cells_outside_basin", result.sets.j_cells_outside_basin}};
   const Certificate& cert = result.certificate;
-  ordered_json certificate = {{"ok", cert.ok},
+  ordered_json certificate = {{"checked", result.certificate_checked},
+                              {"ok", result.certificate_checked ? ordered_json(cert.ok) : ordered_json(nullptr)},
                               {"j_covered", cert.j_covered},
                               {"method", "exact LP per distinct cell-to-candidate offset (CGAL QP solver, "
                                          "Gmpz); Boost.Graph strong_components"},
@@ -74,6 +73,27 @@ std::string ReportJson(const Spec& spec, const SynthesisResult& result) {
   return report.dump(2) + "\n";
 }
 
+namespace {
+
+// Writes and flushes one file to disk; false on any error.
+bool WriteDurably(const std::filesystem::path& path, const std::string& content) {
+  const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd < 0) return false;
+  std::size_t done = 0;
+  while (done < content.size()) {
+    const ssize_t n = ::write(fd, content.data() + done, content.size() - done);
+    if (n <= 0) {
+      ::close(fd);
+      return false;
+    }
+    done += static_cast<std::size_t>(n);
+  }
+  const bool synced = ::fsync(fd) == 0;
+  return ::close(fd) == 0 && synced;
+}
+
+}  // namespace
+
 void WriteFilesAtomically(const std::filesystem::path& dir,
                           const std::vector<std::pair<std::string, std::string>>& files) {
   namespace fs = std::filesystem;
@@ -82,28 +102,53 @@ void WriteFilesAtomically(const std::filesystem::path& dir,
   if (error || !fs::is_directory(dir))
     throw OutputError("cannot create output directory " + dir.string() +
                       (error ? ": " + error.message() : std::string()));
-  std::vector<fs::path> temporaries;
-  auto discard = [&] {
+  for (const auto& [name, content] : files) {
+    const fs::path target = dir / name;
+    if (fs::exists(fs::symlink_status(target)) && !fs::is_regular_file(fs::symlink_status(target)))
+      throw OutputError("cannot write " + target.string() + ": exists and is not a regular file");
+  }
+  const std::string suffix = "." + std::to_string(::getpid());
+  std::vector<fs::path> temporaries, backups(files.size()), placed;
+  auto roll_back = [&] {
+    for (const fs::path& p : placed) fs::remove(p, error);
+    for (std::size_t i = 0; i < files.size(); ++i)
+      if (!backups[i].empty()) fs::rename(backups[i], dir / files[i].first, error);
     for (const fs::path& t : temporaries) fs::remove(t, error);
   };
-  const std::string suffix = ".tmp." + std::to_string(::getpid());
   for (const auto& [name, content] : files) {
-    const fs::path temporary = dir / ("." + name + suffix);
-    temporaries.push_back(temporary);
-    std::ofstream out(temporary, std::ios::binary | std::ios::trunc);
-    out << content;
-    out.close();
-    if (!out) {
-      discard();
+    temporaries.push_back(dir / ("." + name + ".tmp" + suffix));
+    if (!WriteDurably(temporaries.back(), content)) {
+      roll_back();
       throw OutputError("cannot write " + (dir / name).string());
     }
   }
+  // Existing outputs step aside first, so a failure part-way can put every one of them back.
   for (std::size_t i = 0; i < files.size(); ++i) {
-    fs::rename(temporaries[i], dir / files[i].first, error);
+    const fs::path target = dir / files[i].first;
+    if (!fs::exists(target)) continue;
+    const fs::path backup = dir / ("." + files[i].first + ".old" + suffix);
+    fs::rename(target, backup, error);
     if (error) {
-      discard();
-      throw OutputError("cannot write " + (dir / files[i].first).string() + ": " + error.message());
+      roll_back();
+      throw OutputError("cannot replace " + target.string() + ": " + error.message());
     }
+    backups[i] = backup;
+  }
+  for (std::size_t i = 0; i < files.size(); ++i) {
+    const fs::path target = dir / files[i].first;
+    fs::rename(temporaries[i], target, error);
+    if (error) {
+      roll_back();
+      throw OutputError("cannot write " + target.string() + ": " + error.message());
+    }
+    placed.push_back(target);
+  }
+  for (const fs::path& b : backups)
+    if (!b.empty()) fs::remove(b, error);
+  const int dir_fd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+  if (dir_fd >= 0) {
+    ::fsync(dir_fd);
+    ::close(dir_fd);
   }
 }
 

@@ -51,6 +51,11 @@ Rational ReadNumber(const JsonNode& node, const std::string& path) {
                               std::string(node.KindName()));
   std::optional<Rational> value = ParseRational(node.text);
   if (!value) throw SpecError(path, "not an exact finite number: \"" + node.text + "\"");
+  // Tables and the runtime carry the data as doubles too: keep far inside their range.
+  static const Rational kHuge(Integer(1) * Integer("1" + std::string(300, '0')));
+  static const Rational kTiny = 1 / kHuge;
+  if (abs(*value) > kHuge || (*value != 0 && abs(*value) < kTiny))
+    throw SpecError(path, "magnitude of " + node.text + " is outside [1e-300, 1e300]");
   return *value;
 }
 
@@ -249,7 +254,7 @@ Spec ParseSpec(std::string_view json_text) {
   try {
     root = ParseJsonTree(json_text);
   } catch (const JsonSyntaxError& e) {
-    throw SpecError("$", e.what());
+    throw SpecError(e.json_path(), e.what());
   }
   const std::string path = "$";
   ExpectObject(root, path, {"qsc", "name", "system", "input", "output", "sets", "synthesis"});

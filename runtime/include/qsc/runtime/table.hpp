@@ -36,9 +36,15 @@ class TableError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+/// A table file that cannot be read at all.
+class TableUnreadable : public TableError {
+ public:
+  using TableError::TableError;
+};
+
 /// Parses controller.json text; sorts entries and rejects duplicates. Throws TableError.
 ControllerTable ParseControllerJson(const std::string& text);
-/// Reads controller.json. Throws TableError (also when the file cannot be read).
+/// Reads controller.json. Throws TableUnreadable or TableError.
 ControllerTable ReadControllerJson(const std::filesystem::path& path);
 /// The controller.json text: one line per cell.
 std::string ControllerJson(const ControllerTable& table);

@@ -34,7 +34,9 @@ class ImageShape {
   bool Successors(const CellIndex& cell, std::size_t input, const Grid& k_grid,
                   std::vector<std::uint32_t>& successors) const;
 
-  /// Whether some state of `cell` under `input` (and some w in W) lands in `target`.
+  /// Whether some state of `cell` under `input` (and some w in W) lands in `target`; `target` must
+  /// lie within one cell of the K cells (std::out_of_range otherwise: the bound on intermediate
+  /// values only covers those).
   bool Meets(const CellIndex& cell, std::size_t input, const CellIndex& target) const;
 
   std::size_t normal_count() const;
@@ -44,6 +46,7 @@ class ImageShape {
 
  private:
   std::unique_ptr<Kernel> kernel_;
+  CellRange k_cells_;
 };
 
 }  // namespace qsc::synth

@@ -24,12 +24,21 @@ struct JsonNode {
   std::string_view KindName() const;
 };
 
+/// Malformed JSON: where in the document (`$`, `$.system.A[1]`, ...) and what.
 class JsonSyntaxError : public std::runtime_error {
  public:
-  using std::runtime_error::runtime_error;
+  JsonSyntaxError(std::string json_path, const std::string& message)
+      : std::runtime_error(message), json_path_(std::move(json_path)) {}
+  const std::string& json_path() const { return json_path_; }
+
+ private:
+  std::string json_path_;
 };
 
-/// Parses a complete JSON text; throws JsonSyntaxError with the byte position on malformed input.
+inline constexpr std::size_t kMaxJsonDepth = 64;
+
+/// Parses a complete JSON text; throws JsonSyntaxError with the byte position on malformed input
+/// (also for nesting deeper than kMaxJsonDepth and numbers beyond the range of a double).
 JsonNode ParseJsonTree(std::string_view text);
 
 }  // namespace qsc::synth

@@ -14,7 +14,7 @@ namespace qsc::synth {
 /// The report.json text (keys of DESIGN.md §3, plus details).
 std::string ReportJson(const Spec& spec, const SynthesisResult& result);
 
-/// A status word for the report: "realizable", "unrealizable" or "uncertified".
+/// The report's status: "realizable" (every J cell in the basin) or "unrealizable".
 std::string Status(const SynthesisResult& result);
 
 class OutputError : public std::runtime_error {
@@ -22,9 +22,9 @@ class OutputError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-/// Creates `dir` if needed, writes every file to a temporary name beside its target, then renames
-/// them all into place; on any failure removes the temporaries and throws OutputError, leaving the
-/// existing files untouched.
+/// Creates `dir` if needed, writes (and fsyncs) every file under a temporary name beside its
+/// target, then renames them all into place; on any failure puts back what was there, removes the
+/// temporaries and throws OutputError.
 void WriteFilesAtomically(const std::filesystem::path& dir,
                           const std::vector<std::pair<std::string, std::string>>& files);
 
