@@ -169,29 +169,43 @@ TEST(Abstraction, AllArithmeticsAgree) {
   }
 }
 
-// Coefficients near 2^62 force the wider integer kernels; sampled successors must still be listed.
-TEST(Abstraction, HugeDenominatorsSwitchToWideArithmetic) {
-  Spec spec;
-  spec.A = {{Rational(Integer("4611686018427387905"), Integer("4611686018427387904"))}};  // 1 + 2^-62
-  spec.B = {{1}};
-  spec.inputs = {{Rational(0)}, {Rational(1, 3)}};
-  spec.step = {Rational(1, 2)};
-  spec.offset = {Rational(0)};
-  spec.K = Box{{Rational(-11, 4)}, {Rational(11, 4)}};
-  spec.H = spec.K;
-  spec.J = spec.K;
-  const Abstraction a = BuildAbstraction(spec);
-  EXPECT_NE(a.arithmetic(), Arithmetic::kInt64);
-  for (std::uint32_t c = 0; c < a.cell_count(); ++c)
-    for (std::uint32_t u = 0; u < a.input_count(); ++u) {
-      const std::uint64_t p = a.Pair(c, u);
-      if (a.out(p)) continue;
-      for (const RationalVector& x : CellSamples(spec, a.grid().Index(c))) {
-        const CellIndex t = ExactCell(spec, Image(spec, x, u, {}));
-        const auto post = a.successors(p);
-        ASSERT_TRUE(std::binary_search(post.begin(), post.end(), a.grid().Id(t)));
+// Coefficients with huge denominators push the magnitude bound past 2^61 and 2^124: the int128
+// and GMP kernels take over, and Post must still equal the exact LP's answer for every cell.
+TEST(Abstraction, HugeDenominatorsSwitchToWideArithmeticAndStayExact) {
+  for (const auto& [exponent, expected] :
+       std::vector<std::pair<int, Arithmetic>>{{62, Arithmetic::kInt128}, {130, Arithmetic::kGmp}}) {
+    SCOPED_TRACE(exponent);
+    const Integer power = Integer(1) << exponent;
+    Spec spec;
+    Rational a(power + 1, power);  // 1 + 2^-exponent: images overhang a face by a hair
+    a.canonicalize();
+    spec.A = {{a, Rational(1, 2)}, {Rational(0), Rational(-1)}};
+    spec.B = {{0}, {1}};
+    spec.inputs = {{Rational(0)}, {Rational(1, 2)}, {Rational(-1, 3)}};
+    spec.step = {Rational(1, 2), Rational(1, 2)};
+    spec.offset = {Rational(0), Rational(0)};
+    spec.K = Box{{Rational(-9, 4), Rational(-9, 4)}, {Rational(9, 4), Rational(9, 4)}};
+    spec.H = spec.K;
+    spec.J = spec.K;
+    const Abstraction a_wide = BuildAbstraction(spec);
+    ASSERT_EQ(a_wide.arithmetic(), expected);
+    const Grid& grid = a_wide.grid();
+    for (std::uint32_t c = 0; c < grid.size(); ++c)
+      for (std::uint32_t u = 0; u < a_wide.input_count(); ++u) {
+        const std::uint64_t p = a_wide.Pair(c, u);
+        bool lp_outside = false;
+        for (const CellIndex& t : HullCells(spec, grid.Index(c), u)) {
+          const bool met = LpMeets(spec, grid.Index(c), u, t);
+          if (!grid.Contains(t)) {
+            lp_outside = lp_outside || met;
+          } else if (!a_wide.out(p)) {
+            const auto post = a_wide.successors(p);
+            ASSERT_EQ(met, std::binary_search(post.begin(), post.end(), grid.Id(t)));
+          }
+        }
+        ASSERT_EQ(a_wide.out(p), lp_outside);
       }
-    }
+  }
 }
 
 }  // namespace
