@@ -1,5 +1,6 @@
 add_library(qsc_runtime
   src/quantizer.cpp
+  src/svg.cpp
   src/table.cpp)
 add_library(qsc::runtime ALIAS qsc_runtime)
 set_target_properties(qsc_runtime PROPERTIES EXPORT_NAME runtime)

@@ -9,6 +9,8 @@ add_library(qsc_synth
   src/controller.cpp
   src/certify.cpp
   src/synthesis.cpp
+  src/theory.cpp
+  src/sweep.cpp
   src/report.cpp)
 add_library(qsc::synth ALIAS qsc_synth)
 set_target_properties(qsc_synth PROPERTIES EXPORT_NAME synth)
@@ -18,7 +20,7 @@ target_include_directories(qsc_synth PUBLIC
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(qsc_synth
   PUBLIC qsc::runtime PkgConfig::GMPXX nlohmann_json::nlohmann_json
-  PRIVATE CGAL::CGAL Boost::graph Threads::Threads)
+  PRIVATE CGAL::CGAL Boost::graph Threads::Threads Eigen3::Eigen)
 target_compile_options(qsc_synth PRIVATE -Wall -Wextra)
 
 add_executable(qsc-synth app/qsc_synth.cpp)

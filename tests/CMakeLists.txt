@@ -1,7 +1,7 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
-set(QSC_TESTS exact spec grid image_shape abstraction fixpoint controller certify table end_to_end)
+set(QSC_TESTS exact spec grid image_shape abstraction fixpoint controller certify table theory sweep svg end_to_end)
 foreach(name IN LISTS QSC_TESTS)
   add_executable(${name}_test ${name}_test.cpp)
   target_link_libraries(${name}_test PRIVATE qsc::synth GTest::gtest_main nlohmann_json::nlohmann_json)

@@ -10,7 +10,7 @@ namespace {
 
 Spec Canon() { return ReadSpec(QSC_SOURCE_DIR "/specs/canon_unstable.json"); }
 
-runtime::ControllerTable CanonTable() { return Synthesize(Canon(), {{}, false, {}}).table; }
+runtime::ControllerTable CanonTable() { return Synthesize(Canon(), testing::WithoutCertificate()).table; }
 
 TEST(Certify, AcceptsTheSynthesizedController) {
   const Certificate c = Certify(Canon(), CanonTable());
@@ -88,7 +88,7 @@ TEST(Certify, RejectsACycleOutsideH) {
   spec.K = Box{{Rational(-7, 2)}, {Rational(7, 2)}};
   spec.H = Box{{Rational(-1, 2)}, {Rational(1, 2)}};
   spec.J = spec.H;
-  runtime::ControllerTable table = Synthesize(spec, {{}, false, {}}).table;
+  runtime::ControllerTable table = Synthesize(spec, testing::WithoutCertificate()).table;
   ASSERT_TRUE(Certify(spec, table).ok);
   for (auto& e : table.entries) e.input = 0, e.steps = 0;
   const Certificate c = Certify(spec, table);
@@ -109,7 +109,7 @@ TEST(Certify, RejectsAReachTableThatCanCircleOutsideH) {
   spec.H = Box{{Rational(-1, 2)}, {Rational(1, 2)}};
   spec.J = spec.H;
   spec.objective = Objective::kReach;
-  runtime::ControllerTable table = Synthesize(spec, {{}, false, {}}).table;
+  runtime::ControllerTable table = Synthesize(spec, testing::WithoutCertificate()).table;
   const Certificate good = Certify(spec, table);
   ASSERT_TRUE(good.ok) << good.failure;
   ASSERT_NE(table.Lookup({1}), nullptr);
@@ -126,7 +126,7 @@ TEST(Certify, RejectsAReachTableThatCanCircleOutsideH) {
 // and the same table checked against a wider disturbance fails.
 TEST(Certify, AccountsForTheDisturbance) {
   Spec spec = ReadSpec(QSC_SOURCE_DIR "/specs/double_integrator.json");
-  const runtime::ControllerTable table = Synthesize(spec, {{}, false, {}}).table;
+  const runtime::ControllerTable table = Synthesize(spec, testing::WithoutCertificate()).table;
   ASSERT_TRUE(Certify(spec, table).solves_spec());
   for (auto& x : spec.disturbance->upper) x *= 20;
   for (auto& x : spec.disturbance->lower) x *= 20;

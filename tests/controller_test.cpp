@@ -118,7 +118,7 @@ TEST(InputPreference, SmallestInputsFirst) {
 
 TEST(MakeTable, ListsTheBasinWithExactGridAndAlphabet) {
   const Spec spec = ReadSpec(QSC_SOURCE_DIR "/specs/canon_unstable.json");
-  const SynthesisResult r = Synthesize(spec, {{}, false, {}});
+  const SynthesisResult r = Synthesize(spec, testing::WithoutCertificate());
   EXPECT_EQ(r.table.entries.size(), 265u);
   EXPECT_EQ(r.table.step_exact, (std::vector<std::string>{"1/4", "1/4"}));
   EXPECT_EQ(r.table.inputs_exact.front(), std::vector<std::string>{"-6"});

@@ -10,6 +10,7 @@
 #include "qsc/synth/abstraction.hpp"
 #include "qsc/synth/fixpoint.hpp"
 #include "qsc/synth/spec.hpp"
+#include "qsc/synth/synthesis.hpp"
 
 namespace qsc::synth::testing {
 
@@ -22,13 +23,28 @@ inline Rational RandomRational(std::mt19937& rng, int lo, int hi, std::vector<in
   return r;
 }
 
+inline SynthesisOptions WithoutCertificate() {
+  SynthesisOptions options;
+  options.certify = false;
+  return options;
+}
+
+/// k/d with d from `denominators` and 1 <= k <= d.
+inline Rational RandomPositive(std::mt19937& rng, std::vector<int> denominators) {
+  std::uniform_int_distribution<int> den_pick(0, static_cast<int>(denominators.size()) - 1);
+  const int d = denominators[den_pick(rng)];
+  Rational r(std::uniform_int_distribution<int>(1, d)(rng), d);
+  r.canonicalize();
+  return r;
+}
+
 /// A random spec with n = 1..3: half of them commensurable (integer A, input step = cell step).
 inline Spec RandomSpec(std::mt19937& rng, std::size_t n) {
   Spec spec;
   spec.name = "random";
   std::bernoulli_distribution coin(0.5);
   const bool commensurable = coin(rng);
-  const Rational step = commensurable ? Rational(1, 2) : RandomRational(rng, 1, 1, {3, 4, 5});
+  const Rational step = commensurable ? Rational(1, 2) : RandomPositive(rng, {3, 4, 5});
   spec.A.assign(n, RationalVector(n));
   for (auto& row : spec.A)
     for (auto& a : row)
@@ -37,7 +53,7 @@ inline Spec RandomSpec(std::mt19937& rng, std::size_t n) {
   spec.B.assign(n, RationalVector(m, Rational(0)));
   for (std::size_t j = 0; j < m; ++j) spec.B[n - 1 - j][j] = 1;
   if (coin(rng)) spec.B[0][0] += RandomRational(rng, -1, 1, {2, 4});
-  const Rational input_step = commensurable ? step : RandomRational(rng, 1, 1, {2, 3, 4});
+  const Rational input_step = commensurable ? step : RandomPositive(rng, {2, 3, 4});
   std::vector<RationalVector> inputs;
   for (int k = -2; k <= 2; ++k) {
     if (m == 1) {

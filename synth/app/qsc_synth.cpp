@@ -5,8 +5,10 @@
 #include <CLI/CLI.hpp>
 #include <cstdio>
 #include <iostream>
+#include <sstream>
 
 #include "qsc/synth/report.hpp"
+#include "qsc/synth/sweep.hpp"
 #include "qsc/synth/synthesis.hpp"
 
 namespace {
@@ -40,9 +42,53 @@ int RunCheck(const std::string& spec_path) {
   return kRealizable;
 }
 
-int RunSynth(const std::string& spec_path, const std::string& out_dir, unsigned threads, bool certify) {
+std::string Text(const synth::Rational& x) {
+  const std::string exact = synth::ToString(x);
+  std::ostringstream out;
+  out << synth::ToDouble(x);
+  return out.str() == exact ? exact : exact + " (" + out.str() + ")";
+}
+
+std::string Text(const synth::RationalVector& v) {
+  std::string s = "[";
+  for (std::size_t i = 0; i < v.size(); ++i) s += (i ? ", " : "") + Text(v[i]);
+  return s + "]";
+}
+
+int RunAnalyze(const std::string& spec_path) {
   const synth::Spec spec = synth::ReadSpec(spec_path);
+  const synth::Theory t = synth::Analyze(spec);
+  std::cout << "characteristic polynomial a (det(zI - A) = z^n + a[n-1] z^(n-1) + ... + a[0]): " << Text(t.a)
+            << "\nS = ||a||_1 = " << Text(t.S) << ", |det A| = " << Text(t.abs_det) << "\neigenvalues:";
+  for (const auto& e : t.eigenvalues) std::cout << " " << e.real() << (e.imag() >= 0 ? "+" : "") << e.imag() << "i";
+  std::cout << "\n";
+  if (t.single_input) {
+    std::cout << "controllable: " << (t.controllable ? "yes" : "no") << "\n";
+    if (t.controllable)
+      std::cout << "canonical coordinates: " << (t.canonical_coordinates ? "yes" : "no")
+                << "; cond(T) = " << t.condition_T << (t.ill_conditioned ? " (ill-conditioned)" : "") << "\n"
+                << "dead-beat gain k = " << Text(t.k) << "\n";
+    if (t.alphabet) std::cout << "alphabet: mu = " << Text(t.alphabet->mu) << ", N = " << t.alphabet->N().get_str() << "\n";
+    if (t.epsilon)
+      std::cout << "epsilon = mu/2 + (1/2) sum |k_i| Delta_i = " << Text(*t.epsilon) << "\nbox bound for t >= n: "
+                << Text(t.box_bound) << "\n";
+    if (t.h_star)
+      std::cout << "exact-state minimal invariant half-width: " << Text(*t.exact_state_min_half_width)
+                << "\nh* = (mu + Delta S)/2 = " << Text(*t.h_star) << "\n";
+    if (t.j_min) std::cout << "(J, K, H) = (H_j, H_j, H_h*) in n steps for " << Text(*t.j_min) << " <= j <= " << Text(*t.j_max) << "\n";
+  }
+  for (const std::string& note : t.notes) std::cout << "note: " << note << "\n";
+  return kRealizable;
+}
+
+int RunSynth(const std::string& spec_path, const std::string& out_dir, unsigned threads, bool certify,
+             synth::Method method) {
+  const synth::Spec spec = synth::ReadSpec(spec_path);
+  if (method == synth::Method::kRounding)
+    if (auto reason = synth::RoundingUnavailable(synth::Analyze(spec)))
+      throw synth::SpecError("$.system", *reason + " (--method rounding)");
   synth::SynthesisOptions options;
+  options.method = method;
   options.abstraction.threads = threads;
   options.certify = certify;
   const bool terminal = ::isatty(STDERR_FILENO) != 0;
@@ -71,7 +117,39 @@ int RunSynth(const std::string& spec_path, const std::string& out_dir, unsigned 
                  "controller.json not written\n";
     return kInternal;
   }
-  return result.realizable ? kRealizable : kUnrealizable;
+  return result.table_covers_j ? kRealizable : kUnrealizable;
+}
+
+int RunSweep(const std::string& spec_path, const std::string& h_range, const std::string& j_range,
+             const std::string& out_dir, unsigned threads) {
+  const synth::Spec spec = synth::ReadSpec(spec_path);
+  std::vector<synth::Rational> h_values, j_values;
+  try {
+    h_values = synth::ParseRange(h_range);
+    if (!j_range.empty()) j_values = synth::ParseRange(j_range);
+  } catch (const std::invalid_argument& e) {
+    std::cerr << "qsc-synth sweep: " << e.what() << "\n";
+    return kUsage;
+  }
+  synth::AbstractionOptions options;
+  options.threads = threads;
+  synth::SweepResult result;
+  try {
+    result = synth::Sweep(spec, h_values, j_values, options);
+  } catch (const std::invalid_argument& e) {
+    std::cerr << "qsc-synth sweep: " << e.what() << "\n";
+    return kUsage;
+  }
+  synth::WriteFilesAtomically(out_dir, {{"sweep.json", synth::SweepJson(spec, result)},
+                                        {"sweep.svg", synth::SweepSvg(spec, result)}});
+  std::cout << "h            H cells  invariant  basin   largest J\n";
+  for (const synth::SweepRow& r : result.rows)
+    std::cout << Text(r.h) << "  " << r.h_cells << "  " << r.invariant_cells << (r.h_invariant ? " (all)" : "") << "  "
+              << r.basin_cells << "  " << (r.largest_j ? Text(*r.largest_j) : std::string("-")) << "\n";
+  std::cout << "smallest controlled-invariant H_h: "
+            << (result.smallest_invariant_h ? Text(*result.smallest_invariant_h) : std::string("none in range"))
+            << "; theory h* = " << (result.theory.h_star ? Text(*result.theory.h_star) : std::string("n/a")) << "\n";
+  return kRealizable;
 }
 
 int RunCertify(const std::string& spec_path, const std::string& controller_path) {
@@ -117,6 +195,23 @@ int main(int argc, char** argv) {
   synth_cmd->add_option("--threads", threads, "Threads for the abstraction (0: all cores)");
   synth_cmd->add_flag("--no-certify", no_certify, "Skip the independent certificate");
 
+  std::string method_name = "maximal";
+  synth_cmd->add_option("--method", method_name,
+                        "maximal: the engine's controller on the maximal basin; rounding: the explicit "
+                        "rounding controller of the theory, judged and certified the same way")
+      ->check(CLI::IsMember({"maximal", "rounding"}));
+
+  CLI::App* analyze = app.add_subcommand("analyze", "Closed-form theory: canonical form, bounds, dead-beat gain");
+  analyze->add_option("SPEC", spec_path, "Spec file (qsc: 1)")->required();
+
+  std::string h_range, j_range;
+  CLI::App* sweep = app.add_subcommand("sweep", "Re-solve one abstraction for a range of hypercubes H_h (and J_j)");
+  sweep->add_option("SPEC", spec_path, "Spec file (qsc: 1)")->required();
+  sweep->add_option("--h", h_range, "H half-widths FROM:TO:STEP")->required();
+  sweep->add_option("--j", j_range, "J half-widths FROM:TO:STEP (default: multiples of the output step)");
+  sweep->add_option("-o,--output", out_dir, "Output directory (sweep.json, sweep.svg)")->required();
+  sweep->add_option("--threads", threads, "Threads for the abstraction (0: all cores)");
+
   CLI::App* certify = app.add_subcommand("certify", "Check a controller table against a spec");
   certify->add_option("SPEC", spec_path, "Spec file (qsc: 1)")->required();
   certify->add_option("CONTROLLER", controller_path, "controller.json")->required();
@@ -134,7 +229,11 @@ int main(int argc, char** argv) {
 
   try {
     if (check->parsed()) return RunCheck(spec_path);
-    if (synth_cmd->parsed()) return RunSynth(spec_path, out_dir, threads, !no_certify);
+    if (synth_cmd->parsed())
+      return RunSynth(spec_path, out_dir, threads, !no_certify,
+                      method_name == "rounding" ? synth::Method::kRounding : synth::Method::kMaximal);
+    if (analyze->parsed()) return RunAnalyze(spec_path);
+    if (sweep->parsed()) return RunSweep(spec_path, h_range, j_range, out_dir, threads);
     if (certify->parsed()) return RunCertify(spec_path, controller_path);
   } catch (const synth::SpecError& e) {
     std::cerr << "qsc-synth: invalid spec " << spec_path << ": " << e.what() << "\n";

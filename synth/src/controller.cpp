@@ -60,6 +60,25 @@ ControllerChoice ChooseController(const Abstraction& abstraction, const Fixpoint
   return choice;
 }
 
+FixedFeedback EvaluateFeedback(const Abstraction& abstraction, const CellSet& h, Objective objective,
+                               const std::vector<std::uint32_t>& inputs) {
+  std::vector<std::vector<std::uint32_t>> successors;
+  std::vector<std::uint8_t> out;
+  for (std::uint32_t c = 0; c < abstraction.cell_count(); ++c) {
+    const std::uint64_t p = abstraction.Pair(c, inputs[c]);
+    const auto list = abstraction.successors(p);
+    successors.emplace_back(list.begin(), list.end());
+    out.push_back(abstraction.out(p));
+  }
+  const Abstraction restricted = Abstraction::FromSuccessors(abstraction.grid(), 1, successors, std::move(out));
+  FixedFeedback result;
+  result.fixpoint = Solve(restricted, h, objective);
+  result.choice = ChooseController(restricted, result.fixpoint, h, objective, {0});
+  for (std::uint32_t c = 0; c < abstraction.cell_count(); ++c)
+    if (result.choice.input[c] != kNoInput) result.choice.input[c] = static_cast<std::int32_t>(inputs[c]);
+  return result;
+}
+
 runtime::ControllerTable MakeTable(const Spec& spec, const Abstraction& abstraction,
                                    const FixpointResult& fixpoint, const ControllerChoice& choice) {
   runtime::ControllerTable table;

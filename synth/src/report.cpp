@@ -11,21 +11,86 @@ namespace qsc::synth {
 
 std::string Status(const SynthesisResult& result) { return result.realizable ? "realizable" : "unrealizable"; }
 
-std::string ReportJson(const Spec& spec, const SynthesisResult& result) {
-  using nlohmann::ordered_json;
-  const Abstraction& a = result.abstraction;
-  std::uint64_t invariant = 0, basin = 0, unbounded = 0;
+namespace {
+
+using nlohmann::ordered_json;
+
+struct BasinSummary {
+  std::uint64_t cells = 0, unbounded = 0;
   std::uint32_t max_steps = 0;
-  for (std::uint32_t c = 0; c < a.cell_count(); ++c) {
-    invariant += result.fixpoint.invariant[c];
-    if (!result.fixpoint.basin[c]) continue;
-    ++basin;
-    if (result.choice.steps[c] == kUnreached) {
-      ++unbounded;
+};
+
+BasinSummary Summarize(const CellSet& basin, const ControllerChoice& choice) {
+  BasinSummary s;
+  for (std::size_t c = 0; c < basin.size(); ++c) {
+    if (!basin[c]) continue;
+    ++s.cells;
+    if (choice.steps[c] == kUnreached) {
+      ++s.unbounded;
     } else {
-      max_steps = std::max(max_steps, result.choice.steps[c]);
+      s.max_steps = std::max(s.max_steps, choice.steps[c]);
     }
   }
+  return s;
+}
+
+ordered_json Exact(const Rational& x) { return ordered_json{{"value", ToDouble(x)}, {"exact", ToString(x)}}; }
+
+ordered_json ExactVector(const RationalVector& v) {
+  ordered_json values = ordered_json::array(), exact = ordered_json::array();
+  for (const Rational& x : v) {
+    values.push_back(ToDouble(x));
+    exact.push_back(ToString(x));
+  }
+  return ordered_json{{"value", values}, {"exact", exact}};
+}
+
+template <class T>
+ordered_json Optional(const std::optional<T>& x) {
+  return x ? Exact(*x) : ordered_json(nullptr);
+}
+
+}  // namespace
+
+std::string TheoryJson(const Theory& t) {
+  ordered_json j;
+  j["single_input"] = t.single_input;
+  j["characteristic_polynomial_a"] = ExactVector(t.a);
+  j["S"] = Exact(t.S);
+  j["abs_det_A"] = Exact(t.abs_det);
+  ordered_json eigen = ordered_json::array();
+  for (const auto& e : t.eigenvalues) eigen.push_back({{"re", e.real()}, {"im", e.imag()}});
+  j["eigenvalues"] = eigen;
+  if (t.single_input) {
+    j["controllable"] = t.controllable;
+    j["canonical_coordinates"] = t.canonical_coordinates;
+    if (t.controllable) {
+      ordered_json T = ordered_json::array();
+      for (const auto& row : t.T) T.push_back(ExactVector(row)["exact"]);
+      j["T_exact"] = T;
+      j["condition_T"] = t.condition_T;
+      j["ill_conditioned"] = t.ill_conditioned;
+      j["deadbeat_gain_k"] = ExactVector(t.k);
+    }
+    if (t.alphabet) {
+      j["mu"] = Exact(t.alphabet->mu);
+      j["N"] = t.alphabet->N().get_str();
+    }
+    j["epsilon"] = Optional(t.epsilon);
+    j["box_bound"] = t.box_bound.empty() ? ordered_json(nullptr) : ExactVector(t.box_bound);
+    j["exact_state_min_half_width"] = Optional(t.exact_state_min_half_width);
+    j["h_star"] = Optional(t.h_star);
+    j["j_range"] = t.j_min ? ordered_json{{"min", Exact(*t.j_min)}, {"max", Exact(*t.j_max)}} : ordered_json(nullptr);
+  }
+  j["notes"] = t.notes;
+  return j.dump(2);
+}
+
+std::string ReportJson(const Spec& spec, const SynthesisResult& result) {
+  const Abstraction& a = result.abstraction;
+  std::uint64_t invariant = 0;
+  for (std::uint8_t f : result.fixpoint.invariant) invariant += f;
+  const BasinSummary maximal = Summarize(result.fixpoint.basin, result.choice);
   ordered_json report;
   report["qsc_report"] = 1;
   report["spec"] = spec.name;
@@ -45,12 +110,26 @@ std::string ReportJson(const Spec& spec, const SynthesisResult& result) {
                     {"J_cells", result.sets.j_cells},
                     {"J_cells_outside_K", result.sets.j_cells_outside_k}};
   report["invariant"] = {{"cells", invariant}};
-  report["basin"] = {{"cells", basin},
-                     {"max_steps", max_steps},
-                     {"unbounded_steps_cells", unbounded},
+  report["basin"] = {{"cells", maximal.cells},
+                     {"max_steps", maximal.max_steps},
+                     {"unbounded_steps_cells", maximal.unbounded},
                      {"outer_iterations", result.fixpoint.outer_iterations}};
   report["practical_stability"] = {{"holds", result.realizable},
                                    {"J_cells_outside_basin", result.sets.j_cells_outside_basin}};
+  ordered_json controller = {{"method", result.method == Method::kRounding ? "rounding" : "maximal"},
+                             {"cells", result.table.entries.size()},
+                             {"covers_J", result.table_covers_j}};
+  if (result.rounding) {
+    const BasinSummary r = Summarize(result.rounding->fixpoint.basin, result.rounding->choice);
+    controller["max_steps"] = r.max_steps;
+    controller["unbounded_steps_cells"] = r.unbounded;
+    controller["basin_fraction_of_maximal"] = maximal.cells ? static_cast<double>(r.cells) / maximal.cells : 0.0;
+  } else {
+    controller["max_steps"] = maximal.max_steps;
+    controller["unbounded_steps_cells"] = maximal.unbounded;
+  }
+  report["controller"] = controller;
+  report["theory"] = ordered_json::parse(TheoryJson(result.theory));
   const Certificate& cert = result.certificate;
   ordered_json certificate = {{"checked", result.certificate_checked},
                               {"ok", result.certificate_checked ? ordered_json(cert.ok) : ordered_json(nullptr)},

@@ -38,7 +38,15 @@ SynthesisResult Synthesize(const Spec& spec, const SynthesisOptions& options) {
   phase("controller");
   result.choice = ChooseController(result.abstraction, result.fixpoint, result.h, spec.objective,
                                    InputPreference(spec));
-  result.table = MakeTable(spec, result.abstraction, result.fixpoint, result.choice);
+  result.theory = Analyze(spec);
+  result.method = options.method;
+  if (options.method == Method::kRounding) {
+    result.rounding = EvaluateFeedback(result.abstraction, result.h, spec.objective,
+                                       RoundingInputs(spec, result.theory, grid));
+    result.table = MakeTable(spec, result.abstraction, result.rounding->fixpoint, result.rounding->choice);
+  } else {
+    result.table = MakeTable(spec, result.abstraction, result.fixpoint, result.choice);
+  }
   result.controller_seconds = SecondsSince(start);
 
   SetCounts& sets = result.sets;
@@ -46,13 +54,17 @@ SynthesisResult Synthesize(const Spec& spec, const SynthesisOptions& options) {
   for (std::uint8_t f : result.h) sets.h_cells += f;
   const CellRange j = OuterCells(spec.J, spec.step, spec.offset);
   sets.j_cells = j.Count().get_ui();
+  const CellSet& table_basin = result.rounding ? result.rounding->fixpoint.basin : result.fixpoint.basin;
+  result.table_covers_j = true;
   CellIndex cell = j.lower;
   for (;;) {
     if (!grid.Contains(cell)) {
       ++sets.j_cells_outside_k;
       ++sets.j_cells_outside_basin;
-    } else if (!result.fixpoint.basin[grid.Id(cell)]) {
-      ++sets.j_cells_outside_basin;
+      result.table_covers_j = false;
+    } else {
+      sets.j_cells_outside_basin += !result.fixpoint.basin[grid.Id(cell)];
+      result.table_covers_j = result.table_covers_j && table_basin[grid.Id(cell)];
     }
     std::size_t i = cell.size();
     while (i > 0 && cell[i - 1] == j.upper[i - 1]) cell[i - 1] = j.lower[i - 1], --i;

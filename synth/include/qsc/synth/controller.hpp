@@ -25,6 +25,16 @@ ControllerChoice ChooseController(const Abstraction& abstraction, const Fixpoint
                                   const CellSet& h, Objective objective,
                                   const std::vector<std::uint32_t>& preference);
 
+/// A given static feedback (one alphabet index per K cell) judged on the abstraction: its own
+/// basin and steps under the objective (a restricted one-input game), inputs mapped back.
+struct FixedFeedback {
+  FixpointResult fixpoint;
+  ControllerChoice choice;
+};
+
+FixedFeedback EvaluateFeedback(const Abstraction& abstraction, const CellSet& h, Objective objective,
+                               const std::vector<std::uint32_t>& inputs);
+
 /// The table of the basin cells, with the spec's grid and alphabet.
 runtime::ControllerTable MakeTable(const Spec& spec, const Abstraction& abstraction,
                                    const FixpointResult& fixpoint, const ControllerChoice& choice);

@@ -14,6 +14,9 @@ namespace qsc::synth {
 /// The report.json text (keys of DESIGN.md §3, plus details).
 std::string ReportJson(const Spec& spec, const SynthesisResult& result);
 
+/// The theory block (report.json → theory, and `qsc-synth analyze`), as JSON text.
+std::string TheoryJson(const Theory& theory);
+
 /// The report's status: "realizable" (every J cell in the basin) or "unrealizable".
 std::string Status(const SynthesisResult& result);
 

@@ -10,11 +10,18 @@
 #include "qsc/synth/controller.hpp"
 #include "qsc/synth/fixpoint.hpp"
 #include "qsc/synth/spec.hpp"
+#include "qsc/synth/theory.hpp"
 
 namespace qsc::synth {
 
+enum class Method {
+  kMaximal,   // the engine's controller on the maximal basin
+  kRounding,  // the theory's explicit rounding controller, judged on the abstraction
+};
+
 struct SynthesisOptions {
   AbstractionOptions abstraction;
+  Method method = Method::kMaximal;
   bool certify = true;
   /// Phase names ("abstraction", ...) as they start, for a progress line.
   std::function<void(const std::string&)> phase;
@@ -31,7 +38,11 @@ struct SynthesisResult {
   CellSet h;
   FixpointResult fixpoint;
   ControllerChoice choice;
-  runtime::ControllerTable table;
+  Theory theory;
+  Method method = Method::kMaximal;
+  std::optional<FixedFeedback> rounding;  // with Method::kRounding
+  runtime::ControllerTable table;         // the emitted controller
+  bool table_covers_j = false;
   Certificate certificate;
   bool certificate_checked = false;
   SetCounts sets;

@@ -1,0 +1,40 @@
+#pragma once
+/// Re-solving one abstraction for a range of centred hypercubes H_h (and J_j): the smallest
+/// controlled-invariant hypercube and the largest practically stabilizable J per H, beside theory.
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "qsc/synth/abstraction.hpp"
+#include "qsc/synth/spec.hpp"
+#include "qsc/synth/theory.hpp"
+
+namespace qsc::synth {
+
+/// "FROM:TO:STEP" with exact numbers (STEP > 0, FROM <= TO); throws std::invalid_argument.
+std::vector<Rational> ParseRange(const std::string& text);
+
+struct SweepRow {
+  Rational h;
+  std::uint64_t h_cells = 0, invariant_cells = 0, basin_cells = 0;
+  bool h_invariant = false;           // every cell of H_h is in the invariant set
+  std::optional<Rational> largest_j;  // largest tested j with every J_j cell in the basin
+};
+
+struct SweepResult {
+  std::vector<SweepRow> rows;
+  std::vector<Rational> j_values;
+  std::optional<Rational> smallest_invariant_h;  // smallest tested h with H_h controlled invariant
+  Theory theory;
+  double abstraction_seconds = 0, solve_seconds = 0;
+};
+
+/// `h_values` must give boxes inside K; `j_values` empty: multiples of the first output step.
+SweepResult Sweep(const Spec& spec, const std::vector<Rational>& h_values, std::vector<Rational> j_values,
+                  const AbstractionOptions& options = {});
+
+std::string SweepJson(const Spec& spec, const SweepResult& result);
+std::string SweepSvg(const Spec& spec, const SweepResult& result);
+
+}  // namespace qsc::synth
