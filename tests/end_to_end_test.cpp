@@ -150,4 +150,32 @@ TEST(EndToEnd, UsageAndIoErrorsHaveTheirExitCodes) {
   fs::remove(file);
 }
 
+TEST(EndToEnd, AnalyzeRoundingAndSweep) {
+  for (const fs::path& spec : ShippedSpecs()) {
+    const CommandResult run = Execute("analyze " + spec.string());
+    EXPECT_EQ(run.status, 0) << spec;
+    EXPECT_NE(run.output.find("S = ||a||_1"), std::string::npos) << run.output;
+  }
+  const std::string canon = (kSpecs / "canon_unstable.json").string();
+  const fs::path out = TempDir("rounding");
+  ASSERT_EQ(Execute("synth " + canon + " --method rounding -o " + out.string()).status, 0);
+  const nlohmann::json report = nlohmann::json::parse(Slurp(out / "report.json"));
+  EXPECT_EQ(report["controller"]["method"], "rounding");
+  EXPECT_EQ(report["theory"]["h_star"]["exact"], "7/8");
+  EXPECT_EQ(Execute("certify " + canon + " " + (out / "controller.json").string()).status, 0);
+  const CommandResult multi = Execute("synth " + (kSpecs / "two_input.json").string() + " --method rounding -o " +
+                                      (out / "multi").string());
+  EXPECT_EQ(multi.status, 65) << multi.output;
+  EXPECT_FALSE(fs::exists(out / "multi"));
+
+  const CommandResult sweep = Execute("sweep " + canon + " --h 0.5:1.5:0.125 -o " + out.string());
+  EXPECT_EQ(sweep.status, 0) << sweep.output;
+  EXPECT_NE(sweep.output.find("smallest controlled-invariant H_h: 7/8"), std::string::npos) << sweep.output;
+  EXPECT_EQ(std::system(("xmllint --noout " + (out / "sweep.svg").string()).c_str()), 0);
+  EXPECT_EQ(nlohmann::json::parse(Slurp(out / "sweep.json"))["rows"].size(), 9u);
+  EXPECT_EQ(Execute("sweep " + canon + " --h 1:0:1 -o " + out.string()).status, 64);
+  EXPECT_EQ(Execute("sweep " + canon + " --h 0.5:9:0.5 -o " + out.string()).status, 64);
+  fs::remove_all(out);
+}
+
 }  // namespace
