@@ -1,7 +1,8 @@
 add_library(qsc_runtime
   src/quantizer.cpp
   src/svg.cpp
-  src/table.cpp)
+  src/table.cpp
+  src/table_binary.cpp)
 add_library(qsc::runtime ALIAS qsc_runtime)
 set_target_properties(qsc_runtime PROPERTIES EXPORT_NAME runtime)
 target_compile_features(qsc_runtime PUBLIC cxx_std_20)

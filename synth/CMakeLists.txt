@@ -7,6 +7,7 @@ add_library(qsc_synth
   src/abstraction.cpp
   src/fixpoint.cpp
   src/controller.cpp
+  src/c_header.cpp
   src/certify.cpp
   src/synthesis.cpp
   src/theory.cpp

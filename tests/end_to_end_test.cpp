@@ -68,6 +68,8 @@ TEST(EndToEnd, EveryShippedSpecSynthesizesAndCertifies) {
     for (const char* key : {"cells", "inputs", "transitions", "out_pairs", "seconds"})
       EXPECT_TRUE(report["abstraction"].contains(key)) << key;
     EXPECT_TRUE(report["certificate"]["ok"].get<bool>()) << run.output;
+    for (const char* file : {"controller.json", "controller.qsct", "controller.h", "report.json"})
+      EXPECT_TRUE(fs::exists(out / file)) << file;
     const bool realizable = report["status"] == "realizable";
     EXPECT_EQ(run.status, realizable ? 0 : 10) << run.output;
     EXPECT_EQ(report["practical_stability"]["holds"].get<bool>(), realizable);

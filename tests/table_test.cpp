@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include "qsc/runtime/quantizer.hpp"
+#include "qsc/runtime/table_binary.hpp"
 
 namespace qsc::runtime {
 namespace {
@@ -54,7 +55,7 @@ TEST(ParseControllerJson, RejectsBrokenTables) {
   EXPECT_THROW(ParseControllerJson(broken("[-1, 2]", "[-1]")), TableError);               // wrong dimension
   EXPECT_THROW(ParseControllerJson(broken("[-1, 2]", "[0, 0]")), TableError);             // duplicate cell
   EXPECT_THROW(ParseControllerJson(broken("\"steps\": 3", "\"steps\": -3")), TableError);
-  EXPECT_THROW(ReadControllerJson("/nonexistent.json"), TableError);
+  EXPECT_THROW(ReadController("/nonexistent.json"), TableError);
 }
 
 TEST(Quantizer, RoundsHalfUpSoLowerFacesBelongToTheirCell) {

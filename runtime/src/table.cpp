@@ -128,14 +128,6 @@ ControllerTable ParseControllerJson(const std::string& text) {
   return table;
 }
 
-ControllerTable ReadControllerJson(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in || std::filesystem::is_directory(path)) throw TableUnreadable("cannot open " + path.string());
-  std::ostringstream content;
-  content << in.rdbuf();
-  return ParseControllerJson(content.str());
-}
-
 std::string ControllerJson(const ControllerTable& table) {
   auto number = [](double x) { return Number(x); };
   std::string text = "{\n  \"qsc_controller\": 1,\n  \"spec\": " + Quoted(table.spec_name) +

@@ -7,6 +7,8 @@
 #include <iostream>
 #include <sstream>
 
+#include "qsc/runtime/table_binary.hpp"
+#include "qsc/synth/c_header.hpp"
 #include "qsc/synth/report.hpp"
 #include "qsc/synth/sweep.hpp"
 #include "qsc/synth/synthesis.hpp"
@@ -104,7 +106,11 @@ int RunSynth(const std::string& spec_path, const std::string& out_dir, unsigned 
   // A controller the checker rejects is not handed out: only the report, which says why.
   const bool rejected = result.certificate_checked && !result.certificate.ok;
   std::vector<std::pair<std::string, std::string>> files;
-  if (!rejected) files.emplace_back("controller.json", qsc::runtime::ControllerJson(result.table));
+  if (!rejected) {
+    files.emplace_back("controller.json", qsc::runtime::ControllerJson(result.table));
+    files.emplace_back("controller.qsct", qsc::runtime::ControllerBinary(result.table));
+    files.emplace_back("controller.h", synth::ControllerHeader(result.table, "controller.qsct"));
+  }
   files.emplace_back("report.json", synth::ReportJson(spec, result));
   synth::WriteFilesAtomically(out_dir, files);
   std::cout << synth::Status(result) << ": basin " << result.table.entries.size() << " of " << result.sets.k_cells
@@ -156,7 +162,7 @@ int RunCertify(const std::string& spec_path, const std::string& controller_path)
   const synth::Spec spec = synth::ReadSpec(spec_path);
   qsc::runtime::ControllerTable table;
   try {
-    table = qsc::runtime::ReadControllerJson(controller_path);
+    table = qsc::runtime::ReadController(controller_path);
   } catch (const qsc::runtime::TableUnreadable& e) {
     std::cerr << "qsc-synth: " << e.what() << "\n";
     return kUnreadable;

@@ -44,8 +44,6 @@ class TableUnreadable : public TableError {
 
 /// Parses controller.json text; sorts entries and rejects duplicates. Throws TableError.
 ControllerTable ParseControllerJson(const std::string& text);
-/// Reads controller.json. Throws TableUnreadable or TableError.
-ControllerTable ReadControllerJson(const std::filesystem::path& path);
 /// The controller.json text: one line per cell.
 std::string ControllerJson(const ControllerTable& table);
 

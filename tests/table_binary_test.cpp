@@ -1,0 +1,80 @@
+#include "qsc/runtime/table_binary.hpp"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "qsc/synth/synthesis.hpp"
+#include "test_support.hpp"
+
+namespace qsc::runtime {
+namespace {
+
+void ExpectSameTable(const ControllerTable& a, const ControllerTable& b) {
+  EXPECT_EQ(a.spec_name, b.spec_name);
+  EXPECT_EQ(a.objective, b.objective);
+  EXPECT_EQ(a.step, b.step);
+  EXPECT_EQ(a.offset, b.offset);
+  EXPECT_EQ(a.step_exact, b.step_exact);
+  EXPECT_EQ(a.offset_exact, b.offset_exact);
+  EXPECT_EQ(a.inputs, b.inputs);
+  EXPECT_EQ(a.inputs_exact, b.inputs_exact);
+  ASSERT_EQ(a.entries.size(), b.entries.size());
+  for (std::size_t i = 0; i < a.entries.size(); ++i) {
+    EXPECT_EQ(a.entries[i].cell, b.entries[i].cell);
+    EXPECT_EQ(a.entries[i].input, b.entries[i].input);
+    EXPECT_EQ(a.entries[i].steps, b.entries[i].steps);
+  }
+}
+
+ControllerTable Synthesized(const std::string& spec) {
+  return synth::Synthesize(synth::ReadSpec(std::string(QSC_SOURCE_DIR) + "/specs/" + spec),
+                           synth::testing::WithoutCertificate())
+      .table;
+}
+
+TEST(ControllerBinary, JsonAndBinaryGiveTheSameTable) {
+  for (const char* spec : {"canon_unstable.json", "canon3.json", "two_input.json", "double_integrator.json"}) {
+    SCOPED_TRACE(spec);
+    const ControllerTable table = Synthesized(spec);
+    ExpectSameTable(ParseControllerBinary(ControllerBinary(table)), ParseControllerJson(ControllerJson(table)));
+  }
+}
+
+TEST(ControllerBinary, SparseLayoutAndSentinelsRoundTrip) {
+  ControllerTable table = Synthesized("scalar_unstable.json");
+  table.entries.back().input = -1;
+  table.entries.back().steps.reset();
+  table.entries.push_back({{100000}, 3, 70000});  // far cell: sparse layout, 4-byte values
+  const ControllerTable back = ParseControllerBinary(ControllerBinary(table));
+  ExpectSameTable(back, table);
+}
+
+TEST(ControllerBinary, RejectsCorruptedAndTruncatedFiles) {
+  const std::string bytes = ControllerBinary(Synthesized("canon_unstable.json"));
+  EXPECT_THROW(ParseControllerBinary(bytes.substr(0, bytes.size() - 1)), TableError);
+  EXPECT_THROW(ParseControllerBinary(bytes.substr(0, 7)), TableError);
+  EXPECT_THROW(ParseControllerBinary(""), TableError);
+  for (std::size_t at : {std::size_t{5}, bytes.size() / 2, bytes.size() - 3}) {
+    std::string corrupted = bytes;
+    corrupted[at] = static_cast<char>(corrupted[at] ^ 0x40);
+    EXPECT_THROW(ParseControllerBinary(corrupted), TableError) << at;
+  }
+}
+
+TEST(ReadController, DetectsTheFormat) {
+  const ControllerTable table = Synthesized("canon_unstable.json");
+  const auto dir = std::filesystem::temp_directory_path();
+  const auto json = dir / ("qsc_rc_" + std::to_string(::getpid()) + ".json");
+  const auto binary = dir / ("qsc_rc_" + std::to_string(::getpid()) + ".qsct");
+  std::ofstream(json) << ControllerJson(table);
+  std::ofstream(binary, std::ios::binary) << ControllerBinary(table);
+  ExpectSameTable(ReadController(json), ReadController(binary));
+  std::filesystem::remove(json);
+  std::filesystem::remove(binary);
+  EXPECT_THROW(ReadController(dir / "does_not_exist.qsct"), TableUnreadable);
+}
+
+}  // namespace
+}  // namespace qsc::runtime
