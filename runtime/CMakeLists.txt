@@ -1,6 +1,11 @@
 add_library(qsc_runtime
   src/quantizer.cpp
+  src/atomic_write.cpp
   src/svg.cpp
+  src/system.cpp
+  src/closed_loop.cpp
+  src/report_page.cpp
+  src/simulation_report.cpp
   src/table.cpp
   src/table_binary.cpp)
 add_library(qsc::runtime ALIAS qsc_runtime)
@@ -16,3 +21,7 @@ install(TARGETS qsc_runtime EXPORT qscTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+
+add_executable(qsc-run app/qsc_run.cpp)
+target_link_libraries(qsc-run PRIVATE qsc::runtime CLI11::CLI11)
+install(TARGETS qsc-run EXPORT qscTargets RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

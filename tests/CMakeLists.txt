@@ -2,15 +2,16 @@ find_package(GTest REQUIRED)
 include(GoogleTest)
 
 set(QSC_TESTS exact spec grid image_shape abstraction fixpoint controller certify table table_binary c_header
-    theory sweep svg end_to_end)
+    theory sweep svg system closed_loop atomic_write end_to_end)
 foreach(name IN LISTS QSC_TESTS)
   add_executable(${name}_test ${name}_test.cpp)
   target_link_libraries(${name}_test PRIVATE qsc::synth GTest::gtest_main nlohmann_json::nlohmann_json)
   target_compile_definitions(${name}_test PRIVATE
     QSC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     QSC_SYNTH_EXE="$<TARGET_FILE:qsc-synth>"
-    QSC_EMBEDDED_EXE="$<TARGET_FILE:embedded_lookup>")
+    QSC_EMBEDDED_EXE="$<TARGET_FILE:embedded_lookup>"
+    QSC_RUN_EXE="$<TARGET_FILE:qsc-run>")
   gtest_discover_tests(${name}_test DISCOVERY_TIMEOUT 60)
 endforeach()
-add_dependencies(end_to_end_test qsc-synth)
+add_dependencies(end_to_end_test qsc-synth qsc-run)
 add_dependencies(c_header_test embedded_lookup)

@@ -20,8 +20,8 @@ struct CommandResult {
   std::string output;  // stdout and stderr
 };
 
-CommandResult Execute(const std::string& args) {
-  const std::string command = std::string(QSC_SYNTH_EXE) + " " + args + " 2>&1";
+CommandResult Execute(const std::string& args, const std::string& program = QSC_SYNTH_EXE) {
+  const std::string command = program + " " + args + " 2>&1";
   FILE* pipe = popen(command.c_str(), "r");
   std::string output;
   std::array<char, 4096> buffer;
@@ -73,9 +73,22 @@ TEST(EndToEnd, EveryShippedSpecSynthesizesAndCertifies) {
     const bool realizable = report["status"] == "realizable";
     EXPECT_EQ(run.status, realizable ? 0 : 10) << run.output;
     EXPECT_EQ(report["practical_stability"]["holds"].get<bool>(), realizable);
-    // The written controller passes the separate certify command.
-    const CommandResult certify = Execute("certify " + spec.string() + " " + (out / "controller.json").string());
-    EXPECT_EQ(certify.status, realizable ? 0 : 10) << certify.output;
+    // The written controller passes the separate certify command, in both table formats.
+    for (const char* table : {"controller.json", "controller.qsct"}) {
+      const CommandResult certify = Execute("certify " + spec.string() + " " + (out / table).string());
+      EXPECT_EQ(certify.status, realizable ? 0 : 10) << certify.output;
+    }
+    // 10 000 closed-loop runs on the concrete system find no violation.
+    const CommandResult simulate =
+        Execute("simulate " + spec.string() + " " + (out / "controller.qsct").string() + " --trials 10000 -o " +
+                    out.string(),
+                QSC_RUN_EXE);
+    EXPECT_EQ(simulate.status, 0) << simulate.output;
+    const nlohmann::json sim = nlohmann::json::parse(Slurp(out / "simulation.json"));
+    EXPECT_EQ(sim["violations"], 0);
+    EXPECT_LE(sim["max_steps_seen"].get<int>(), sim["certified_max_steps"].get<int>());
+    for (const char* page : {"report.html", "simulation.html"})
+      EXPECT_EQ(std::system(("xmllint --noout " + (out / page).string()).c_str()), 0) << page;
     fs::remove_all(out);
   }
 }
@@ -108,6 +121,28 @@ TEST(EndToEnd, HandEditedControllerIsRejectedNamingTheCell) {
   const CommandResult run = Execute("certify " + spec + " " + (out / "edited.json").string());
   EXPECT_EQ(run.status, 10);
   EXPECT_NE(run.output.find("cell [0, 0]"), std::string::npos) << run.output;
+  fs::remove_all(out);
+}
+
+TEST(EndToEnd, SimulateCatchesAHandEditedTableAndRejectsBadInput) {
+  const fs::path out = TempDir("simulate");
+  const std::string spec = (kSpecs / "canon_unstable.json").string();
+  ASSERT_EQ(Execute("synth " + spec + " -o " + out.string()).status, 0);
+  nlohmann::json c = nlohmann::json::parse(Slurp(out / "controller.json"));
+  for (auto& entry : c["cells"])
+    if (entry["cell"] == nlohmann::json::array({0, 0})) entry["input"] = 24;
+  std::ofstream(out / "edited.json") << c.dump();
+  const CommandResult run = Execute("simulate " + spec + " " + (out / "edited.json").string() + " -o " + out.string(), QSC_RUN_EXE);
+  EXPECT_EQ(run.status, 10) << run.output;
+  const nlohmann::json sim = nlohmann::json::parse(Slurp(out / "simulation.json"));
+  EXPECT_GT(sim["violations"].get<int>(), 0);
+  EXPECT_FALSE(sim["first_violation"].is_null());
+  EXPECT_EQ(Execute("simulate " + spec + " /nonexistent.qsct -o " + out.string(), QSC_RUN_EXE).status, 66);
+  std::ofstream(out / "broken.qsct") << "QSCT garbage";
+  EXPECT_EQ(Execute("simulate " + spec + " " + (out / "broken.qsct").string() + " -o " + out.string(), QSC_RUN_EXE).status, 65);
+  EXPECT_EQ(Execute("simulate /nonexistent.json " + (out / "controller.json").string() + " -o " + out.string(), QSC_RUN_EXE).status, 66);
+  EXPECT_EQ(Execute("simulate " + spec, QSC_RUN_EXE).status, 64);
+  EXPECT_EQ(Execute("simulate " + spec + " " + (out / "controller.json").string() + " --trials 0 -o " + out.string(), QSC_RUN_EXE).status, 64);
   fs::remove_all(out);
 }
 

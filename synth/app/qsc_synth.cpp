@@ -112,7 +112,8 @@ int RunSynth(const std::string& spec_path, const std::string& out_dir, unsigned 
     files.emplace_back("controller.h", synth::ControllerHeader(result.table, "controller.qsct"));
   }
   files.emplace_back("report.json", synth::ReportJson(spec, result));
-  synth::WriteFilesAtomically(out_dir, files);
+  files.emplace_back("report.html", synth::ReportHtml(spec, result));
+  qsc::runtime::WriteFilesAtomically(out_dir, files);
   std::cout << synth::Status(result) << ": basin " << result.table.entries.size() << " of " << result.sets.k_cells
             << " K cells, " << result.sets.j_cells_outside_basin << " J cells outside; certificate "
             << (result.certificate_checked ? (result.certificate.ok ? "ok" : "FAILED: " + result.certificate.failure)
@@ -146,7 +147,7 @@ int RunSweep(const std::string& spec_path, const std::string& h_range, const std
     std::cerr << "qsc-synth sweep: " << e.what() << "\n";
     return kUsage;
   }
-  synth::WriteFilesAtomically(out_dir, {{"sweep.json", synth::SweepJson(spec, result)},
+  qsc::runtime::WriteFilesAtomically(out_dir, {{"sweep.json", synth::SweepJson(spec, result)},
                                         {"sweep.svg", synth::SweepSvg(spec, result)}});
   std::cout << "h            H cells  invariant  basin   largest J\n";
   for (const synth::SweepRow& r : result.rows)
@@ -247,7 +248,7 @@ int main(int argc, char** argv) {
   } catch (const synth::UnreadableInput& e) {
     std::cerr << "qsc-synth: " << e.what() << "\n";
     return kUnreadable;
-  } catch (const synth::OutputError& e) {
+  } catch (const qsc::runtime::OutputError& e) {
     std::cerr << "qsc-synth: " << e.what() << "\n";
     return kCannotWrite;
   } catch (const std::bad_alloc&) {

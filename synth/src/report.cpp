@@ -1,11 +1,11 @@
 #include "qsc/synth/report.hpp"
 
-#include <fcntl.h>
-#include <unistd.h>
-
-#include <fstream>
 
 #include <nlohmann/json.hpp>
+
+#include "qsc/runtime/closed_loop.hpp"
+#include "qsc/runtime/report_page.hpp"
+#include "qsc/runtime/svg.hpp"
 
 namespace qsc::synth {
 
@@ -152,83 +152,48 @@ std::string ReportJson(const Spec& spec, const SynthesisResult& result) {
   return report.dump(2) + "\n";
 }
 
-namespace {
-
-// Writes and flushes one file to disk; false on any error.
-bool WriteDurably(const std::filesystem::path& path, const std::string& content) {
-  const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-  if (fd < 0) return false;
-  std::size_t done = 0;
-  while (done < content.size()) {
-    const ssize_t n = ::write(fd, content.data() + done, content.size() - done);
-    if (n <= 0) {
-      ::close(fd);
-      return false;
-    }
-    done += static_cast<std::size_t>(n);
+std::string ReportHtml(const Spec& spec, const SynthesisResult& result) {
+  const ordered_json r = ordered_json::parse(ReportJson(spec, result));
+  const runtime::LinearSystem system = ToRuntimeSystem(spec);
+  std::string body;
+  const bool realizable = result.realizable;
+  body += std::string("<p class=\"") + (realizable ? "ok" : "bad") + "\">" +
+          (realizable ? "Realizable: every J cell is in the basin." : "Unrealizable: " +
+                                                                       std::to_string(result.sets.j_cells_outside_basin) +
+                                                                       " J cells are outside the basin.") +
+          "</p>\n";
+  const Certificate& c = result.certificate;
+  body += !result.certificate_checked ? std::string("<p>Certificate: not run.</p>\n")
+          : c.ok ? "<p class=\"ok\">Certificate: the table was re-checked independently (" +
+                       std::to_string(c.linear_programs) + " exact LPs over " + std::to_string(c.candidates) +
+                       " candidate cells) and holds.</p>\n"
+                 : "<p class=\"bad\">Certificate FAILED: " + runtime::XmlEscape(c.failure) + "</p>\n";
+  auto text = [](const ordered_json& j) { return j.is_string() ? j.get<std::string>() : j.dump(); };
+  std::vector<std::pair<std::string, std::string>> rows;
+  for (const char* block : {"abstraction", "sets", "invariant", "basin", "controller", "timing"})
+    for (const auto& [key, value] : r[block].items()) rows.emplace_back(std::string(block) + "." + key, text(value));
+  body += "<h2>Figures</h2>\n";
+  // Closed-loop trajectories of the emitted table from the corners of J and a few more states.
+  runtime::SimulationOptions options;
+  options.trials = 12;
+  const runtime::SimulationResult simulation = runtime::Simulate(system, result.table, options);
+  const std::size_t n = spec.n();
+  for (std::size_t axis = 0; axis + 1 < std::max<std::size_t>(n, 2) && axis < 3; ++axis) {
+    runtime::CellMapOptions map;
+    map.x_axis = axis;
+    map.y_axis = axis + 1;
+    map.title = n <= 2 ? "Controller cells: invariant set and worst-case steps"
+                       : "Slice through the origin: x" + std::to_string(axis + 1) + " and x" + std::to_string(axis + 2);
+    if (n == 1) map.y_axis = 0;
+    body += "<figure>" + runtime::CellMapSvg(system, result.table, map, simulation.trajectories) + "</figure>\n";
   }
-  const bool synced = ::fsync(fd) == 0;
-  return ::close(fd) == 0 && synced;
-}
-
-}  // namespace
-
-void WriteFilesAtomically(const std::filesystem::path& dir,
-                          const std::vector<std::pair<std::string, std::string>>& files) {
-  namespace fs = std::filesystem;
-  std::error_code error;
-  fs::create_directories(dir, error);
-  if (error || !fs::is_directory(dir))
-    throw OutputError("cannot create output directory " + dir.string() +
-                      (error ? ": " + error.message() : std::string()));
-  for (const auto& [name, content] : files) {
-    const fs::path target = dir / name;
-    if (fs::exists(fs::symlink_status(target)) && !fs::is_regular_file(fs::symlink_status(target)))
-      throw OutputError("cannot write " + target.string() + ": exists and is not a regular file");
-  }
-  const std::string suffix = "." + std::to_string(::getpid());
-  std::vector<fs::path> temporaries, backups(files.size()), placed;
-  auto roll_back = [&] {
-    for (const fs::path& p : placed) fs::remove(p, error);
-    for (std::size_t i = 0; i < files.size(); ++i)
-      if (!backups[i].empty()) fs::rename(backups[i], dir / files[i].first, error);
-    for (const fs::path& t : temporaries) fs::remove(t, error);
-  };
-  for (const auto& [name, content] : files) {
-    temporaries.push_back(dir / ("." + name + ".tmp" + suffix));
-    if (!WriteDurably(temporaries.back(), content)) {
-      roll_back();
-      throw OutputError("cannot write " + (dir / name).string());
-    }
-  }
-  // Existing outputs step aside first, so a failure part-way can put every one of them back.
-  for (std::size_t i = 0; i < files.size(); ++i) {
-    const fs::path target = dir / files[i].first;
-    if (!fs::exists(target)) continue;
-    const fs::path backup = dir / ("." + files[i].first + ".old" + suffix);
-    fs::rename(target, backup, error);
-    if (error) {
-      roll_back();
-      throw OutputError("cannot replace " + target.string() + ": " + error.message());
-    }
-    backups[i] = backup;
-  }
-  for (std::size_t i = 0; i < files.size(); ++i) {
-    const fs::path target = dir / files[i].first;
-    fs::rename(temporaries[i], target, error);
-    if (error) {
-      roll_back();
-      throw OutputError("cannot write " + target.string() + ": " + error.message());
-    }
-    placed.push_back(target);
-  }
-  for (const fs::path& b : backups)
-    if (!b.empty()) fs::remove(b, error);
-  const int dir_fd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
-  if (dir_fd >= 0) {
-    ::fsync(dir_fd);
-    ::close(dir_fd);
-  }
+  body += "<h2>Numbers (report.json)</h2>\n" + runtime::HtmlTable(rows);
+  std::vector<std::pair<std::string, std::string>> theory;
+  for (const auto& [key, value] : r["theory"].items())
+    theory.emplace_back(key, value.is_object() && value.contains("exact") ? text(value["exact"]) : text(value));
+  body += "<h2>Theory (DESIGN.md §5)</h2>\n" + runtime::HtmlTable(theory);
+  return runtime::HtmlPage("qsc synthesis report: " + (spec.name.empty() ? std::string("(unnamed spec)") : spec.name),
+                           body);
 }
 
 }  // namespace qsc::synth

@@ -11,6 +11,26 @@ double SecondsSince(std::chrono::steady_clock::time_point start) {
 
 }  // namespace
 
+runtime::LinearSystem ToRuntimeSystem(const Spec& spec) {
+  auto vector = [](const RationalVector& v) {
+    std::vector<double> d;
+    for (const Rational& x : v) d.push_back(ToDouble(x));
+    return d;
+  };
+  auto box = [&](const Box& b) { return runtime::BoxD{vector(b.lower), vector(b.upper)}; };
+  runtime::LinearSystem s;
+  s.name = spec.name;
+  for (const auto& row : spec.A) s.A.push_back(vector(row));
+  for (const auto& row : spec.B) s.B.push_back(vector(row));
+  if (spec.disturbance) s.W = box(*spec.disturbance);
+  s.step = vector(spec.step);
+  s.offset = vector(spec.offset);
+  s.K = box(spec.K);
+  s.H = box(spec.H);
+  s.J = box(spec.J);
+  return s;
+}
+
 CellSet CellsOf(const Grid& grid, const CellRange& range) {
   CellSet set(grid.size(), 0);
   for (std::uint32_t c = 0; c < grid.size(); ++c) set[c] = range.Contains(grid.Index(c));

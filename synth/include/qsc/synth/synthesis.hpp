@@ -4,6 +4,7 @@
 #include <functional>
 #include <string>
 
+#include "qsc/runtime/system.hpp"
 #include "qsc/runtime/table.hpp"
 #include "qsc/synth/abstraction.hpp"
 #include "qsc/synth/certify.hpp"
@@ -51,6 +52,9 @@ struct SynthesisResult {
 };
 
 SynthesisResult Synthesize(const Spec& spec, const SynthesisOptions& options = {});
+
+/// The spec's system in double precision, as the runtime simulates it.
+runtime::LinearSystem ToRuntimeSystem(const Spec& spec);
 
 /// The H cells of the K grid as a set.
 CellSet CellsOf(const Grid& grid, const CellRange& range);

@@ -1,0 +1,13 @@
+#pragma once
+/// simulation.json and simulation.html for `qsc-run simulate`.
+
+#include <string>
+
+#include "qsc/runtime/closed_loop.hpp"
+
+namespace qsc::runtime {
+
+std::string SimulationJson(const LinearSystem& system, const ControllerTable& table, const SimulationResult& result);
+std::string SimulationHtml(const LinearSystem& system, const ControllerTable& table, const SimulationResult& result);
+
+}  // namespace qsc::runtime

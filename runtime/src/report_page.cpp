@@ -1,0 +1,109 @@
+#include "qsc/runtime/report_page.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+#include "qsc/runtime/quantizer.hpp"
+#include "qsc/runtime/svg.hpp"
+
+namespace qsc::runtime {
+
+std::string HtmlPage(const std::string& title, const std::string& body) {
+  return "<!DOCTYPE html>\n<html xmlns=\"http://www.w3.org/1999/xhtml\" lang=\"en\">\n<head>\n<meta charset=\"utf-8\"/>\n"
+         "<title>" + XmlEscape(title) + "</title>\n<style>\n"
+         "body { font-family: sans-serif; margin: 2em; color: #222; max-width: 1200px; }\n"
+         "table { border-collapse: collapse; margin: 0.5em 0 1.5em 0; }\n"
+         "td, th { border: 1px solid #ccc; padding: 0.25em 0.7em; text-align: left; }\n"
+         ".ok { color: #1a7f37; font-weight: bold; } .bad { color: #c62828; font-weight: bold; }\n"
+         "figure { display: inline-block; margin: 0 1em 1em 0; vertical-align: top; }\n"
+         "</style>\n</head>\n<body>\n<h1>" + XmlEscape(title) + "</h1>\n" + body + "</body>\n</html>\n";
+}
+
+std::string HtmlTable(const std::vector<std::pair<std::string, std::string>>& rows) {
+  std::string html = "<table>\n";
+  for (const auto& [key, value] : rows) html += "<tr><th>" + XmlEscape(key) + "</th><td>" + XmlEscape(value) + "</td></tr>\n";
+  return html + "</table>\n";
+}
+
+namespace {
+
+std::string StepsColour(std::uint32_t steps, std::uint32_t max_steps) {
+  const double t = max_steps == 0 ? 0.0 : static_cast<double>(steps) / max_steps;
+  const int g = static_cast<int>(220 - 160 * t), b = static_cast<int>(120 - 100 * t);
+  std::ostringstream c;
+  c << "rgb(250," << g << "," << std::max(b, 0) << ")";
+  return c.str();
+}
+
+}  // namespace
+
+std::string CellMapSvg(const LinearSystem& system, const ControllerTable& table, const CellMapOptions& options,
+                       const std::vector<Trajectory>& trajectories) {
+  const std::size_t n = system.n();
+  const std::size_t xa = options.x_axis, ya = n > 1 ? options.y_axis : options.x_axis;
+  const Quantizer quantizer(table.step, table.offset);
+  std::vector<std::int64_t> slice = options.slice;
+  if (slice.empty()) slice = quantizer.Cell(std::vector<double>(n, 0.0));
+  // The plane shows the K box; one row when n = 1.
+  const double x0 = system.K.lower[xa], x1 = system.K.upper[xa];
+  const double y0 = n > 1 ? system.K.lower[ya] : -table.step[xa] / 2, y1 = n > 1 ? system.K.upper[ya] : table.step[xa] / 2;
+  const double size = options.size, margin = 50;
+  const double scale = (size - 2 * margin) / std::max(x1 - x0, y1 - y0);
+  const double width = std::max((x1 - x0) * scale + 2 * margin, 560.0), height = (y1 - y0) * scale + 2 * margin + 50;
+  auto px = [&](double x) { return margin + (x - x0) * scale; };
+  auto py = [&](double y) { return margin + (y1 - y) * scale; };
+
+  std::uint32_t max_steps = 0;
+  for (const TableEntry& e : table.entries) max_steps = std::max(max_steps, e.steps.value_or(0));
+  std::ostringstream svg;
+  svg << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << width << "\" height=\"" << height << "\" viewBox=\"0 0 "
+      << width << " " << height << "\" font-family=\"sans-serif\" font-size=\"12\">\n<rect width=\"" << width
+      << "\" height=\"" << height << "\" fill=\"white\"/>\n<text x=\"" << width / 2
+      << "\" y=\"20\" text-anchor=\"middle\" font-size=\"14\">" << XmlEscape(options.title) << "</text>\n"
+      << "<rect x=\"" << px(x0) << "\" y=\"" << py(y1) << "\" width=\"" << (x1 - x0) * scale << "\" height=\""
+      << (y1 - y0) * scale << "\" fill=\"#eeeeee\"/>\n";
+  for (std::size_t e = 0; e < table.entries.size(); ++e) {
+    const TableEntry& entry = table.entries[e];
+    bool on_plane = true;
+    for (std::size_t i = 0; i < n; ++i)
+      if (i != xa && i != ya && entry.cell[i] != slice[i]) on_plane = false;
+    if (!on_plane) continue;
+    const std::string colour = !entry.steps ? "#b39ddb" : *entry.steps == 0 ? "#7fc97f" : StepsColour(*entry.steps, max_steps);
+    const double cx = table.offset[xa] + entry.cell[xa] * table.step[xa];
+    const double cy = n > 1 ? table.offset[ya] + entry.cell[ya] * table.step[ya] : 0.0;
+    const double hx = table.step[xa] / 2, hy = n > 1 ? table.step[ya] / 2 : table.step[xa] / 2;
+    svg << "<rect x=\"" << px(cx - hx) << "\" y=\"" << py(cy + hy) << "\" width=\"" << 2 * hx * scale << "\" height=\""
+        << 2 * hy * scale << "\" fill=\"" << colour << "\" stroke=\"white\" stroke-width=\"0.3\"><title>cell ["
+        << entry.cell[0];
+    for (std::size_t i = 1; i < n; ++i) svg << ", " << entry.cell[i];
+    svg << "]: input " << entry.input << ", steps " << (entry.steps ? std::to_string(*entry.steps) : "unbounded")
+        << "</title></rect>\n";
+  }
+  auto outline = [&](const BoxD& box, const char* colour, const char* label) {
+    const double by0 = n > 1 ? box.lower[ya] : y0, by1 = n > 1 ? box.upper[ya] : y1;
+    svg << "<rect x=\"" << px(box.lower[xa]) << "\" y=\"" << py(by1) << "\" width=\"" << (box.upper[xa] - box.lower[xa]) * scale
+        << "\" height=\"" << (by1 - by0) * scale << "\" fill=\"none\" stroke=\"" << colour
+        << "\" stroke-width=\"2\"/>\n<text x=\"" << px(box.upper[xa]) - 4 << "\" y=\"" << py(by1) + 14
+        << "\" text-anchor=\"end\" fill=\"" << colour << "\">" << label << "</text>\n";
+  };
+  outline(system.K, "#333333", "K");
+  outline(system.J, "#1f77b4", "J");
+  outline(system.H, "#2e7d32", "H");
+  for (const Trajectory& t : trajectories) {
+    if (t.empty()) continue;
+    svg << "<polyline fill=\"none\" stroke=\"#000000\" stroke-opacity=\"0.7\" stroke-width=\"1.2\" points=\"";
+    for (const auto& x : t) svg << px(x[xa]) << "," << py(n > 1 ? x[ya] : 0.0) << " ";
+    svg << "\"/>\n<circle cx=\"" << px(t.front()[xa]) << "\" cy=\"" << py(n > 1 ? t.front()[ya] : 0.0)
+        << "\" r=\"3\" fill=\"#000000\"/>\n";
+  }
+  const double legend = py(y0) + 22;
+  svg << "<text x=\"" << margin << "\" y=\"" << legend << "\">x" << xa + 1 << " horizontal"
+      << (n > 1 ? ", x" + std::to_string(ya + 1) + " vertical" : std::string())
+      << "; dots: initial states of closed-loop runs.</text>\n<text x=\"" << margin << "\" y=\"" << legend + 16
+      << "\">Green: steps 0 (stays in H); yellow to red: steps 1.." << max_steps
+      << "; purple: unbounded; grey: outside the basin.</text>\n</svg>\n";
+  return svg.str();
+}
+
+}  // namespace qsc::runtime
