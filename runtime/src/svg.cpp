@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <sstream>
+#include <tuple>
 
 namespace qsc::runtime {
 
@@ -60,6 +61,7 @@ std::string LinePlot(const PlotOptions& options, const std::vector<PlotSeries>& 
       extend(y, y_lo, y_hi);
     }
   for (const PlotMarker& m : options.markers) m.vertical ? extend(m.value, x_lo, x_hi) : extend(m.value, y_lo, y_hi);
+  if (options.x_range) std::tie(x_lo, x_hi) = *options.x_range;
   if (!(x_lo <= x_hi)) x_lo = 0, x_hi = 1;
   if (!(y_lo <= y_hi)) y_lo = 0, y_hi = 1;
   if (x_hi - x_lo < 1e-12) x_lo -= 0.5, x_hi += 0.5;

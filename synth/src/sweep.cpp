@@ -125,6 +125,7 @@ std::string SweepSvg(const Spec& spec, const SweepResult& result) {
     if (r.largest_j) largest_j.points.emplace_back(ToDouble(r.h), ToDouble(*r.largest_j));
     if (r.h_invariant) invariant.points.emplace_back(ToDouble(r.h), ToDouble(r.h));
   }
+  if (!result.rows.empty()) options.x_range = {ToDouble(result.rows.front().h), ToDouble(result.rows.back().h)};
   if (result.theory.h_star) options.markers.push_back({"theory: h* = (μ + ΔS)/2", ToDouble(*result.theory.h_star)});
   if (result.smallest_invariant_h)
     options.markers.push_back({"engine: smallest invariant H_h", ToDouble(*result.smallest_invariant_h), true, "#2ca02c"});

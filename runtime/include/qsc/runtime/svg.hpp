@@ -1,6 +1,7 @@
 #pragma once
 /// A small SVG plot writer shared by every report: line/marker series on linear axes.
 
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -26,6 +27,7 @@ struct PlotOptions {
   std::string title, x_label, y_label;
   int width = 640, height = 400;
   std::vector<PlotMarker> markers;
+  std::optional<std::pair<double, double>> x_range;  // default: fit the data
 };
 
 /// A self-contained `<svg>` element (no scripts, no external references).
