@@ -7,14 +7,17 @@ add_library(qsc_runtime
   src/report_page.cpp
   src/simulation_report.cpp
   src/table.cpp
-  src/table_binary.cpp)
+  src/table_binary.cpp
+  src/friction/models.cpp
+  src/friction/tracking.cpp
+  src/friction/experiment.cpp)
 add_library(qsc::runtime ALIAS qsc_runtime)
 set_target_properties(qsc_runtime PROPERTIES EXPORT_NAME runtime)
 target_compile_features(qsc_runtime PUBLIC cxx_std_20)
 target_include_directories(qsc_runtime PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(qsc_runtime PRIVATE nlohmann_json::nlohmann_json)
+target_link_libraries(qsc_runtime PUBLIC Eigen3::Eigen PRIVATE nlohmann_json::nlohmann_json)
 target_compile_options(qsc_runtime PRIVATE -Wall -Wextra)
 
 install(TARGETS qsc_runtime EXPORT qscTargets

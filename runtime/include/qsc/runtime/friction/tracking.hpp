@@ -1,0 +1,87 @@
+#pragma once
+/// The friction-identifying tracking loop of Makkar et al. for Euler–Lagrange systems
+/// M(q) q̈ + V_m(q, q̇) q̇ + G(q) + f(q̇) = τ, with the paper's comparison controllers.
+/// Real-time shaped: Configure() allocates, Update() neither allocates nor throws.
+
+#include <Eigen/Dense>
+
+namespace qsc::runtime::friction {
+
+/// M(q), V_m(q, q̇), G(q) of the plant (known to the controller; friction is not).
+class EulerLagrangeModel {
+ public:
+  virtual ~EulerLagrangeModel() = default;
+  virtual int dof() const = 0;
+  virtual void Inertia(const Eigen::VectorXd& q, Eigen::MatrixXd& M) const = 0;
+  virtual void Coriolis(const Eigen::VectorXd& q, const Eigen::VectorXd& qd, Eigen::MatrixXd& Vm) const = 0;
+  virtual void Gravity(const Eigen::VectorXd& q, Eigen::VectorXd& G) const = 0;
+};
+
+/// The rotor testbed: one DOF, M = I_m + m a²/2, no Coriolis or gravity terms.
+class RotorModel final : public EulerLagrangeModel {
+ public:
+  RotorModel(double motor_inertia, double disk_mass, double disk_radius)
+      : inertia_(motor_inertia + 0.5 * disk_mass * disk_radius * disk_radius) {}
+  double inertia() const { return inertia_; }
+  int dof() const override { return 1; }
+  void Inertia(const Eigen::VectorXd&, Eigen::MatrixXd& M) const override { M(0, 0) = inertia_; }
+  void Coriolis(const Eigen::VectorXd&, const Eigen::VectorXd&, Eigen::MatrixXd& Vm) const override { Vm(0, 0) = 0; }
+  void Gravity(const Eigen::VectorXd&, Eigen::VectorXd& G) const override { G(0) = 0; }
+
+ private:
+  double inertia_;
+};
+
+/// q_d(t) with its first two derivatives.
+class DesiredTrajectory {
+ public:
+  virtual ~DesiredTrajectory() = default;
+  virtual void At(double t, Eigen::VectorXd& q, Eigen::VectorXd& qd, Eigen::VectorXd& qdd) const = 0;
+};
+
+/// (41): q_d(t) = 11.25 atan(3 sin(0.5 t)) (1 − exp(−0.01 t³)) degrees, returned in radians.
+class PaperTrajectory final : public DesiredTrajectory {
+ public:
+  void At(double t, Eigen::VectorXd& q, Eigen::VectorXd& qd, Eigen::VectorXd& qdd) const override;
+};
+
+enum class ControllerKind {
+  kProposed,    // (8) with the integral feedback μ(t) of (11)
+  kPD,          // (42)
+  kModelBased,  // (43)
+};
+
+struct Gains {
+  double ks = 200, beta = 50, alpha1 = 20, alpha2 = 20;  // proposed (and α's of model-based)
+  double kp = 2500, kd = 50;                              // PD
+  /// Model-based (43): k_c sgn(q̇) + k_v q̇ + k_s q. The k_s q term is implemented as written in the
+  /// paper but defaults to 0: a static-friction force proportional to position has no physical
+  /// basis (it acts as an extra proportional gain on q, not on the error).
+  double kc = 0, kv = 0, k_static = 0;
+};
+
+class TrackingController {
+ public:
+  /// Allocates every buffer; the model and trajectory must outlive the controller.
+  void Configure(ControllerKind kind, const Gains& gains, const EulerLagrangeModel& model,
+                 const DesiredTrajectory& trajectory, double sample_period);
+  /// τ at sample time t from the measured (quantized) position; velocity by backward difference.
+  const Eigen::VectorXd& Update(double t, const Eigen::VectorXd& q_measured) noexcept;
+
+  const Eigen::VectorXd& mu() const { return mu_; }
+  const Eigen::VectorXd& velocity() const { return qd_; }
+  const Eigen::VectorXd& error() const { return e1_; }
+
+ private:
+  ControllerKind kind_ = ControllerKind::kProposed;
+  Gains gains_;
+  const EulerLagrangeModel* model_ = nullptr;
+  const DesiredTrajectory* trajectory_ = nullptr;
+  double period_ = 1e-3;
+  long samples_ = 0;
+  Eigen::VectorXd q_prev_, qd_, q_des_, qd_des_, qdd_des_, e1_, e1_dot_, e2_, e2_initial_, integrand_prev_, integral_, mu_,
+      tau_, gravity_, work_;
+  Eigen::MatrixXd inertia_, coriolis_;
+};
+
+}  // namespace qsc::runtime::friction
