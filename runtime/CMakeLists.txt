@@ -10,7 +10,8 @@ add_library(qsc_runtime
   src/table_binary.cpp
   src/friction/models.cpp
   src/friction/tracking.cpp
-  src/friction/experiment.cpp)
+  src/friction/experiment.cpp
+  src/friction/testbed.cpp)
 add_library(qsc::runtime ALIAS qsc_runtime)
 set_target_properties(qsc_runtime PROPERTIES EXPORT_NAME runtime)
 target_compile_features(qsc_runtime PUBLIC cxx_std_20)

@@ -13,7 +13,7 @@ TEST(XmlEscape, EscapesMarkup) { EXPECT_EQ(XmlEscape("a<b & \"c\">"), "a&lt;b &a
 
 // The plot is well-formed XML by xmllint, with labels escaped, for ordinary and degenerate data.
 TEST(LinePlot, IsWellFormedSvg) {
-  PlotOptions options{"title <&>", "x \"label\"", "y", 640, 400, {{"marker & co", 0.5, true}}};
+  PlotOptions options{"title <&>", "x \"label\"", "y", 640, 400, {{"marker & co", 0.5, true}}, {}};
   const std::vector<std::vector<PlotSeries>> cases = {
       {{"a", {{0, 1}, {1, 2}, {2, 0.5}}}, {"b <2>", {{0.5, 1.5}}, "#ff0000", false, true}},
       {{"single point", {{3, 3}}}},

@@ -1,10 +1,12 @@
 // qsc-run: argument parsing and exit codes only; the work is in qsc::runtime.
 
 #include <CLI/CLI.hpp>
+#include <chrono>
 #include <iostream>
 
 #include "qsc/runtime/atomic_write.hpp"
 #include "qsc/runtime/closed_loop.hpp"
+#include "qsc/runtime/friction/testbed.hpp"
 #include "qsc/runtime/simulation_report.hpp"
 #include "qsc/runtime/table_binary.hpp"
 
@@ -40,6 +42,64 @@ int RunSimulate(const std::string& spec_path, const std::string& controller_path
   return result.violations == 0 ? kOk : kViolation;
 }
 
+int RunFriction(const std::string& config_path, int experiment, const std::string& out_dir, bool bench) {
+  namespace fr = runtime::friction;
+  fr::TestbedConfig config;
+  try {
+    if (!config_path.empty()) config = fr::ReadTestbedConfig(config_path);
+  } catch (const fr::ConfigError& e) {
+    std::cerr << "qsc-run friction: " << config_path << ": " << e.what() << "\n";
+    return std::string(e.what()).rfind("cannot open", 0) == 0 ? kUnreadable : kInvalid;
+  }
+  if (bench) {
+    // Cost of one controller update, and of one simulated second (1000 samples with the plant).
+    const fr::RotorModel model(config.plant.motor_inertia, config.plant.disk_mass, config.plant.disk_radius);
+    const fr::PaperTrajectory trajectory;
+    fr::TrackingController controller;
+    controller.Configure(fr::ControllerKind::kProposed, config.gains, model, trajectory, 1.0 / config.loop.sample_rate);
+    Eigen::VectorXd q(1);
+    const long calls = 2000000;
+    double sink = 0;
+    const auto start = std::chrono::steady_clock::now();
+    for (long k = 0; k < calls; ++k) {
+      q(0) = 1e-5 * static_cast<double>(k % 1000);
+      sink += controller.Update(static_cast<double>(k) * 1e-3, q)(0);
+    }
+    const double update_ns =
+        std::chrono::duration<double, std::nano>(std::chrono::steady_clock::now() - start).count() / calls;
+    fr::LoopConfig loop = config.loop;
+    loop.duration = 40;
+    const auto sim_start = std::chrono::steady_clock::now();
+    const fr::TrackingRun run = fr::Simulate(config.plant, loop, fr::ControllerKind::kProposed, config.gains);
+    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - sim_start).count();
+    std::cout << "update: " << update_ns << " ns per call (" << calls << " calls; checksum " << sink << ")\n"
+              << "simulation: " << seconds / loop.duration * 1e3 << " ms per simulated second (" << seconds
+              << " s for a 40 s run with " << loop.substeps << " RK4 substeps per sample; RMS error "
+              << run.rms_error_deg << " deg)\n";
+    return kOk;
+  }
+  const fr::TestbedResults results = fr::RunExperiments(config, experiment);
+  std::vector<std::pair<std::string, std::string>> files = fr::TimeSeriesCsv(results);
+  files.emplace_back("results.json", fr::ResultsJson(config, results));
+  files.emplace_back("report.html", fr::ReportHtml(config, results));
+  runtime::WriteFilesAtomically(out_dir, files);
+  auto line = [](const char* name, const fr::ControllerRuns& r) {
+    std::cout << name << ": RMS error [deg] PD " << r.pd.rms_error_deg << ", model-based " << r.model_based.rms_error_deg
+              << ", proposed " << r.proposed.rms_error_deg << " (PD/proposed " << r.pd.rms_error_deg / r.proposed.rms_error_deg
+              << ", model-based/proposed " << r.model_based.rms_error_deg / r.proposed.rms_error_deg
+              << "); RMS torque PD " << r.pd.rms_torque << ", proposed " << r.proposed.rms_torque
+              << "; identification RMS(mu - f)/RMS(f) = " << r.proposed.rms_mu_minus_f / r.proposed.rms_f << "\n";
+  };
+  if (results.ran.count(1)) line("experiment 1", results.exp1);
+  if (results.ran.count(2)) line("experiment 2", results.exp2);
+  if (results.ran.count(4)) {
+    std::cout << "experiment 4: gamma fit";
+    for (double g : results.fit.gamma) std::cout << " " << g;
+    std::cout << ", RMS residual " << results.fit.rms_residual << "\n";
+  }
+  return kOk;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -55,8 +115,17 @@ int main(int argc, char** argv) {
   simulate->add_option("--steps", options.steps, "Steps per run (0: certified max steps + 20)");
   simulate->add_option("--seed", options.seed, "Random seed");
   simulate->add_option("-o,--output", out_dir, "Output directory (simulation.json, simulation.html)")->required();
+  std::string friction_config;
+  int experiment = 0;
+  bool bench = false;
+  CLI::App* friction = app.add_subcommand("friction", "The friction-identifying tracking loop: the paper's experiments");
+  friction->add_option("--config", friction_config, "Testbed config (e.g. specs/rotor_testbed.json; default: built-in)");
+  friction->add_option("--experiment", experiment, "1..4, 0 = all")->check(CLI::Range(0, 4));
+  friction->add_option("-o,--output", out_dir, "Output directory (results.json, CSV, report.html)");
+  friction->add_flag("--bench", bench, "Time one controller update and one simulated second");
   try {
     app.parse(argc, argv);
+    if (friction->parsed() && !bench && out_dir.empty()) throw CLI::RequiredError("--output");
   } catch (const CLI::CallForHelp& e) {
     return app.exit(e);
   } catch (const CLI::CallForAllHelp& e) {
@@ -67,6 +136,7 @@ int main(int argc, char** argv) {
   }
   try {
     if (simulate->parsed()) return RunSimulate(spec_path, controller_path, options, out_dir);
+    if (friction->parsed()) return RunFriction(friction_config, experiment, out_dir, bench);
   } catch (const runtime::TableUnreadable& e) {
     std::cerr << "qsc-run: " << e.what() << "\n";
     return kUnreadable;

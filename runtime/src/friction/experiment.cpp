@@ -59,7 +59,7 @@ double Rms(const std::vector<double>& x, std::size_t from) {
 
 }  // namespace
 
-Run Simulate(const PlantConfig& plant_config, const LoopConfig& loop, ControllerKind kind, const Gains& gains) {
+TrackingRun Simulate(const PlantConfig& plant_config, const LoopConfig& loop, ControllerKind kind, const Gains& gains) {
   const Plant plant(plant_config);
   const RotorModel model(plant_config.motor_inertia, plant_config.disk_mass, plant_config.disk_radius);
   const PaperTrajectory trajectory;
@@ -68,7 +68,7 @@ Run Simulate(const PlantConfig& plant_config, const LoopConfig& loop, Controller
   controller.Configure(kind, gains, model, trajectory, period);
   const double resolution = 2 * M_PI / loop.counts_per_revolution;
   const long samples = std::lround(loop.duration * loop.sample_rate);
-  Run run;
+  TrackingRun run;
   for (std::vector<double>* v : {&run.t, &run.q_deg, &run.q_desired_deg, &run.error_deg, &run.tau, &run.mu,
                                  &run.velocity_measured, &run.velocity, &run.friction})
     v->reserve(static_cast<std::size_t>(samples));

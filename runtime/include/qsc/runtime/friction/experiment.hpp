@@ -32,13 +32,13 @@ struct LoopConfig {
   double identification_from = 10;  // friction identification is judged on [from, duration]
 };
 
-struct Run {
+struct TrackingRun {
   std::vector<double> t, q_deg, q_desired_deg, error_deg, tau, mu, velocity_measured, velocity, friction;
   double rms_error_deg = 0, max_error_deg = 0, rms_torque = 0;
   double rms_mu_minus_f = 0, rms_f = 0;  // over t >= identification_from
 };
 
 /// One closed-loop run from rest.
-Run Simulate(const PlantConfig& plant, const LoopConfig& loop, ControllerKind kind, const Gains& gains);
+TrackingRun Simulate(const PlantConfig& plant, const LoopConfig& loop, ControllerKind kind, const Gains& gains);
 
 }  // namespace qsc::runtime::friction

@@ -1,0 +1,211 @@
+// The friction-identifying tracking loop: models, controller, plant simulation, experiments.
+
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cmath>
+#include <cstdlib>
+#include <new>
+
+#include "qsc/runtime/friction/experiment.hpp"
+#include "qsc/runtime/friction/models.hpp"
+#include "qsc/runtime/friction/testbed.hpp"
+#include "qsc/runtime/friction/tracking.hpp"
+
+// Counts heap allocations in this test binary, to check that Update() allocates nothing.
+static std::atomic<long> g_allocations{0};
+void* operator new(std::size_t size) {
+  ++g_allocations;
+  if (void* p = std::malloc(size ? size : 1)) return p;
+  throw std::bad_alloc();
+}
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+
+namespace qsc::runtime::friction {
+namespace {
+
+const std::array<double, 6> kNoLoad{5, 100, 10, 32, 200, 10};
+
+TEST(MakkarFriction, DerivativesMatchFiniteDifferences) {
+  const MakkarFriction f{kNoLoad};
+  for (double v : {-0.3, -0.02, -1e-3, 0.0, 4e-4, 0.01, 0.05, 0.2}) {
+    const double h = 1e-7;
+    EXPECT_NEAR(f.Derivative(v), (f.Force(v + h) - f.Force(v - h)) / (2 * h), 1e-4 * (1 + std::abs(f.Derivative(v))));
+    const auto grad = f.GammaGradient(v);
+    for (int i = 0; i < 6; ++i) {
+      MakkarFriction up = f, down = f;
+      const double step = 1e-6 * f.gamma[i];
+      up.gamma[i] += step;
+      down.gamma[i] -= step;
+      EXPECT_NEAR(grad[i], (up.Force(v) - down.Force(v)) / (2 * step), 1e-5 * (1 + std::abs(grad[i])));
+    }
+  }
+  EXPECT_DOUBLE_EQ(f.Force(0.1), -f.Force(-0.1));  // symmetric about the origin
+}
+
+TEST(LuGreFriction, SteadyStateIsTheStribeckCurve) {
+  const LuGreFriction f;
+  for (double v : {-0.2, -0.01, 0.003, 0.05}) {
+    const double z = (f.SteadyForce(v) - f.sigma2 * v) / f.sigma0;  // ż = 0: z = sgn(v) g(v) / σ0
+    EXPECT_NEAR(f.BristleRate(v, z), 0.0, 1e-12);
+    EXPECT_NEAR(f.Force(v, z), f.SteadyForce(v), 1e-9);
+  }
+  EXPECT_NEAR(f.SteadyForce(1e-9), f.stiction, 1e-3);
+}
+
+TEST(PaperTrajectory, DerivativesMatchFiniteDifferences) {
+  const PaperTrajectory trajectory;
+  Eigen::VectorXd q(1), qd(1), qdd(1), qa(1), qb(1), unused(1);
+  for (double t : {0.5, 3.0, 7.25, 20.0, 39.0}) {
+    const double h = 1e-5;
+    trajectory.At(t, q, qd, qdd);
+    trajectory.At(t + h, qa, unused, unused);
+    trajectory.At(t - h, qb, unused, unused);
+    EXPECT_NEAR(qd(0), (qa(0) - qb(0)) / (2 * h), 1e-7);
+    EXPECT_NEAR(qdd(0), (qa(0) - 2 * q(0) + qb(0)) / (h * h), 1e-3);
+  }
+  trajectory.At(20, q, qd, qdd);
+  EXPECT_LT(std::abs(q(0)), 11.25 * std::atan(3.0) * M_PI / 180 + 1e-12);
+}
+
+TEST(TrackingController, UpdateAllocatesNothing) {
+  const RotorModel model(0.255, 3.175, 0.25527);
+  const PaperTrajectory trajectory;
+  for (ControllerKind kind : {ControllerKind::kProposed, ControllerKind::kPD, ControllerKind::kModelBased}) {
+    TrackingController controller;
+    controller.Configure(kind, Gains{}, model, trajectory, 1e-3);
+    Eigen::VectorXd q(1);
+    const long before = g_allocations.load();
+    double sum = 0;
+    for (int k = 0; k < 5000; ++k) {
+      q(0) = 1e-4 * std::sin(k * 1e-3);
+      sum += controller.Update(k * 1e-3, q)(0);
+    }
+    EXPECT_EQ(g_allocations.load(), before);
+    EXPECT_TRUE(std::isfinite(sum));
+  }
+}
+
+// On a recorded run, μ obeys (12): μ̇ = (ks + 1) r + β sgn(e2) with r = ė2 + α2 e2. Integrated over
+// windows of 0.1 s: Δμ = (ks + 1) Δe2 + ∫ (ks + 1) α2 e2 + β sgn(e2), the integral taken here with
+// the rectangle rule (the controller uses the trapezoid) from e2 rebuilt from the measurements.
+TEST(TrackingController, MuFollowsEquation12) {
+  PlantConfig plant;
+  plant.makkar.gamma = kNoLoad;
+  LoopConfig loop;
+  loop.duration = 8;
+  const Gains gains;
+  const PaperTrajectory trajectory;
+  const TrackingRun run = Simulate(plant, loop, ControllerKind::kProposed, gains);
+  std::vector<double> e2(run.t.size());
+  Eigen::VectorXd q(1), qd(1), qdd(1);
+  for (std::size_t k = 0; k < run.t.size(); ++k) {
+    trajectory.At(run.t[k], q, qd, qdd);
+    const double resolution = 2 * M_PI / loop.counts_per_revolution;  // the encoder's reading
+    const double e1 = q(0) - std::round(run.q_deg[k] * M_PI / 180 / resolution) * resolution;
+    e2[k] = (qd(0) - run.velocity_measured[k]) + gains.alpha1 * e1;
+  }
+  const double T = 1e-3, k1 = gains.ks + 1;
+  double error = 0, scale = 0;
+  for (std::size_t start = 1; start + 100 < run.t.size(); start += 100) {
+    double integral = 0;
+    for (std::size_t k = start; k < start + 100; ++k)
+      integral += T * (k1 * gains.alpha2 * e2[k] + gains.beta * (e2[k] > 0 ? 1 : e2[k] < 0 ? -1 : 0));
+    const double expected = k1 * (e2[start + 100] - e2[start]) + integral;
+    const double actual = run.mu[start + 100] - run.mu[start];
+    error += (actual - expected) * (actual - expected);
+    scale += expected * expected;
+  }
+  EXPECT_LT(std::sqrt(error / scale), 0.01);
+}
+
+TEST(Simulate, HalvingTheIntegrationStepChangesTheRmsErrorByLessThanOnePercent) {
+  PlantConfig plant;
+  plant.makkar.gamma = {10, 100, 10, 75, 200, 20};  // the stiffer, loaded friction
+  LoopConfig coarse, fine;
+  coarse.duration = fine.duration = 20;
+  fine.substeps = 2 * coarse.substeps;
+  for (PlantFriction friction : {PlantFriction::kMakkar, PlantFriction::kLuGre}) {
+    plant.friction = friction;
+    const double a = Simulate(plant, coarse, ControllerKind::kProposed, Gains{}).rms_error_deg;
+    const double b = Simulate(plant, fine, ControllerKind::kProposed, Gains{}).rms_error_deg;
+    EXPECT_LT(std::abs(a - b) / b, 0.01);
+  }
+}
+
+TEST(Simulate, MuFollowsAFrictionChangeMidway) {
+  PlantConfig plant;
+  plant.makkar.gamma = kNoLoad;
+  plant.switch_time = 20;
+  plant.makkar_after.gamma = {10, 100, 10, 75, 200, 20};
+  LoopConfig loop;
+  loop.identification_from = 25;  // 5 s after the change
+  const TrackingRun run = Simulate(plant, loop, ControllerKind::kProposed, Gains{});
+  EXPECT_LT(run.rms_mu_minus_f, 0.05 * run.rms_f);
+  EXPECT_GT(run.rms_f, 60);  // really the loaded friction
+}
+
+TEST(Experiments, MeetThePaperTargets) {
+  TestbedConfig config;
+  const TestbedResults r = RunExperiments(config, 0);
+  for (const ControllerRuns* runs : {&r.exp1, &r.exp2}) {
+    EXPECT_GE(runs->pd.rms_error_deg / runs->proposed.rms_error_deg, 30);
+    EXPECT_GE(runs->model_based.rms_error_deg / runs->proposed.rms_error_deg, 3);
+    EXPECT_LE(runs->proposed.rms_torque, 1.1 * runs->pd.rms_torque);
+    EXPECT_LE(runs->proposed.rms_mu_minus_f, 0.05 * runs->proposed.rms_f);
+  }
+  // Experiment 3: the identified net load friction matches the true difference of the models.
+  double error = 0, scale = 0;
+  const MakkarFriction loaded{config.gamma_load}, unloaded{config.plant.makkar};
+  for (std::size_t k = 10000; k < r.net_load_friction.size(); ++k) {
+    const double v = r.exp2.proposed.velocity[k];
+    const double truth = loaded.Force(v) - unloaded.Force(v);
+    error += (r.net_load_friction[k] - truth) * (r.net_load_friction[k] - truth);
+    scale += truth * truth;
+  }
+  EXPECT_LT(std::sqrt(error / scale), 0.1);
+  // Experiment 4: the fitted curve is close to the true one where the run went.
+  EXPECT_LT(r.fit.rms_fit_minus_true, 0.05 * r.exp1.proposed.rms_f);
+}
+
+TEST(Experiments, IdentifiesLuGreFrictionWithoutKnowingIt) {
+  TestbedConfig config;
+  config.plant.friction = PlantFriction::kLuGre;
+  const TrackingRun run = Simulate(config.plant, config.loop, ControllerKind::kProposed, config.gains);
+  EXPECT_LE(run.rms_mu_minus_f, 0.05 * run.rms_f);
+}
+
+TEST(FitMakkarModel, RecoversANoiseFreeCurve) {
+  const MakkarFriction truth{{3, 80, 8, 20, 150, 5}};
+  std::vector<double> v, f;
+  for (double x = -0.3; x <= 0.3; x += 0.0005) {
+    v.push_back(x);
+    f.push_back(truth.Force(x));
+  }
+  const FitResult fit = FitMakkarModel(v, f, {1, 50, 5, 10, 50, 1});
+  EXPECT_LT(fit.rms_residual, 1e-3);
+}
+
+TEST(ParseTestbedConfig, RejectsBadConfigsNamingThePath) {
+  auto message = [](const std::string& text) {
+    try {
+      ParseTestbedConfig(text);
+    } catch (const ConfigError& e) {
+      return std::string(e.what());
+    }
+    return std::string("(accepted)");
+  };
+  EXPECT_EQ(message(R"({"qsc_testbed": 1})"), "(accepted)");
+  EXPECT_NE(message(R"({"qsc_testbed": 1, "plant": {"motor_inertia": -1}})").find("$.plant.motor_inertia"), std::string::npos);
+  EXPECT_NE(message(R"({"qsc_testbed": 1, "loop": {"sample_rate": 0}})").find("$.loop.sample_rate"), std::string::npos);
+  EXPECT_NE(message(R"({"qsc_testbed": 1, "gains": {"kq": 1}})").find("$.gains.kq: unknown key"), std::string::npos);
+  EXPECT_NE(message(R"({"qsc_testbed": 1, "colour": 1})").find("$.colour"), std::string::npos);
+  EXPECT_NE(message(R"({"qsc_testbed": 1, "plant": {"gamma_load": [1, 2]}})").find("$.plant.gamma_load"), std::string::npos);
+  EXPECT_NE(message(R"({"qsc_testbed": 2})").find("$.qsc_testbed"), std::string::npos);
+  EXPECT_NE(message("{").find("malformed JSON"), std::string::npos);
+  EXPECT_NO_THROW(ReadTestbedConfig(std::string(QSC_SOURCE_DIR) + "/specs/rotor_testbed.json"));
+}
+
+}  // namespace
+}  // namespace qsc::runtime::friction
