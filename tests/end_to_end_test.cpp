@@ -48,7 +48,8 @@ const fs::path kSpecs = fs::path(QSC_SOURCE_DIR) / "specs";
 std::vector<fs::path> ShippedSpecs() {
   std::vector<fs::path> specs;
   for (const auto& entry : fs::directory_iterator(kSpecs))
-    if (entry.path().extension() == ".json" && entry.path().stem() != "schema") specs.push_back(entry.path());
+    if (entry.path().extension() == ".json" && nlohmann::json::parse(Slurp(entry.path())).contains("qsc"))
+      specs.push_back(entry.path());  // problem specs, not the schema or the testbed config
   std::sort(specs.begin(), specs.end());
   return specs;
 }
