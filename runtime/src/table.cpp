@@ -58,6 +58,27 @@ std::string Quoted(const std::string& s) { return json(s).dump(); }
 
 }  // namespace
 
+std::uint64_t CellBox::Id(const std::vector<std::int64_t>& cell) const {
+  std::uint64_t id = 0;
+  for (std::size_t i = 0; i < cell.size(); ++i) id = id * extent(i) + static_cast<std::uint64_t>(cell[i] - lower[i]);
+  return id;
+}
+
+CellBox ControllerTable::Bounds() const {
+  const std::size_t n = step.size();
+  CellBox box{std::vector<std::int64_t>(n, 0), std::vector<std::int64_t>(n, -1), 0};
+  if (entries.empty()) return box;
+  box.lower = box.upper = entries.front().cell;
+  for (const TableEntry& e : entries)
+    for (std::size_t i = 0; i < n; ++i) {
+      box.lower[i] = std::min(box.lower[i], e.cell[i]);
+      box.upper[i] = std::max(box.upper[i], e.cell[i]);
+    }
+  box.cells = 1;
+  for (std::size_t i = 0; i < n; ++i) box.cells *= static_cast<std::uint64_t>(box.upper[i] - box.lower[i] + 1);
+  return box;
+}
+
 const TableEntry* ControllerTable::Lookup(const std::vector<std::int64_t>& cell) const {
   auto it = std::lower_bound(entries.begin(), entries.end(), cell,
                              [](const TableEntry& e, const std::vector<std::int64_t>& c) { return e.cell < c; });

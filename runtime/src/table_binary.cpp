@@ -99,30 +99,17 @@ std::string ControllerBinary(const ControllerTable& table) {
       w.Text(table.inputs_exact[u][j]);
       w.Put<double>(table.inputs[u][j]);
     }
-  std::vector<std::int64_t> lower(n, 0), upper(n, -1);
-  if (!table.entries.empty()) {
-    lower = upper = table.entries.front().cell;
-    for (const TableEntry& e : table.entries)
-      for (std::size_t i = 0; i < n; ++i) {
-        lower[i] = std::min(lower[i], e.cell[i]);
-        upper[i] = std::max(upper[i], e.cell[i]);
-      }
-  }
-  for (std::int64_t v : lower) w.Put<std::int64_t>(v);
-  for (std::int64_t v : upper) w.Put<std::int64_t>(v);
-  std::uint64_t box = table.entries.empty() ? 0 : 1;
-  for (std::size_t i = 0; i < n && box; ++i) box *= static_cast<std::uint64_t>(upper[i] - lower[i] + 1);
+  const CellBox bounds = table.Bounds();
+  for (std::int64_t v : bounds.lower) w.Put<std::int64_t>(v);
+  for (std::int64_t v : bounds.upper) w.Put<std::int64_t>(v);
+  const std::uint64_t box = bounds.cells;
   std::uint32_t max_steps = 0;
   for (const TableEntry& e : table.entries) max_steps = std::max(max_steps, e.steps.value_or(0));
   const int width = table.inputs.size() + 2 < 0xFFFF && max_steps < 0xFFFF ? 2 : 4;
   const bool dense = box <= 4 * std::max<std::uint64_t>(table.entries.size(), 1);
   w.Put<std::uint8_t>(dense ? 0 : 1);
   w.Put<std::uint8_t>(static_cast<std::uint8_t>(width));
-  auto linear = [&](const std::vector<std::int64_t>& cell) {
-    std::uint64_t id = 0;
-    for (std::size_t i = 0; i < n; ++i) id = id * static_cast<std::uint64_t>(upper[i] - lower[i] + 1) + (cell[i] - lower[i]);
-    return id;
-  };
+  auto linear = [&](const std::vector<std::int64_t>& cell) { return bounds.Id(cell); };
   auto input_value = [&](const TableEntry& e) { return e.input < 0 ? AllOnes(width) - 1 : static_cast<std::uint64_t>(e.input); };
   auto steps_value = [&](const TableEntry& e) { return e.steps ? *e.steps : AllOnes(width); };
   if (dense) {

@@ -25,17 +25,8 @@ std::string CComment(std::string s) {
 std::string ControllerHeader(const runtime::ControllerTable& table, const std::string& qsct_file) {
   const std::size_t n = table.step.size();
   const std::size_t m = table.inputs.empty() ? 0 : table.inputs[0].size();
-  std::vector<std::int64_t> lower(n, 0), upper(n, -1);
-  if (!table.entries.empty()) {
-    lower = upper = table.entries.front().cell;
-    for (const auto& e : table.entries)
-      for (std::size_t i = 0; i < n; ++i) {
-        lower[i] = std::min(lower[i], e.cell[i]);
-        upper[i] = std::max(upper[i], e.cell[i]);
-      }
-  }
-  std::uint64_t box = table.entries.empty() ? 0 : 1;
-  for (std::size_t i = 0; i < n; ++i) box *= static_cast<std::uint64_t>(std::max<std::int64_t>(0, upper[i] - lower[i] + 1));
+  const runtime::CellBox bounds = table.Bounds();
+  const std::uint64_t box = bounds.cells;
   const bool inline_table = box > 0 && box <= kMaxInlineCells;
 
   std::ostringstream h;
@@ -52,9 +43,9 @@ std::string ControllerHeader(const runtime::ControllerTable& table, const std::s
   h << "};\nstatic const double qsc_offset[QSC_N] = {";
   for (std::size_t i = 0; i < n; ++i) h << (i ? ", " : "") << Double(table.offset[i]);
   h << "};\nstatic const long qsc_lower[QSC_N] = {";
-  for (std::size_t i = 0; i < n; ++i) h << (i ? ", " : "") << lower[i] << "L";
+  for (std::size_t i = 0; i < n; ++i) h << (i ? ", " : "") << bounds.lower[i] << "L";
   h << "};\nstatic const long qsc_extent[QSC_N] = {";
-  for (std::size_t i = 0; i < n; ++i) h << (i ? ", " : "") << std::max<std::int64_t>(0, upper[i] - lower[i] + 1) << "L";
+  for (std::size_t i = 0; i < n; ++i) h << (i ? ", " : "") << bounds.extent(i) << "L";
   h << "};\n/* The alphabet, in table order (exact values in controller.json). */\n"
     << "static const double qsc_alphabet[QSC_INPUTS][QSC_M] = {\n";
   for (std::size_t u = 0; u < table.inputs.size(); ++u) {
@@ -72,11 +63,7 @@ std::string ControllerHeader(const runtime::ControllerTable& table, const std::s
   if (inline_table) {
     h << "static const short qsc_table[" << box << "] = {";
     std::vector<int> values(box, -1);
-    for (const auto& e : table.entries) {
-      std::uint64_t id = 0;
-      for (std::size_t i = 0; i < n; ++i) id = id * static_cast<std::uint64_t>(upper[i] - lower[i] + 1) + (e.cell[i] - lower[i]);
-      values[id] = e.input < 0 ? -2 : e.input;
-    }
+    for (const auto& e : table.entries) values[bounds.Id(e.cell)] = e.input < 0 ? -2 : e.input;
     for (std::uint64_t id = 0; id < box; ++id) h << (id % 32 == 0 ? "\n  " : "") << values[id] << (id + 1 < box ? "," : "");
     h << "\n};\n\nstatic inline int qsc_lookup(const double x[]) {\n"
       << "  const long id = qsc_box_index(x);\n  return id < 0 ? -1 : qsc_table[id];\n}\n";

@@ -332,7 +332,7 @@ std::string ReportHtml(const TestbedConfig& config, const TestbedResults& r) {
                         {"proposed (8)+(11)", Series(runs.proposed.t, runs.proposed.error_deg, 20), green, true, false}}) +
            "</figure>\n";
   };
-  auto table = [](const ControllerRuns& runs) {
+  auto table = [&](const ControllerRuns& runs) {
     auto f = [](double x) {
       std::ostringstream s;
       s.precision(4);
@@ -345,7 +345,7 @@ std::string ReportHtml(const TestbedConfig& config, const TestbedResults& r) {
                                           f(runs.model_based.rms_torque)},
                       {"proposed", f(runs.proposed.rms_error_deg) + " / " + f(runs.proposed.max_error_deg) + " / " +
                                        f(runs.proposed.rms_torque)},
-                      {"identification: RMS(μ − f) / RMS(f), t >= " + f(0) + "…",
+                      {"identification (proposed): RMS(μ − f) / RMS(f) [N·m] over t ≥ " + f(config.loop.identification_from) + " s",
                        f(runs.proposed.rms_mu_minus_f) + " / " + f(runs.proposed.rms_f)}});
   };
   if (r.ran.count(1)) {

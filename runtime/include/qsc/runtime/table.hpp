@@ -17,6 +17,14 @@ struct TableEntry {
   std::optional<std::uint32_t> steps;  // empty: in H from some step on, without a bound
 };
 
+/// The bounding box of a table's cells, numbered row-major (last axis fastest).
+struct CellBox {
+  std::vector<std::int64_t> lower, upper;  // upper < lower on some axis when empty
+  std::uint64_t cells = 0;
+  std::uint64_t extent(std::size_t axis) const { return cells ? static_cast<std::uint64_t>(upper[axis] - lower[axis] + 1) : 0; }
+  std::uint64_t Id(const std::vector<std::int64_t>& cell) const;
+};
+
 struct ControllerTable {
   std::string spec_name;
   std::string objective;
@@ -25,6 +33,8 @@ struct ControllerTable {
   std::vector<std::vector<double>> inputs;
   std::vector<std::vector<std::string>> inputs_exact;
   std::vector<TableEntry> entries;  // sorted by cell (lexicographic), unique
+
+  CellBox Bounds() const;
 
   /// The entry of a cell, or nullptr outside the table's domain.
   const TableEntry* Lookup(const std::vector<std::int64_t>& cell) const;
