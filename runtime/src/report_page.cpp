@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
+#include <optional>
 #include <sstream>
 
 #include "qsc/runtime/quantizer.hpp"
@@ -63,22 +65,47 @@ std::string CellMapSvg(const LinearSystem& system, const ControllerTable& table,
       << "\" y=\"20\" text-anchor=\"middle\" font-size=\"14\">" << XmlEscape(options.title) << "</text>\n"
       << "<rect x=\"" << px(x0) << "\" y=\"" << py(y1) << "\" width=\"" << (x1 - x0) * scale << "\" height=\""
       << (y1 - y0) * scale << "\" fill=\"#eeeeee\"/>\n";
-  for (std::size_t e = 0; e < table.entries.size(); ++e) {
-    const TableEntry& entry = table.entries[e];
+  std::vector<const TableEntry*> plane;
+  for (const TableEntry& entry : table.entries) {
     bool on_plane = true;
     for (std::size_t i = 0; i < n; ++i)
       if (i != xa && i != ya && entry.cell[i] != slice[i]) on_plane = false;
-    if (!on_plane) continue;
-    const std::string colour = !entry.steps ? "#b39ddb" : *entry.steps == 0 ? "#7fc97f" : StepsColour(*entry.steps, max_steps);
-    const double cx = table.offset[xa] + entry.cell[xa] * table.step[xa];
-    const double cy = n > 1 ? table.offset[ya] + entry.cell[ya] * table.step[ya] : 0.0;
-    const double hx = table.step[xa] / 2, hy = n > 1 ? table.step[ya] / 2 : table.step[xa] / 2;
-    svg << "<rect x=\"" << px(cx - hx) << "\" y=\"" << py(cy + hy) << "\" width=\"" << 2 * hx * scale << "\" height=\""
-        << 2 * hy * scale << "\" fill=\"" << colour << "\" stroke=\"white\" stroke-width=\"0.3\"><title>cell ["
-        << entry.cell[0];
-    for (std::size_t i = 1; i < n; ++i) svg << ", " << entry.cell[i];
-    svg << "]: input " << entry.input << ", steps " << (entry.steps ? std::to_string(*entry.steps) : "unbounded")
-        << "</title></rect>\n";
+    if (on_plane) plane.push_back(&entry);
+  }
+  auto colour_of = [&](const std::optional<std::uint32_t>& steps) {
+    return !steps ? std::string("#b39ddb") : *steps == 0 ? std::string("#7fc97f") : StepsColour(*steps, max_steps);
+  };
+  const double hx = table.step[xa] / 2, hy = n > 1 ? table.step[ya] / 2 : table.step[xa] / 2;
+  // Up to 200 x 200 cells one by one (with a tooltip); beyond, blocks of b x b cells showing their
+  // worst cell, so that the page stays small.
+  const double cells_x = (x1 - x0) / table.step[xa], cells_y = n > 1 ? (y1 - y0) / table.step[ya] : 1;
+  const long block = std::max(1L, static_cast<long>(std::ceil(std::max(cells_x, cells_y) / 200)));
+  if (block == 1) {
+    for (const TableEntry* entry : plane) {
+      const double cx = table.offset[xa] + entry->cell[xa] * table.step[xa];
+      const double cy = n > 1 ? table.offset[ya] + entry->cell[ya] * table.step[ya] : 0.0;
+      svg << "<rect x=\"" << px(cx - hx) << "\" y=\"" << py(cy + hy) << "\" width=\"" << 2 * hx * scale << "\" height=\""
+          << 2 * hy * scale << "\" fill=\"" << colour_of(entry->steps) << "\" stroke=\"white\" stroke-width=\"0.3\"><title>cell ["
+          << entry->cell[0];
+      for (std::size_t i = 1; i < n; ++i) svg << ", " << entry->cell[i];
+      svg << "]: input " << entry->input << ", steps " << (entry->steps ? std::to_string(*entry->steps) : "unbounded")
+          << "</title></rect>\n";
+    }
+  } else {
+    std::map<std::pair<long, long>, std::optional<std::uint32_t>> worst;  // per block
+    auto floor_div = [](std::int64_t a, long b) { return static_cast<long>(a >= 0 ? a / b : -((-a + b - 1) / b)); };
+    for (const TableEntry* entry : plane) {
+      const std::pair<long, long> key{floor_div(entry->cell[xa], block), n > 1 ? floor_div(entry->cell[ya], block) : 0};
+      auto [it, fresh] = worst.try_emplace(key, entry->steps);
+      if (!fresh && it->second) it->second = entry->steps ? std::max(*it->second, *entry->steps) : entry->steps;
+    }
+    for (const auto& [key, steps] : worst) {
+      const double cx = table.offset[xa] + (key.first * block - 0.5) * table.step[xa];
+      const double cy = n > 1 ? table.offset[ya] + (key.second * block - 0.5) * table.step[ya] : -hy;
+      const double wy = n > 1 ? block * table.step[ya] : 2 * hy;
+      svg << "<rect x=\"" << px(cx) << "\" y=\"" << py(cy + wy) << "\" width=\"" << block * table.step[xa] * scale
+          << "\" height=\"" << wy * scale << "\" fill=\"" << colour_of(steps) << "\"/>\n";
+    }
   }
   auto outline = [&](const BoxD& box, const char* colour, const char* label) {
     const double by0 = n > 1 ? box.lower[ya] : y0, by1 = n > 1 ? box.upper[ya] : y1;
