@@ -5,22 +5,20 @@
 #include <atomic>
 #include <cmath>
 #include <cstdlib>
-#include <new>
 
 #include "qsc/runtime/friction/experiment.hpp"
 #include "qsc/runtime/friction/models.hpp"
 #include "qsc/runtime/friction/testbed.hpp"
 #include "qsc/runtime/friction/tracking.hpp"
 
-// Counts heap allocations in this test binary, to check that Update() allocates nothing.
+// Counts heap allocations in this test binary (operator new and Eigen's aligned allocator both end
+// in malloc), to check that Update() allocates nothing.
 static std::atomic<long> g_allocations{0};
-void* operator new(std::size_t size) {
+extern "C" void* __libc_malloc(std::size_t size);
+extern "C" void* malloc(std::size_t size) {
   ++g_allocations;
-  if (void* p = std::malloc(size ? size : 1)) return p;
-  throw std::bad_alloc();
+  return __libc_malloc(size);
 }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
 
 namespace qsc::runtime::friction {
 namespace {
@@ -85,6 +83,58 @@ TEST(TrackingController, UpdateAllocatesNothing) {
     EXPECT_EQ(g_allocations.load(), before);
     EXPECT_TRUE(std::isfinite(sum));
   }
+}
+
+// A 2-DOF arm with configuration-dependent inertia, Coriolis and gravity terms: the model-based
+// torque (43) equals M(q)(q̈d + α1 ė1 + α2 e2) + Vm q̇ + G + kc sgn(q̇) + kv q̇, computed here by hand.
+class TwoLink final : public EulerLagrangeModel {
+ public:
+  int dof() const override { return 2; }
+  void Inertia(const Eigen::VectorXd& q, Eigen::MatrixXd& M) const override {
+    M << 2 + std::cos(q(1)), 0.5, 0.5, 1;
+  }
+  void Coriolis(const Eigen::VectorXd& q, const Eigen::VectorXd& qd, Eigen::MatrixXd& Vm) const override {
+    Vm << -std::sin(q(1)) * qd(1), 0, std::sin(q(1)) * qd(0), 0;
+  }
+  void Gravity(const Eigen::VectorXd& q, Eigen::VectorXd& G) const override { G << 9.81 * std::cos(q(0)), 1.0; }
+};
+
+class Ramp final : public DesiredTrajectory {
+ public:
+  void At(double t, Eigen::VectorXd& q, Eigen::VectorXd& qd, Eigen::VectorXd& qdd) const override {
+    q << 0.1 * t, -0.2 * t;
+    qd << 0.1, -0.2;
+    qdd << 0, 0;
+  }
+};
+
+TEST(TrackingController, ModelBasedTorqueForATwoLinkArm) {
+  const TwoLink model;
+  const Ramp trajectory;
+  Gains gains;
+  gains.kc = 2;
+  gains.kv = 0.5;
+  TrackingController controller;
+  controller.Configure(ControllerKind::kModelBased, gains, model, trajectory, 1e-3);
+  Eigen::VectorXd q0(2), q1(2);
+  q0 << 0.01, 0.02;
+  q1 << 0.0102, 0.0197;
+  controller.Update(0.0, q0);
+  const long before = g_allocations.load();
+  const Eigen::VectorXd tau = controller.Update(1e-3, q1);
+  EXPECT_EQ(g_allocations.load(), before + 1);  // only the copy into `tau` above
+  const double qd0 = (q1(0) - q0(0)) / 1e-3, qd1 = (q1(1) - q0(1)) / 1e-3;
+  const double e1[2] = {0.1e-3 - q1(0), -0.2e-3 - q1(1)}, e1d[2] = {0.1 - qd0, -0.2 - qd1};
+  double w[2], tau_expected[2];
+  for (int i = 0; i < 2; ++i) w[i] = gains.alpha1 * e1d[i] + gains.alpha2 * (e1d[i] + gains.alpha1 * e1[i]);
+  const double M[2][2] = {{2 + std::cos(q1(1)), 0.5}, {0.5, 1}};
+  const double Vm[2][2] = {{-std::sin(q1(1)) * qd1, 0}, {std::sin(q1(1)) * qd0, 0}};
+  const double G[2] = {9.81 * std::cos(q1(0)), 1.0}, qd[2] = {qd0, qd1};
+  for (int i = 0; i < 2; ++i)
+    tau_expected[i] = M[i][0] * w[0] + M[i][1] * w[1] + Vm[i][0] * qd[0] + Vm[i][1] * qd[1] + G[i] +
+                      gains.kc * (qd[i] > 0 ? 1 : -1) + gains.kv * qd[i];
+  EXPECT_NEAR(tau(0), tau_expected[0], 1e-9 * (1 + std::abs(tau_expected[0])));
+  EXPECT_NEAR(tau(1), tau_expected[1], 1e-9 * (1 + std::abs(tau_expected[1])));
 }
 
 // On a recorded run, μ obeys (12): μ̇ = (ks + 1) r + β sgn(e2) with r = ė2 + α2 e2. Integrated over
