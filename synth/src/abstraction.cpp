@@ -60,14 +60,7 @@ Abstraction BuildAbstraction(const Spec& spec, const AbstractionOptions& options
     chunk.counts.reserve(std::uint64_t{end - begin} * inputs);
     chunk.out.reserve(std::uint64_t{end - begin} * inputs);
     for (std::uint32_t cell = begin; cell < end; ++cell) {
-      const CellIndex index = grid.Index(cell);
-      for (std::uint32_t u = 0; u < inputs; ++u) {
-        const std::size_t before = chunk.targets.size();
-        const bool stays = shape.Successors(index, u, grid, chunk.targets);
-        if (!stays) chunk.targets.resize(before);
-        chunk.out.push_back(stays ? 0 : 1);
-        chunk.counts.push_back(static_cast<std::uint32_t>(chunk.targets.size() - before));
-      }
+      shape.CellSuccessors(grid.Index(cell), grid, chunk.targets, chunk.counts, chunk.out);
       if ((cell & 1023) == 1023) done += 1024;
     }
   };

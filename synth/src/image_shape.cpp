@@ -259,6 +259,8 @@ class ImageShape::Kernel {
   virtual ~Kernel() = default;
   virtual bool Successors(const CellIndex& cell, std::size_t input, const Grid& k_grid,
                           std::vector<std::uint32_t>& successors) const = 0;
+  virtual void CellSuccessors(const CellIndex& cell, const Grid& k_grid, std::vector<std::uint32_t>& targets,
+                              std::vector<std::uint32_t>& counts, std::vector<std::uint8_t>& out) const = 0;
   virtual bool Meets(const CellIndex& cell, std::size_t input, const CellIndex& target) const = 0;
   virtual std::size_t normal_count() const = 0;
   virtual Arithmetic arithmetic() const = 0;
@@ -284,38 +286,22 @@ class TypedKernel final : public ImageShape::Kernel {
 
   bool Successors(const CellIndex& cell, std::size_t input, const Grid& k_grid,
                   std::vector<std::uint32_t>& successors) const override {
-    std::vector<Int> base(count_);
-    for (std::size_t c = 0; c < count_; ++c) base[c] = Base(c, cell, input);
-    const CellRange& k = k_grid.range();
-    std::vector<Int> lo(n_), hi(n_);
-    for (std::size_t i = 0; i < n_; ++i) {
-      Range(i, base[i], s_[i * n_ + i], lo[i], hi[i]);
-      if (lo[i] < Int(k.lower[i]) || hi[i] > Int(k.upper[i])) return false;
+    Scratch& scratch = ThreadScratch();
+    CellPart(cell, scratch);
+    return FromCellPart(input, k_grid, successors, scratch);
+  }
+
+  void CellSuccessors(const CellIndex& cell, const Grid& k_grid, std::vector<std::uint32_t>& targets,
+                      std::vector<std::uint32_t>& counts, std::vector<std::uint8_t>& out) const override {
+    Scratch& scratch = ThreadScratch();
+    CellPart(cell, scratch);  // once for all inputs
+    for (std::size_t u = 0; u < inputs_; ++u) {
+      const std::size_t before = targets.size();
+      const bool stays = FromCellPart(u, k_grid, targets, scratch);
+      if (!stays) targets.resize(before);
+      out.push_back(stays ? 0 : 1);
+      counts.push_back(static_cast<std::uint32_t>(targets.size() - before));
     }
-    const std::size_t last = n_ - 1;
-    CellIndex j(n_);
-    for (std::size_t i = 0; i < n_; ++i) j[i] = ToInt64(lo[i]);
-    for (;;) {
-      Int row_lo = lo[last], row_hi = hi[last];
-      for (std::size_t c = n_; c < count_ && row_lo <= row_hi; ++c) {
-        Int b = base[c];
-        for (std::size_t i = 0; i < last; ++i) b -= s_[c * n_ + i] * Int(j[i]);
-        Int c_lo, c_hi;
-        Range(c, b, s_[c * n_ + last], c_lo, c_hi);
-        row_lo = std::max(row_lo, c_lo);
-        row_hi = std::min(row_hi, c_hi);
-      }
-      if (row_lo <= row_hi) {
-        j[last] = ToInt64(row_lo);
-        std::uint32_t id = k_grid.Id(j);
-        for (Int x = row_lo; x <= row_hi; x += 1) successors.push_back(id++);
-      }
-      std::size_t i = last;
-      while (i > 0 && Int(j[i - 1]) == hi[i - 1]) j[i - 1] = ToInt64(lo[i - 1]), --i;
-      if (i == 0) break;
-      ++j[i - 1];
-    }
-    return true;
   }
 
   bool Meets(const CellIndex& cell, std::size_t input, const CellIndex& target) const override {
@@ -332,6 +318,71 @@ class TypedKernel final : public ImageShape::Kernel {
   Arithmetic arithmetic() const override { return kind_; }
 
  private:
+  // Per-thread buffers: the hot path allocates nothing once they have grown.
+  struct Scratch {
+    std::vector<Int> cell_part, lo, hi;
+    CellIndex j;
+  };
+  Scratch& ThreadScratch() const {
+    thread_local Scratch scratch;
+    scratch.cell_part.resize(count_);
+    scratch.lo.resize(n_);
+    scratch.hi.resize(n_);
+    scratch.j.resize(n_);
+    return scratch;
+  }
+
+  // a0 + p·k for every normal: the part of D that depends on the source cell only.
+  void CellPart(const CellIndex& cell, Scratch& scratch) const {
+    for (std::size_t c = 0; c < count_; ++c) {
+      Int b = a0_[c];
+      for (std::size_t i = 0; i < n_; ++i) b += p_[c * n_ + i] * Int(cell[i]);
+      scratch.cell_part[c] = b;
+    }
+  }
+
+  bool FromCellPart(std::size_t input, const Grid& k_grid, std::vector<std::uint32_t>& successors,
+                    Scratch& scratch) const {
+    const CellRange& k = k_grid.range();
+    auto& lo = scratch.lo;
+    auto& hi = scratch.hi;
+    // Axis normals first: they decide whether the pair leaves K, by comparisons only (slab
+    // k.lower − 1 or k.upper + 1 met; s > 0 on an axis), then bound the candidates.
+    for (std::size_t i = 0; i < n_; ++i) {
+      const Int b = scratch.cell_part[i] + q_[i * inputs_ + input];
+      const Int& s = s_[i * n_ + i];
+      const Int& r = r_[i];
+      const Int below = r + s * Int(k.lower[i] - 1), above = s * Int(k.upper[i] + 1) - r;
+      if (upper_closed_[i] ? b <= below : b < below) return false;
+      if (lower_closed_[i] ? b >= above : b > above) return false;
+    }
+    for (std::size_t i = 0; i < n_; ++i) Range(i, scratch.cell_part[i] + q_[i * inputs_ + input], s_[i * n_ + i], lo[i], hi[i]);
+    const std::size_t last = n_ - 1;
+    CellIndex& j = scratch.j;
+    for (std::size_t i = 0; i < n_; ++i) j[i] = ToInt64(lo[i]);
+    for (;;) {
+      Int row_lo = lo[last], row_hi = hi[last];
+      for (std::size_t c = n_; c < count_ && row_lo <= row_hi; ++c) {
+        Int b = scratch.cell_part[c] + q_[c * inputs_ + input];
+        for (std::size_t i = 0; i < last; ++i) b -= s_[c * n_ + i] * Int(j[i]);
+        Int c_lo, c_hi;
+        Range(c, b, s_[c * n_ + last], c_lo, c_hi);
+        if (c_lo > row_lo) row_lo = c_lo;
+        if (c_hi < row_hi) row_hi = c_hi;
+      }
+      if (row_lo <= row_hi) {
+        j[last] = ToInt64(row_lo);
+        std::uint32_t id = k_grid.Id(j);
+        for (Int x = row_lo; x <= row_hi; x += 1) successors.push_back(id++);
+      }
+      std::size_t i = last;
+      while (i > 0 && Int(j[i - 1]) == hi[i - 1]) j[i - 1] = ToInt64(lo[i - 1]), --i;
+      if (i == 0) break;
+      ++j[i - 1];
+    }
+    return true;
+  }
+
   Int Base(std::size_t c, const CellIndex& cell, std::size_t input) const {
     Int b = a0_[c] + q_[c * inputs_ + input];
     for (std::size_t i = 0; i < n_; ++i) b += p_[c * n_ + i] * Int(cell[i]);
@@ -398,6 +449,11 @@ ImageShape& ImageShape::operator=(ImageShape&&) noexcept = default;
 bool ImageShape::Successors(const CellIndex& cell, std::size_t input, const Grid& k_grid,
                             std::vector<std::uint32_t>& successors) const {
   return kernel_->Successors(cell, input, k_grid, successors);
+}
+
+void ImageShape::CellSuccessors(const CellIndex& cell, const Grid& k_grid, std::vector<std::uint32_t>& targets,
+                                std::vector<std::uint32_t>& counts, std::vector<std::uint8_t>& out) const {
+  kernel_->CellSuccessors(cell, k_grid, targets, counts, out);
 }
 
 bool ImageShape::Meets(const CellIndex& cell, std::size_t input, const CellIndex& target) const {

@@ -34,6 +34,11 @@ class ImageShape {
   bool Successors(const CellIndex& cell, std::size_t input, const Grid& k_grid,
                   std::vector<std::uint32_t>& successors) const;
 
+  /// Successors() for every input of a cell in turn: appends successor ids to `targets` (none for
+  /// an out pair), one count and one out flag per input.
+  void CellSuccessors(const CellIndex& cell, const Grid& k_grid, std::vector<std::uint32_t>& targets,
+                      std::vector<std::uint32_t>& counts, std::vector<std::uint8_t>& out) const;
+
   /// Whether some state of `cell` under `input` (and some w in W) lands in `target`; `target` must
   /// lie within one cell of the K cells (std::out_of_range otherwise: the bound on intermediate
   /// values only covers those).
