@@ -48,6 +48,31 @@ TEST(Simulate, FindsTheViolationOfAnEditedTable) {
   EXPECT_GE(r.first_violation->trajectory.size(), 2u);
 }
 
+// Reach: x+ = x + u reaches H = cell 0 from the right; a table whose inputs never move is caught.
+TEST(Simulate, ChecksThatReachTablesReachH) {
+  synth::Spec spec;
+  spec.name = "line";
+  spec.A = {{1}};
+  spec.B = {{1}};
+  spec.inputs = {{synth::Rational(-1)}, {synth::Rational(0)}};
+  spec.step = {1};
+  spec.offset = {0};
+  spec.K = synth::Box{{synth::Rational(-7, 2)}, {synth::Rational(7, 2)}};
+  spec.H = synth::Box{{synth::Rational(-1, 2)}, {synth::Rational(1, 2)}};
+  spec.J = synth::Box{{synth::Rational(0)}, {synth::Rational(3)}};
+  spec.objective = synth::Objective::kReach;
+  const LinearSystem system = synth::ToRuntimeSystem(spec);
+  ControllerTable table = synth::Synthesize(spec, synth::testing::WithoutCertificate()).table;
+  SimulationOptions options;
+  options.trials = 500;
+  EXPECT_EQ(Simulate(system, table, options).violations, 0u);
+  for (auto& e : table.entries)
+    if (e.cell[0] > 0) e.input = 1;  // stay put
+  const SimulationResult r = Simulate(system, table, options);
+  ASSERT_GT(r.violations, 0u);
+  EXPECT_EQ(r.first_violation->what, "H not reached within its steps bound");
+}
+
 // With an adversarial disturbance the trajectory depends on w; the same seed gives the same runs.
 TEST(Simulate, IsDeterministicForASeed) {
   const Case c = Synthesized("double_integrator.json");

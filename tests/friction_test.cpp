@@ -253,6 +253,9 @@ TEST(ParseTestbedConfig, RejectsBadConfigsNamingThePath) {
   EXPECT_NE(message(R"({"qsc_testbed": 1, "colour": 1})").find("$.colour"), std::string::npos);
   EXPECT_NE(message(R"({"qsc_testbed": 1, "plant": {"gamma_load": [1, 2]}})").find("$.plant.gamma_load"), std::string::npos);
   EXPECT_NE(message(R"({"qsc_testbed": 2})").find("$.qsc_testbed"), std::string::npos);
+  EXPECT_NE(message(R"({"qsc_testbed": 1, "loop": {"substeps": 1e10}})").find("$.loop.substeps"), std::string::npos);
+  EXPECT_NE(message(R"({"qsc_testbed": 1, "loop": {"duration": 3600, "sample_rate": 1e6}})").find("$.loop"),
+            std::string::npos);
   EXPECT_NE(message("{").find("malformed JSON"), std::string::npos);
   EXPECT_NO_THROW(ReadTestbedConfig(std::string(QSC_SOURCE_DIR) + "/specs/rotor_testbed.json"));
 }

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 
@@ -61,6 +62,20 @@ TEST(ControllerBinary, RejectsCorruptedAndTruncatedFiles) {
     corrupted[at] = static_cast<char>(corrupted[at] ^ 0x40);
     EXPECT_THROW(ParseControllerBinary(corrupted), TableError) << at;
   }
+}
+
+// A header that claims a huge alphabet, with a valid checksum, is refused before allocating.
+TEST(ControllerBinary, RefusesDimensionsTheFileCannotHold) {
+  std::string bytes = ControllerBinary(Synthesized("canon_unstable.json"));
+  const std::uint32_t huge = 1u << 20;
+  std::memcpy(&bytes[16], &huge, 4);  // the inputs count
+  std::uint64_t h = 1469598103934665603ull;
+  for (std::size_t i = 0; i + 8 < bytes.size(); ++i) {
+    h ^= static_cast<unsigned char>(bytes[i]);
+    h *= 1099511628211ull;
+  }
+  std::memcpy(&bytes[bytes.size() - 8], &h, 8);
+  EXPECT_THROW(ParseControllerBinary(bytes), TableError);
 }
 
 TEST(ReadController, DetectsTheFormat) {

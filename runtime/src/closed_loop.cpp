@@ -60,27 +60,42 @@ SimulationResult Simulate(const LinearSystem& system, const ControllerTable& tab
     }
     ++result.trials;
     Trajectory trajectory{x};
-    const std::optional<std::uint32_t> bound = first->steps;
+    const bool reach = table.objective == "reach";
+    // Every visited cell promises: in H from (now + its steps) on (reach: H reached by then).
+    std::optional<std::uint32_t> deadline;
     std::uint32_t last_outside_h = 0;
-    bool outside_h_before = !system.H.Contains(x);
+    bool outside_h_before = false, reached = false;
     std::optional<Violation> violation;
-    for (std::uint32_t t = 0; t < result.steps && !violation; ++t) {
+    for (std::uint32_t t = 0;; ++t) {
       const TableEntry* entry = table.Lookup(quantizer.Cell(x));
       if (entry == nullptr) {
         violation = Violation{trial, t, system.K.Contains(x) ? "left the controller's domain" : "left K", {}};
         break;
       }
-      if (entry->input < 0) break;  // reach: in H, nothing further required
+      if (entry->steps) deadline = std::min(deadline.value_or(t + *entry->steps), t + *entry->steps);
+      const bool in_h = system.H.Contains(x);
+      if (!in_h) {
+        last_outside_h = t;
+        outside_h_before = true;
+      }
+      if (reach) {
+        reached = reached || in_h;
+        if (reached) break;  // the objective is met
+        if (deadline && t >= *deadline) {
+          violation = Violation{trial, t, "H not reached within its steps bound", {}};
+          break;
+        }
+      } else if (!in_h && deadline && t >= *deadline) {
+        violation = Violation{trial, t, "outside H after its steps bound", {}};
+        break;
+      }
+      if (t == result.steps) break;
+      if (entry->input < 0) {
+        violation = Violation{trial, t, "no input outside H", {}};
+        break;
+      }
       x = system.Next(x, table.inputs[static_cast<std::size_t>(entry->input)], disturbance());
       trajectory.push_back(x);
-      if (!system.K.Contains(x)) {
-        violation = Violation{trial, t + 1, "left K", {}};
-      } else if (!system.H.Contains(x)) {
-        last_outside_h = t + 1;
-        outside_h_before = true;
-        if (bound && t + 1 >= *bound && table.objective != "reach")
-          violation = Violation{trial, t + 1, "outside H after its steps bound", {}};
-      }
     }
     if (outside_h_before) result.max_steps_seen = std::max(result.max_steps_seen, last_outside_h + 1);
     if (violation) {

@@ -1,6 +1,7 @@
 #include "qsc/runtime/table.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <fstream>
 #include <sstream>
 
@@ -104,6 +105,9 @@ ControllerTable ParseControllerJson(const std::string& text) {
     const std::size_t n = step.size();
     table.step = Doubles(step, "$.grid.step", n);
     table.offset = Doubles(Field(grid, "$.grid", "offset"), "$.grid.offset", n);
+    for (std::size_t i = 0; i < n; ++i)
+      if (!(table.step[i] > 0) || !std::isfinite(table.step[i]) || !std::isfinite(table.offset[i]))
+        throw TableError("$.grid.step[" + std::to_string(i) + "]: must be positive and finite");
     table.step_exact = Strings(Field(grid, "$.grid", "step_exact"), "$.grid.step_exact", n);
     table.offset_exact = Strings(Field(grid, "$.grid", "offset_exact"), "$.grid.offset_exact", n);
     const json& inputs = Field(root, "$", "inputs");

@@ -1,5 +1,6 @@
 #include "qsc/runtime/table_binary.hpp"
 
+#include <cmath>
 #include <cstdint>
 #include <cstring>
 #include <fstream>
@@ -58,7 +59,7 @@ class Reader {
   }
   std::string Text(const char* what) {
     const std::uint32_t length = Get<std::uint32_t>(what);
-    if (length > 4096 || bytes_.size() - at_ < length) throw TableError(std::string("qsct: bad text length in ") + what);
+    if (bytes_.size() - at_ < length) throw TableError(std::string("qsct: bad text length in ") + what);
     std::string s(bytes_.substr(at_, length));
     at_ += length;
     return s;
@@ -150,6 +151,10 @@ ControllerTable ParseControllerBinary(std::string_view bytes) {
   const std::uint32_t inputs = r.Get<std::uint32_t>("inputs");
   if (n == 0 || n > 16 || m == 0 || m > 64 || inputs == 0 || inputs > (1u << 20))
     throw TableError("qsct: implausible dimensions");
+  // Every component of the alphabet takes at least 12 bytes: refuse counts the file cannot hold
+  // before allocating for them.
+  if (r.remaining() < static_cast<std::uint64_t>(inputs) * m * 12 + static_cast<std::uint64_t>(n) * 40)
+    throw TableError("qsct: truncated (fewer bytes than the dimensions need)");
   ControllerTable t;
   t.spec_name = r.Text("spec name");
   t.objective = r.Text("objective");
@@ -158,6 +163,8 @@ ControllerTable ParseControllerBinary(std::string_view bytes) {
     t.step.push_back(r.Get<double>("step"));
     t.offset_exact.push_back(r.Text("offset"));
     t.offset.push_back(r.Get<double>("offset"));
+    if (!(t.step.back() > 0) || !std::isfinite(t.step.back()) || !std::isfinite(t.offset.back()))
+      throw TableError("qsct: grid step must be positive and finite");
   }
   t.inputs.assign(inputs, std::vector<double>(m));
   t.inputs_exact.assign(inputs, std::vector<std::string>(m));
@@ -177,7 +184,8 @@ ControllerTable ParseControllerBinary(std::string_view bytes) {
   bool empty = false;
   for (std::uint32_t i = 0; i < n; ++i) {
     if (upper[i] < lower[i]) empty = true;
-    extent[i] = empty ? 0 : static_cast<std::uint64_t>(upper[i] - lower[i] + 1);
+    extent[i] = empty ? 0 : static_cast<std::uint64_t>(upper[i]) - static_cast<std::uint64_t>(lower[i]) + 1;
+    if (!empty && extent[i] == 0) throw TableError("qsct: box too large");
     if (extent[i] != 0 && box > std::numeric_limits<std::uint64_t>::max() / extent[i]) throw TableError("qsct: box too large");
     box *= extent[i];
   }

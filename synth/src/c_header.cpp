@@ -42,10 +42,10 @@ std::string ControllerHeader(const runtime::ControllerTable& table, const std::s
   for (std::size_t i = 0; i < n; ++i) h << (i ? ", " : "") << Double(table.step[i]);
   h << "};\nstatic const double qsc_offset[QSC_N] = {";
   for (std::size_t i = 0; i < n; ++i) h << (i ? ", " : "") << Double(table.offset[i]);
-  h << "};\nstatic const long qsc_lower[QSC_N] = {";
-  for (std::size_t i = 0; i < n; ++i) h << (i ? ", " : "") << bounds.lower[i] << "L";
-  h << "};\nstatic const long qsc_extent[QSC_N] = {";
-  for (std::size_t i = 0; i < n; ++i) h << (i ? ", " : "") << bounds.extent(i) << "L";
+  h << "};\nstatic const long long qsc_lower[QSC_N] = {";
+  for (std::size_t i = 0; i < n; ++i) h << (i ? ", " : "") << bounds.lower[i] << "LL";
+  h << "};\nstatic const long long qsc_extent[QSC_N] = {";
+  for (std::size_t i = 0; i < n; ++i) h << (i ? ", " : "") << bounds.extent(i) << "LL";
   h << "};\n/* The alphabet, in table order (exact values in controller.json). */\n"
     << "static const double qsc_alphabet[QSC_INPUTS][QSC_M] = {\n";
   for (std::size_t u = 0; u < table.inputs.size(); ++u) {
@@ -55,18 +55,21 @@ std::string ControllerHeader(const runtime::ControllerTable& table, const std::s
   }
   h << "};\n\n";
   h << "/* Row-major index of x's cell in the table box, or -1 outside the box. */\n"
-    << "static inline long qsc_box_index(const double x[]) {\n"
-    << "  long id = 0;\n  int i;\n  for (i = 0; i < QSC_N; ++i) {\n"
-    << "    const long k = (long)floor((x[i] - qsc_offset[i]) / qsc_step[i] + 0.5) - qsc_lower[i];\n"
-    << "    if (k < 0 || k >= qsc_extent[i]) return -1;\n    id = id * qsc_extent[i] + k;\n  }\n  return id;\n}\n\n"
+    << "static inline long long qsc_box_index(const double x[]) {\n"
+    << "  long long id = 0;\n  int i;\n  for (i = 0; i < QSC_N; ++i) {\n"
+    << "    /* range test in double first: no overflow for huge or NaN x */\n"
+    << "    const double k = floor((x[i] - qsc_offset[i]) / qsc_step[i] + 0.5) - (double)qsc_lower[i];\n"
+    << "    if (!(k >= 0.0 && k < (double)qsc_extent[i])) return -1;\n"
+    << "    id = id * qsc_extent[i] + (long long)k;\n  }\n  return id;\n}\n\n"
     << "static inline const double* qsc_input(int index) { return qsc_alphabet[index]; }\n\n";
   if (inline_table) {
-    h << "static const short qsc_table[" << box << "] = {";
+    // short while every index fits, else int (alphabets reach 65 536 inputs).
+    h << "static const " << (table.inputs.size() <= 32767 ? "short" : "int") << " qsc_table[" << box << "] = {";
     std::vector<int> values(box, -1);
     for (const auto& e : table.entries) values[bounds.Id(e.cell)] = e.input < 0 ? -2 : e.input;
     for (std::uint64_t id = 0; id < box; ++id) h << (id % 32 == 0 ? "\n  " : "") << values[id] << (id + 1 < box ? "," : "");
     h << "\n};\n\nstatic inline int qsc_lookup(const double x[]) {\n"
-      << "  const long id = qsc_box_index(x);\n  return id < 0 ? -1 : qsc_table[id];\n}\n";
+      << "  const long long id = qsc_box_index(x);\n  return id < 0 ? -1 : qsc_table[id];\n}\n";
   } else {
     h << "/* The table (" << box << " cells in its box) is too large to inline: load " << CComment(qsct_file)
       << "\n * with the qsc runtime (qsc::runtime::ReadController) and look cells up there. */\n";

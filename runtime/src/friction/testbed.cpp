@@ -162,9 +162,16 @@ TestbedConfig ParseTestbedConfig(const std::string& text) {
     if (c.loop.duration > 3600) throw ConfigError("$.loop.duration: at most 3600 s");
     c.loop.sample_rate = Positive(l, "$.loop", "sample_rate", c.loop.sample_rate);
     if (c.loop.sample_rate > 1e6) throw ConfigError("$.loop.sample_rate: at most 1 MHz");
-    c.loop.substeps = static_cast<int>(Positive(l, "$.loop", "substeps", c.loop.substeps));
-    if (c.loop.substeps < 1 || c.loop.substeps > 10000) throw ConfigError("$.loop.substeps: expected 1..10000");
+    const double substeps = Positive(l, "$.loop", "substeps", c.loop.substeps);
+    if (substeps < 1 || substeps > 10000 || substeps != std::floor(substeps))
+      throw ConfigError("$.loop.substeps: expected an integer in 1..10000");
+    c.loop.substeps = static_cast<int>(substeps);
     c.loop.counts_per_revolution = Positive(l, "$.loop", "counts_per_revolution", c.loop.counts_per_revolution);
+    if (c.loop.counts_per_revolution > 1e15) throw ConfigError("$.loop.counts_per_revolution: at most 1e15");
+    if (c.loop.duration * c.loop.sample_rate > 1e7)
+      throw ConfigError("$.loop: duration x sample_rate exceeds 1e7 samples");
+    if (c.loop.duration * c.loop.sample_rate * c.loop.substeps > 2e9)
+      throw ConfigError("$.loop: duration x sample_rate x substeps exceeds 2e9 integration steps");
     c.loop.startup = Positive(l, "$.loop", "startup", c.loop.startup, true);
     c.loop.identification_from = Positive(l, "$.loop", "identification_from", c.loop.identification_from, true);
     if (c.loop.identification_from >= c.loop.duration || c.loop.startup >= c.loop.duration)
