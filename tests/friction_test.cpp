@@ -219,11 +219,14 @@ TEST(Experiments, MeetThePaperTargets) {
   EXPECT_LT(r.fit.rms_fit_minus_true, 0.05 * r.exp1.proposed.rms_f);
 }
 
-TEST(Experiments, IdentifiesLuGreFrictionWithoutKnowingIt) {
-  TestbedConfig config;
-  config.plant.friction = PlantFriction::kLuGre;
-  const TrackingRun run = Simulate(config.plant, config.loop, ControllerKind::kProposed, config.gains);
-  EXPECT_LE(run.rms_mu_minus_f, 0.05 * run.rms_f);
+TEST(Experiments, IdentifiesLuGreAndStribeckFrictionWithoutKnowingIt) {
+  for (PlantFriction friction : {PlantFriction::kLuGre, PlantFriction::kStribeck}) {
+    TestbedConfig config;
+    config.plant.friction = friction;
+    const TrackingRun run = Simulate(config.plant, config.loop, ControllerKind::kProposed, config.gains);
+    EXPECT_LE(run.rms_mu_minus_f, 0.05 * run.rms_f);
+    EXPECT_GT(run.rms_f, 20);
+  }
 }
 
 TEST(FitMakkarModel, RecoversANoiseFreeCurve) {

@@ -16,8 +16,9 @@ struct MakkarFriction {
 };
 
 /// Static Stribeck curve: (Fc + (Fs − Fc) exp(−(v/vs)²)) sgn(v) + σ2 v, smoothed at v = 0 by tanh(v/ε).
+/// ε sets the stiffness at v = 0 (slope Fs/ε): keep Fs/(ε M) times the RK4 substep below ~2.7.
 struct StribeckFriction {
-  double coulomb = 0, stiction = 0, stribeck_velocity = 0.01, viscous = 0, smoothing = 1e-4;
+  double coulomb = 32, stiction = 37, stribeck_velocity = 0.01, viscous = 10, smoothing = 1e-2;
   double Force(double v) const;
 };
 
