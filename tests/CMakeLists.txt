@@ -2,7 +2,7 @@ find_package(GTest REQUIRED)
 include(GoogleTest)
 
 set(QSC_TESTS exact spec grid image_shape abstraction fixpoint controller certify table table_binary c_header
-    theory sweep svg system closed_loop report_page atomic_write friction end_to_end)
+    theory sweep svg system quantizer closed_loop report_page atomic_write friction end_to_end)
 foreach(name IN LISTS QSC_TESTS)
   add_executable(${name}_test ${name}_test.cpp)
   target_link_libraries(${name}_test PRIVATE qsc::synth GTest::gtest_main nlohmann_json::nlohmann_json)

@@ -18,7 +18,7 @@ int main(int argc, char** argv) {
               << result.abstraction.transition_count() << " transitions\n"
               << "basin: " << result.table.entries.size() << " cells, realizable: " << std::boolalpha
               << result.realizable << ", certified: " << result.certificate.ok << "\n";
-    const qsc::runtime::Quantizer quantizer(result.table.step, result.table.offset);
+    const auto quantizer = qsc::runtime::Quantizer::FromTable(result.table);
     // A few states along the diagonal of J: their cell, the table's input, the worst-case steps.
     for (double s : {-1.5, -0.6, 0.0, 0.125, 0.9, 1.5}) {
       std::vector<double> x(spec.n(), s);

@@ -10,7 +10,7 @@ namespace qsc::runtime {
 
 SimulationResult Simulate(const LinearSystem& system, const ControllerTable& table, const SimulationOptions& options) {
   const std::size_t n = system.n();
-  const Quantizer quantizer(table.step, table.offset);
+  const Quantizer quantizer = Quantizer::FromTable(table);
   SimulationResult result;
   for (const TableEntry& e : table.entries) result.certified_max_steps = std::max(result.certified_max_steps, e.steps.value_or(0));
   result.steps = options.steps != 0 ? options.steps : result.certified_max_steps + 20;

@@ -1,16 +1,100 @@
 #include "qsc/runtime/quantizer.hpp"
 
+#include <cerrno>
 #include <cmath>
+#include <cstdlib>
+#include <optional>
+
+#include "qsc/runtime/table.hpp"
 
 namespace qsc::runtime {
+namespace {
+
+using Int128 = __int128;
+
+std::optional<std::pair<std::int64_t, std::int64_t>> ParseFraction(const std::string& text) {
+  const auto slash = text.find('/');
+  errno = 0;
+  char* end = nullptr;
+  const long long p = std::strtoll(text.substr(0, slash).c_str(), &end, 10);
+  if (errno != 0 || *end != '\0') return std::nullopt;
+  long long q = 1;
+  if (slash != std::string::npos) {
+    q = std::strtoll(text.substr(slash + 1).c_str(), &end, 10);
+    if (errno != 0 || *end != '\0' || q <= 0) return std::nullopt;
+  }
+  return std::make_pair(static_cast<std::int64_t>(p), static_cast<std::int64_t>(q));
+}
+
+int Bits(Int128 v) {
+  if (v < 0) v = -v;
+  int b = 0;
+  while (v > 0) v >>= 1, ++b;
+  return b;
+}
+
+// sign(x − P/Q) for Q > 0, exactly; nullopt when the integers would not fit in 127 bits.
+std::optional<int> CompareExact(double x, Int128 P, Int128 Q) {
+  if (x == 0) return P > 0 ? -1 : P < 0 ? 1 : 0;
+  int e = 0;
+  const double f = std::frexp(x, &e);  // x = f·2^e, |f| in [1/2, 1)
+  const Int128 M = static_cast<Int128>(std::ldexp(f, 53));
+  const int E = e - 53;  // x = M·2^E exactly
+  Int128 lhs, rhs;
+  if (E >= 0) {
+    if (Bits(M) + Bits(Q) + E > 125 || Bits(P) > 125) return std::nullopt;
+    lhs = (M * Q) << E;
+    rhs = P;
+  } else {
+    if (Bits(M) + Bits(Q) > 125 || Bits(P) - E > 125) return std::nullopt;
+    lhs = M * Q;
+    rhs = P << (-E);
+  }
+  return lhs < rhs ? -1 : lhs > rhs ? 1 : 0;
+}
+
+}  // namespace
 
 Quantizer::Quantizer(std::vector<double> step, std::vector<double> offset)
-    : step_(std::move(step)), offset_(std::move(offset)) {}
+    : step_(std::move(step)), offset_(std::move(offset)), exact_(step_.size()) {}
+
+Quantizer Quantizer::FromTable(const ControllerTable& table) {
+  Quantizer q(table.step, table.offset);
+  for (std::size_t i = 0; i < table.step.size() && i < table.step_exact.size() && i < table.offset_exact.size(); ++i) {
+    const auto s = ParseFraction(table.step_exact[i]);
+    const auto o = ParseFraction(table.offset_exact[i]);
+    if (!s || !o || s->first <= 0) continue;
+    q.exact_[i] = ExactAxis{true, s->first, s->second, o->first, o->second};
+  }
+  return q;
+}
+
+std::int64_t Quantizer::AxisCell(std::size_t i, double x) const {
+  const std::int64_t guess = static_cast<std::int64_t>(std::floor((x - offset_[i]) / step_[i] + 0.5));
+  const ExactAxis& a = exact_[i];
+  if (!a.valid || !std::isfinite(x)) return guess;
+  // Lower face of cell k: o + (k − 1/2)Δ = (2·on·Δd + (2k − 1)·Δn·od) / (2·od·Δd).
+  const Int128 Q = Int128{2} * a.offset_den * a.step_den;
+  auto face = [&](std::int64_t k) { return Int128{2} * a.offset_num * a.step_den + (Int128{2} * k - 1) * a.step_num * a.offset_den; };
+  std::int64_t k = guess;
+  for (int round = 0; round < 4; ++round) {
+    const auto below = CompareExact(x, face(k), Q);       // x vs lower face of k
+    const auto above = CompareExact(x, face(k + 1), Q);   // x vs lower face of k + 1
+    if (!below || !above) return guess;
+    if (*below < 0) {
+      --k;
+    } else if (*above >= 0) {
+      ++k;
+    } else {
+      return k;
+    }
+  }
+  return guess;
+}
 
 std::vector<std::int64_t> Quantizer::Cell(const std::vector<double>& x) const {
   std::vector<std::int64_t> cell(x.size());
-  for (std::size_t i = 0; i < x.size(); ++i)
-    cell[i] = static_cast<std::int64_t>(std::floor((x[i] - offset_[i]) / step_[i] + 0.5));
+  for (std::size_t i = 0; i < x.size(); ++i) cell[i] = AxisCell(i, x[i]);
   return cell;
 }
 

@@ -44,7 +44,7 @@ std::string CellMapSvg(const LinearSystem& system, const ControllerTable& table,
                        const std::vector<Trajectory>& trajectories) {
   const std::size_t n = system.n();
   const std::size_t xa = options.x_axis, ya = n > 1 ? options.y_axis : options.x_axis;
-  const Quantizer quantizer(table.step, table.offset);
+  const Quantizer quantizer = Quantizer::FromTable(table);
   std::vector<std::int64_t> slice = options.slice;
   if (slice.empty()) slice = quantizer.Cell(std::vector<double>(n, 0.0));
   // The plane shows the K box; one row when n = 1.
