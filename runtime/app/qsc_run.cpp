@@ -6,6 +6,7 @@
 
 #include "qsc/runtime/atomic_write.hpp"
 #include "qsc/runtime/closed_loop.hpp"
+#include "qsc/runtime/exit_codes.hpp"
 #include "qsc/runtime/friction/testbed.hpp"
 #include "qsc/runtime/simulation_report.hpp"
 #include "qsc/runtime/table_binary.hpp"
@@ -14,7 +15,7 @@ namespace {
 
 namespace runtime = qsc::runtime;
 
-enum ExitCode : int { kOk = 0, kViolation = 10, kUsage = 64, kInvalid = 65, kUnreadable = 66, kInternal = 70, kCannotWrite = 73 };
+using namespace runtime::exit_code;
 
 int RunSimulate(const std::string& spec_path, const std::string& controller_path, const runtime::SimulationOptions& options,
                 const std::string& out_dir) {
@@ -23,12 +24,12 @@ int RunSimulate(const std::string& spec_path, const std::string& controller_path
     system = runtime::ReadSystem(spec_path);
   } catch (const runtime::SystemError& e) {
     std::cerr << "qsc-run: " << spec_path << ": " << e.what() << "\n";
-    return std::string(e.what()).rfind("cannot open", 0) == 0 ? kUnreadable : kInvalid;
+    return std::string(e.what()).rfind("cannot open", 0) == 0 ? kUnreadable : kInvalidInput;
   }
   const runtime::ControllerTable table = runtime::ReadController(controller_path);
   if (table.step.size() != system.n() || (!table.inputs.empty() && table.inputs[0].size() != system.m())) {
     std::cerr << "qsc-run: the controller's grid or alphabet does not fit the spec's dimensions\n";
-    return kInvalid;
+    return kInvalidInput;
   }
   const runtime::SimulationResult result = runtime::Simulate(system, table, options);
   runtime::WriteFilesAtomically(out_dir, {{"simulation.json", runtime::SimulationJson(system, table, result)},
@@ -39,7 +40,7 @@ int RunSimulate(const std::string& spec_path, const std::string& controller_path
     std::cout << "; first: run " << result.first_violation->trial << ", step " << result.first_violation->step << ": "
               << result.first_violation->what;
   std::cout << "\n";
-  return result.violations == 0 ? kOk : kViolation;
+  return result.violations == 0 ? kOk : kNotSatisfied;
 }
 
 int RunFriction(const std::string& config_path, int experiment, const std::string& out_dir, bool bench) {
@@ -49,7 +50,7 @@ int RunFriction(const std::string& config_path, int experiment, const std::strin
     if (!config_path.empty()) config = fr::ReadTestbedConfig(config_path);
   } catch (const fr::ConfigError& e) {
     std::cerr << "qsc-run friction: " << config_path << ": " << e.what() << "\n";
-    return std::string(e.what()).rfind("cannot open", 0) == 0 ? kUnreadable : kInvalid;
+    return std::string(e.what()).rfind("cannot open", 0) == 0 ? kUnreadable : kInvalidInput;
   }
   if (bench) {
     // Cost of one controller update, and of one simulated second (1000 samples with the plant).
@@ -142,7 +143,7 @@ int main(int argc, char** argv) {
     return kUnreadable;
   } catch (const runtime::TableError& e) {
     std::cerr << "qsc-run: invalid controller " << controller_path << ": " << e.what() << "\n";
-    return kInvalid;
+    return kInvalidInput;
   } catch (const runtime::OutputError& e) {
     std::cerr << "qsc-run: " << e.what() << "\n";
     return kCannotWrite;

@@ -7,6 +7,7 @@
 #include <iostream>
 #include <sstream>
 
+#include "qsc/runtime/exit_codes.hpp"
 #include "qsc/runtime/table_binary.hpp"
 #include "qsc/synth/c_header.hpp"
 #include "qsc/synth/report.hpp"
@@ -17,15 +18,7 @@ namespace {
 
 namespace synth = qsc::synth;
 
-enum ExitCode : int {
-  kRealizable = 0,
-  kUnrealizable = 10,
-  kUsage = 64,
-  kInvalidSpec = 65,
-  kUnreadable = 66,
-  kInternal = 70,
-  kCannotWrite = 73,
-};
+using namespace qsc::runtime::exit_code;
 
 void PrintSizes(const synth::Spec& spec) {
   const auto k = synth::InnerCells(spec.K, spec.step, spec.offset);
@@ -41,7 +34,7 @@ void PrintSizes(const synth::Spec& spec) {
 
 int RunCheck(const std::string& spec_path) {
   PrintSizes(synth::ReadSpec(spec_path));
-  return kRealizable;
+  return kOk;
 }
 
 std::string Text(const synth::Rational& x) {
@@ -80,7 +73,7 @@ int RunAnalyze(const std::string& spec_path) {
     if (t.j_min) std::cout << "(J, K, H) = (H_j, H_j, H_h*) in n steps for " << Text(*t.j_min) << " <= j <= " << Text(*t.j_max) << "\n";
   }
   for (const std::string& note : t.notes) std::cout << "note: " << note << "\n";
-  return kRealizable;
+  return kOk;
 }
 
 int RunSynth(const std::string& spec_path, const std::string& out_dir, unsigned threads, bool certify,
@@ -124,7 +117,7 @@ int RunSynth(const std::string& spec_path, const std::string& out_dir, unsigned 
                  "controller.json not written\n";
     return kInternal;
   }
-  return result.table_covers_j ? kRealizable : kUnrealizable;
+  return result.table_covers_j ? kOk : kNotSatisfied;
 }
 
 int RunSweep(const std::string& spec_path, const std::string& h_range, const std::string& j_range,
@@ -156,7 +149,7 @@ int RunSweep(const std::string& spec_path, const std::string& h_range, const std
   std::cout << "smallest controlled-invariant H_h: "
             << (result.smallest_invariant_h ? Text(*result.smallest_invariant_h) : std::string("none in range"))
             << "; theory h* = " << (result.theory.h_star ? Text(*result.theory.h_star) : std::string("n/a")) << "\n";
-  return kRealizable;
+  return kOk;
 }
 
 int RunCertify(const std::string& spec_path, const std::string& controller_path) {
@@ -169,19 +162,19 @@ int RunCertify(const std::string& spec_path, const std::string& controller_path)
     return kUnreadable;
   } catch (const qsc::runtime::TableError& e) {
     std::cerr << "qsc-synth: invalid controller " << controller_path << ": " << e.what() << "\n";
-    return kInvalidSpec;
+    return kInvalidInput;
   }
   const synth::Certificate certificate = synth::Certify(spec, table);
   if (!certificate.solves_spec()) {
     std::cout << "certificate FAILED: " << certificate.failure << "\n";
-    return kUnrealizable;
+    return kNotSatisfied;
   }
   std::cout << "certificate ok: " << certificate.entries << " entries, " << certificate.transitions
             << " closed-loop transitions, " << certificate.linear_programs << " exact LPs, max steps "
             << (certificate.max_steps ? std::to_string(*certificate.max_steps) : std::string("-")) << ", "
             << certificate.unbounded_entries << " entries without a step bound; all " << certificate.j_cells
             << " J cells covered\n";
-  return kRealizable;
+  return kOk;
 }
 
 }  // namespace
@@ -244,7 +237,7 @@ int main(int argc, char** argv) {
     if (certify->parsed()) return RunCertify(spec_path, controller_path);
   } catch (const synth::SpecError& e) {
     std::cerr << "qsc-synth: invalid spec " << spec_path << ": " << e.what() << "\n";
-    return kInvalidSpec;
+    return kInvalidInput;
   } catch (const synth::UnreadableInput& e) {
     std::cerr << "qsc-synth: " << e.what() << "\n";
     return kUnreadable;

@@ -1,0 +1,14 @@
+#pragma once
+/// The exit status of every qsc command (DESIGN.md §3).
+
+namespace qsc::runtime::exit_code {
+
+inline constexpr int kOk = 0;             // realizable / certified / no violation
+inline constexpr int kNotSatisfied = 10;  // unrealizable / certificate failed / violation found
+inline constexpr int kUsage = 64;
+inline constexpr int kInvalidInput = 65;  // invalid spec, table or config (message names the JSON path)
+inline constexpr int kUnreadable = 66;
+inline constexpr int kInternal = 70;
+inline constexpr int kCannotWrite = 73;
+
+}  // namespace qsc::runtime::exit_code
