@@ -4,6 +4,7 @@ add_library(qsc_synth
   src/spec.cpp
   src/grid.cpp
   src/image_shape.cpp
+  src/successor_patterns.cpp
   src/abstraction.cpp
   src/fixpoint.cpp
   src/controller.cpp

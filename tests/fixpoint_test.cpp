@@ -133,14 +133,13 @@ TEST(Fixpoint, PredecessorsInvertSuccessors) {
   std::mt19937 rng(3);
   const testing::RandomGame game = testing::MakeRandomGame(rng);
   const Abstraction& a = game.abstraction;
-  const Predecessors pred(a);
   std::uint64_t total = 0;
   for (std::uint32_t c = 0; c < a.cell_count(); ++c)
-    for (std::uint32_t p : pred.of(c)) {
-      const auto succ = a.successors(p);
-      ASSERT_TRUE(std::find(succ.begin(), succ.end(), c) != succ.end());
+    a.ForEachPredecessor(c, [&](std::uint32_t from, std::uint32_t u) {
+      const auto succ = a.successors(a.Pair(from, u));
+      EXPECT_TRUE(std::find(succ.begin(), succ.end(), c) != succ.end());
       ++total;
-    }
+    });
   EXPECT_EQ(total, a.transition_count());
 }
 

@@ -76,16 +76,11 @@ int RunAnalyze(const std::string& spec_path) {
   return kOk;
 }
 
-int RunSynth(const std::string& spec_path, const std::string& out_dir, unsigned threads, bool certify,
-             synth::Method method) {
+int RunSynth(const std::string& spec_path, const std::string& out_dir, synth::SynthesisOptions options) {
   const synth::Spec spec = synth::ReadSpec(spec_path);
-  if (method == synth::Method::kRounding)
+  if (options.method == synth::Method::kRounding)
     if (auto reason = synth::RoundingUnavailable(synth::Analyze(spec)))
       throw synth::SpecError("$.system", *reason + " (--method rounding)");
-  synth::SynthesisOptions options;
-  options.method = method;
-  options.abstraction.threads = threads;
-  options.certify = certify;
   const bool terminal = ::isatty(STDERR_FILENO) != 0;
   if (terminal) {
     options.phase = [](const std::string& name) { std::cerr << "\r\033[K" << name << "..." << std::flush; };
@@ -200,6 +195,11 @@ int main(int argc, char** argv) {
                         "maximal: the engine's controller on the maximal basin; rounding: the explicit "
                         "rounding controller of the theory, judged and certified the same way")
       ->check(CLI::IsMember({"maximal", "rounding"}));
+  std::string storage_name = "auto";
+  synth_cmd->add_option("--storage", storage_name,
+                        "auto: translated successor patterns where they apply, else explicit lists; "
+                        "explicit: store every transition (the exact-only reference path)")
+      ->check(CLI::IsMember({"auto", "explicit"}));
 
   CLI::App* analyze = app.add_subcommand("analyze", "Closed-form theory: canonical form, bounds, dead-beat gain");
   analyze->add_option("SPEC", spec_path, "Spec file (qsc: 1)")->required();
@@ -229,9 +229,14 @@ int main(int argc, char** argv) {
 
   try {
     if (check->parsed()) return RunCheck(spec_path);
-    if (synth_cmd->parsed())
-      return RunSynth(spec_path, out_dir, threads, !no_certify,
-                      method_name == "rounding" ? synth::Method::kRounding : synth::Method::kMaximal);
+    if (synth_cmd->parsed()) {
+      synth::SynthesisOptions options;
+      options.method = method_name == "rounding" ? synth::Method::kRounding : synth::Method::kMaximal;
+      options.abstraction.threads = threads;
+      options.abstraction.storage = storage_name == "explicit" ? synth::Storage::kExplicit : synth::Storage::kAuto;
+      options.certify = !no_certify;
+      return RunSynth(spec_path, out_dir, std::move(options));
+    }
     if (analyze->parsed()) return RunAnalyze(spec_path);
     if (sweep->parsed()) return RunSweep(spec_path, h_range, j_range, out_dir, threads);
     if (certify->parsed()) return RunCertify(spec_path, controller_path);

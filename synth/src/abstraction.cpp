@@ -3,12 +3,44 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <stdexcept>
 #include <thread>
 
 namespace qsc::synth {
 
-std::uint64_t Abstraction::out_pair_count() const {
-  return static_cast<std::uint64_t>(std::count(out_.begin(), out_.end(), std::uint8_t{1}));
+Abstraction::Abstraction() = default;
+Abstraction::~Abstraction() = default;
+Abstraction::Abstraction(Abstraction&&) noexcept = default;
+Abstraction& Abstraction::operator=(Abstraction&&) noexcept = default;
+
+void ParallelBlocks(std::uint32_t count, unsigned threads,
+                    const std::function<void(unsigned, std::uint32_t, std::uint32_t)>& body) {
+  threads = std::max(1u, threads);
+  auto block = [&](unsigned t) {
+    body(t, static_cast<std::uint32_t>(std::uint64_t{count} * t / threads),
+         static_cast<std::uint32_t>(std::uint64_t{count} * (t + 1) / threads));
+  };
+  std::vector<std::thread> pool;
+  for (unsigned t = 1; t < threads; ++t) pool.emplace_back(block, t);
+  block(0);
+  for (std::thread& t : pool) t.join();
+}
+
+void Abstraction::IndexPredecessors() {
+  const std::uint32_t cells = grid_.size();
+  predecessor_offsets_.assign(std::uint64_t{cells} + 1, 0);
+  for (std::uint32_t t : targets_) ++predecessor_offsets_[t + 1];
+  for (std::uint32_t c = 0; c < cells; ++c) predecessor_offsets_[c + 1] += predecessor_offsets_[c];
+  predecessors_.resize(targets_.size());
+  std::vector<std::uint64_t> fill(predecessor_offsets_.begin(), predecessor_offsets_.end() - 1);
+  for (std::uint64_t p = 0; p + 1 < offsets_.size(); ++p)
+    for (std::uint64_t i = offsets_[p]; i < offsets_[p + 1]; ++i)
+      predecessors_[fill[targets_[i]]++] = static_cast<std::uint32_t>(p);
+  transition_count_ = targets_.size();
+  out_pair_count_ = static_cast<std::uint64_t>(std::count(out_.begin(), out_.end(), std::uint8_t{1}));
+  max_successors_ = 0;
+  for (std::uint64_t p = 0; p + 1 < offsets_.size(); ++p)
+    max_successors_ = std::max(max_successors_, static_cast<std::uint32_t>(offsets_[p + 1] - offsets_[p]));
 }
 
 Abstraction Abstraction::FromSuccessors(Grid grid, std::uint32_t inputs,
@@ -23,6 +55,8 @@ Abstraction Abstraction::FromSuccessors(Grid grid, std::uint32_t inputs,
     abstraction.targets_.insert(abstraction.targets_.end(), list.begin(), list.end());
     abstraction.offsets_.push_back(abstraction.targets_.size());
   }
+  abstraction.storage_note_ = "given explicitly";
+  abstraction.IndexPredecessors();
   return abstraction;
 }
 
@@ -32,7 +66,33 @@ struct Chunk {
   std::vector<std::uint32_t> counts;  // successors per pair
   std::vector<std::uint32_t> targets;
   std::vector<std::uint8_t> out;
+  std::uint64_t transitions = 0, out_pairs = 0;
+  std::uint32_t max_successors = 0;
 };
+
+// Runs work(t, begin, end) over blocks of cells, reporting progress from a helper thread.
+template <class Work>
+void OverCells(std::uint32_t cells, unsigned threads, const AbstractionOptions& options, Work&& work) {
+  std::atomic<std::uint64_t> done{0};
+  std::atomic<bool> finished{false};
+  std::thread reporter;
+  if (options.progress)
+    reporter = std::thread([&] {
+      while (!finished) {
+        std::this_thread::sleep_for(std::chrono::milliseconds(200));
+        if (!finished) options.progress(done.load(), cells);
+      }
+    });
+  ParallelBlocks(cells, threads, [&](unsigned t, std::uint32_t begin, std::uint32_t end) {
+    for (std::uint32_t block = begin; block < end; block += 4096) {
+      const std::uint32_t block_end = std::min(end, block + 4096);
+      work(t, block, block_end);
+      done += block_end - block;
+    }
+  });
+  finished = true;
+  if (reporter.joinable()) reporter.join();
+}
 
 }  // namespace
 
@@ -40,9 +100,6 @@ Abstraction BuildAbstraction(const Spec& spec, const AbstractionOptions& options
   Abstraction abstraction;
   abstraction.grid_ = Grid(InnerCells(spec.K, spec.step, spec.offset));
   const Grid& grid = abstraction.grid_;
-  const ImageShape shape(spec, grid.range(), options.arithmetic);
-  abstraction.arithmetic_ = shape.arithmetic();
-  abstraction.normal_count_ = shape.normal_count();
   const std::uint32_t inputs = static_cast<std::uint32_t>(spec.inputs.size());
   abstraction.input_count_ = inputs;
 
@@ -50,38 +107,50 @@ Abstraction BuildAbstraction(const Spec& spec, const AbstractionOptions& options
   threads = std::max(1u, std::min<unsigned>(threads, std::max<std::uint32_t>(1, grid.size() / 64)));
   abstraction.threads_ = threads;
 
-  // Contiguous blocks of cells per thread keep each chunk's CSR in cell order.
-  std::vector<Chunk> chunks(threads);
-  std::atomic<std::uint64_t> done{0};
-  auto work = [&](unsigned t) {
-    const std::uint32_t begin = static_cast<std::uint32_t>(std::uint64_t{grid.size()} * t / threads);
-    const std::uint32_t end = static_cast<std::uint32_t>(std::uint64_t{grid.size()} * (t + 1) / threads);
-    Chunk& chunk = chunks[t];
-    chunk.counts.reserve(std::uint64_t{end - begin} * inputs);
-    chunk.out.reserve(std::uint64_t{end - begin} * inputs);
-    for (std::uint32_t cell = begin; cell < end; ++cell) {
-      shape.CellSuccessors(grid.Index(cell), grid, chunk.targets, chunk.counts, chunk.out);
-      if ((cell & 1023) == 1023) done += 1024;
-    }
-  };
-  std::vector<std::thread> pool;
-  for (unsigned t = 1; t < threads; ++t) pool.emplace_back(work, t);
-  if (options.progress) {
-    std::atomic<bool> finished{false};
-    std::thread reporter([&] {
-      while (!finished) {
-        std::this_thread::sleep_for(std::chrono::milliseconds(200));
-        if (!finished) options.progress(done.load(), grid.size());
+  if (options.storage != Storage::kExplicit && !options.arithmetic) {
+    std::string why;
+    abstraction.patterns_ = SuccessorPatterns::Make(spec, grid, why);
+    if (!abstraction.patterns_ && options.storage == Storage::kPatterns)
+      throw std::invalid_argument("successor patterns do not apply: " + why);
+    abstraction.storage_note_ = abstraction.patterns_ ? "translated patterns" : "explicit lists: " + why;
+  } else {
+    abstraction.storage_note_ = "explicit lists (requested)";
+  }
+
+  if (const SuccessorPatterns* patterns = abstraction.patterns_.get()) {
+    abstraction.arithmetic_ = patterns->arithmetic();
+    abstraction.normal_count_ = patterns->normal_count();
+    abstraction.max_successors_ = patterns->max_successors();
+    // Nothing per pair is stored; one pass counts what the report quotes.
+    std::vector<Chunk> counts(threads);
+    OverCells(grid.size(), threads, options, [&](unsigned t, std::uint32_t begin, std::uint32_t end) {
+      Chunk& chunk = counts[t];
+      for (std::uint32_t c = begin; c < end; ++c) {
+        const Abstraction::CellView view = abstraction.cell(c);
+        for (std::uint32_t u = 0; u < inputs; ++u) {
+          const std::uint32_t count = view.successor_count(u);
+          chunk.transitions += count;
+          chunk.out_pairs += count == 0;
+        }
       }
     });
-    work(0);
-    for (std::thread& t : pool) t.join();
-    finished = true;
-    reporter.join();
-  } else {
-    work(0);
-    for (std::thread& t : pool) t.join();
+    for (const Chunk& c : counts) {
+      abstraction.transition_count_ += c.transitions;
+      abstraction.out_pair_count_ += c.out_pairs;
+    }
+    return abstraction;
   }
+
+  const ImageShape shape(spec, grid.range(), options.arithmetic);
+  abstraction.arithmetic_ = shape.arithmetic();
+  abstraction.normal_count_ = shape.normal_count();
+  // Contiguous blocks of cells per thread keep each chunk's CSR in cell order.
+  std::vector<Chunk> chunks(threads);
+  OverCells(grid.size(), threads, options, [&](unsigned t, std::uint32_t begin, std::uint32_t end) {
+    Chunk& chunk = chunks[t];
+    for (std::uint32_t cell = begin; cell < end; ++cell)
+      shape.CellSuccessors(grid.Index(cell), grid, chunk.targets, chunk.counts, chunk.out);
+  });
 
   std::uint64_t total = 0;
   for (const Chunk& c : chunks) total += c.targets.size();
@@ -95,6 +164,7 @@ Abstraction BuildAbstraction(const Spec& spec, const AbstractionOptions& options
     abstraction.out_.insert(abstraction.out_.end(), c.out.begin(), c.out.end());
     c = Chunk{};
   }
+  abstraction.IndexPredecessors();
   return abstraction;
 }
 

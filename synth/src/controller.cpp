@@ -26,12 +26,9 @@ ControllerChoice ChooseController(const Abstraction& abstraction, const Fixpoint
   const auto& rank = fixpoint.rank;
   const auto& layer = fixpoint.layer;
   auto first_pair = [&](std::uint32_t cell, auto accepts) -> std::int32_t {
-    for (std::uint32_t u : preference) {
-      const std::uint64_t p = abstraction.Pair(cell, u);
-      if (abstraction.out(p)) continue;
-      const auto succ = abstraction.successors(p);
-      if (std::all_of(succ.begin(), succ.end(), accepts)) return static_cast<std::int32_t>(u);
-    }
+    const Abstraction::CellView view = abstraction.cell(cell);
+    for (std::uint32_t u : preference)
+      if (view.AllSuccessors(u, accepts)) return static_cast<std::int32_t>(u);
     return kNoInput;
   };
   auto in_basin = [&](std::uint32_t t) { return fixpoint.basin[t] != 0; };
@@ -65,10 +62,9 @@ FixedFeedback EvaluateFeedback(const Abstraction& abstraction, const CellSet& h,
   std::vector<std::vector<std::uint32_t>> successors;
   std::vector<std::uint8_t> out;
   for (std::uint32_t c = 0; c < abstraction.cell_count(); ++c) {
-    const std::uint64_t p = abstraction.Pair(c, inputs[c]);
-    const auto list = abstraction.successors(p);
-    successors.emplace_back(list.begin(), list.end());
-    out.push_back(abstraction.out(p));
+    const Abstraction::CellView view = abstraction.cell(c);
+    successors.push_back(view.SuccessorList(inputs[c]));
+    out.push_back(view.out(inputs[c]));
   }
   const Abstraction restricted = Abstraction::FromSuccessors(abstraction.grid(), 1, successors, std::move(out));
   FixedFeedback result;

@@ -107,4 +107,24 @@ Integer CommonDenominator(const std::vector<Rational>& values) {
   return result;
 }
 
+Integer Determinant(std::vector<IntegerVector> m) {
+  const std::size_t n = m.size();
+  if (n == 0) return 1;
+  Integer sign = 1, previous = 1;
+  for (std::size_t k = 0; k + 1 < n; ++k) {
+    if (m[k][k] == 0) {
+      std::size_t pivot = k + 1;
+      while (pivot < n && m[pivot][k] == 0) ++pivot;
+      if (pivot == n) return 0;
+      std::swap(m[k], m[pivot]);
+      sign = -sign;
+    }
+    for (std::size_t i = k + 1; i < n; ++i)
+      for (std::size_t j = k + 1; j < n; ++j)
+        m[i][j] = (m[i][j] * m[k][k] - m[i][k] * m[k][j]) / previous;
+    previous = m[k][k];
+  }
+  return sign * m[n - 1][n - 1];
+}
+
 }  // namespace qsc::synth

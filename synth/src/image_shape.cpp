@@ -19,8 +19,6 @@ std::string_view ArithmeticName(Arithmetic arithmetic) {
 
 namespace {
 
-using IntegerVector = std::vector<Integer>;
-
 // One separating direction c, as exact integers after scaling by the common denominator:
 // D(k, u, j) = a0 + p·k + q[u] − s·j is c·(image centre − target centre), r the summed radius.
 struct ScaledNormal {
@@ -47,27 +45,6 @@ IntegerVector ToIntegerDirection(const RationalVector& v) {
   IntegerVector out;
   for (const Rational& x : v) out.push_back(Integer(x * d));
   return PrimitiveSigned(std::move(out));
-}
-
-Integer Determinant(std::vector<IntegerVector> m) {
-  const std::size_t n = m.size();
-  if (n == 0) return 1;
-  // Bareiss fraction-free elimination: exact and without rationals.
-  Integer sign = 1, previous = 1;
-  for (std::size_t k = 0; k + 1 < n; ++k) {
-    if (m[k][k] == 0) {
-      std::size_t pivot = k + 1;
-      while (pivot < n && m[pivot][k] == 0) ++pivot;
-      if (pivot == n) return 0;
-      std::swap(m[k], m[pivot]);
-      sign = -sign;
-    }
-    for (std::size_t i = k + 1; i < n; ++i)
-      for (std::size_t j = k + 1; j < n; ++j)
-        m[i][j] = (m[i][j] * m[k][k] - m[i][k] * m[k][j]) / previous;
-    previous = m[k][k];
-  }
-  return sign * m[n - 1][n - 1];
 }
 
 // Normal of the hyperplane spanned by n − 1 directions (generalised cross product).
@@ -262,6 +239,8 @@ class ImageShape::Kernel {
   virtual void CellSuccessors(const CellIndex& cell, const Grid& k_grid, std::vector<std::uint32_t>& targets,
                               std::vector<std::uint32_t>& counts, std::vector<std::uint8_t>& out) const = 0;
   virtual bool Meets(const CellIndex& cell, std::size_t input, const CellIndex& target) const = 0;
+  virtual void LatticeSuccessors(const CellIndex& cell, std::size_t input, const CellRange& range,
+                                 std::vector<std::int64_t>& cells) const = 0;
   virtual std::size_t normal_count() const = 0;
   virtual Arithmetic arithmetic() const = 0;
 };
@@ -344,10 +323,8 @@ class TypedKernel final : public ImageShape::Kernel {
   bool FromCellPart(std::size_t input, const Grid& k_grid, std::vector<std::uint32_t>& successors,
                     Scratch& scratch) const {
     const CellRange& k = k_grid.range();
-    auto& lo = scratch.lo;
-    auto& hi = scratch.hi;
     // Axis normals first: they decide whether the pair leaves K, by comparisons only (slab
-    // k.lower − 1 or k.upper + 1 met; s > 0 on an axis), then bound the candidates.
+    // k.lower − 1 or k.upper + 1 met; s > 0 on an axis).
     for (std::size_t i = 0; i < n_; ++i) {
       const Int b = scratch.cell_part[i] + q_[i * inputs_ + input];
       const Int& s = s_[i * n_ + i];
@@ -356,7 +333,42 @@ class TypedKernel final : public ImageShape::Kernel {
       if (upper_closed_[i] ? b <= below : b < below) return false;
       if (lower_closed_[i] ? b >= above : b > above) return false;
     }
-    for (std::size_t i = 0; i < n_; ++i) Range(i, scratch.cell_part[i] + q_[i * inputs_ + input], s_[i * n_ + i], lo[i], hi[i]);
+    AxisRanges(input, scratch);
+    EnumerateRows(input, scratch, [&](const CellIndex& row_start, const Int& length) {
+      std::uint32_t id = k_grid.Id(row_start);
+      for (Int x = 0; x < length; x += 1) successors.push_back(id++);
+    });
+    return true;
+  }
+
+  void LatticeSuccessors(const CellIndex& cell, std::size_t input, const CellRange& range,
+                         std::vector<std::int64_t>& cells) const override {
+    Scratch& scratch = ThreadScratch();
+    CellPart(cell, scratch);
+    AxisRanges(input, scratch);
+    for (std::size_t i = 0; i < n_; ++i)
+      if (scratch.lo[i] < Int(range.lower[i] - 1) || scratch.hi[i] > Int(range.upper[i] + 1))
+        throw std::logic_error("ImageShape::LatticeSuccessors: image outside the bounded range");
+    EnumerateRows(input, scratch, [&](const CellIndex& row_start, const Int& length) {
+      for (Int x = 0; x < length; x += 1) {
+        for (std::size_t i = 0; i + 1 < n_; ++i) cells.push_back(row_start[i]);
+        cells.push_back(row_start[n_ - 1] + ToInt64(x));
+      }
+    });
+  }
+
+  // The candidate box of the image: one interval per axis normal.
+  void AxisRanges(std::size_t input, Scratch& scratch) const {
+    for (std::size_t i = 0; i < n_; ++i)
+      Range(i, scratch.cell_part[i] + q_[i * inputs_ + input], s_[i * n_ + i], scratch.lo[i], scratch.hi[i]);
+  }
+
+  // The cells met, row by row along the last axis inside the AxisRanges() box: the other normals
+  // cut each row to an interval. `emit(first cell of the row, row length)`.
+  template <class Emit>
+  void EnumerateRows(std::size_t input, Scratch& scratch, Emit&& emit) const {
+    const auto& lo = scratch.lo;
+    const auto& hi = scratch.hi;
     const std::size_t last = n_ - 1;
     CellIndex& j = scratch.j;
     for (std::size_t i = 0; i < n_; ++i) j[i] = ToInt64(lo[i]);
@@ -372,15 +384,13 @@ class TypedKernel final : public ImageShape::Kernel {
       }
       if (row_lo <= row_hi) {
         j[last] = ToInt64(row_lo);
-        std::uint32_t id = k_grid.Id(j);
-        for (Int x = row_lo; x <= row_hi; x += 1) successors.push_back(id++);
+        emit(j, Int(row_hi - row_lo + 1));
       }
       std::size_t i = last;
       while (i > 0 && Int(j[i - 1]) == hi[i - 1]) j[i - 1] = ToInt64(lo[i - 1]), --i;
       if (i == 0) break;
       ++j[i - 1];
     }
-    return true;
   }
 
   Int Base(std::size_t c, const CellIndex& cell, std::size_t input) const {
@@ -461,6 +471,11 @@ bool ImageShape::Meets(const CellIndex& cell, std::size_t input, const CellIndex
     if (target[i] < k_cells_.lower[i] - 1 || target[i] > k_cells_.upper[i] + 1 || !k_cells_.Contains(cell))
       throw std::out_of_range("ImageShape::Meets: cell or target far outside K");
   return kernel_->Meets(cell, input, target);
+}
+
+void ImageShape::LatticeSuccessors(const CellIndex& cell, std::size_t input, std::vector<std::int64_t>& cells) const {
+  if (!k_cells_.Contains(cell)) throw std::out_of_range("ImageShape::LatticeSuccessors: cell outside the range");
+  kernel_->LatticeSuccessors(cell, input, k_cells_, cells);
 }
 
 std::size_t ImageShape::normal_count() const { return kernel_->normal_count(); }

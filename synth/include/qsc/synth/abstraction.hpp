@@ -1,19 +1,32 @@
 #pragma once
-/// The finite abstraction over the cells of K: successor lists per (cell, input) pair in CSR form.
+/// The finite abstraction over the cells of K. Two storages answer the same queries: successor
+/// patterns of the translation structure (nothing per transition is stored), or explicit CSR
+/// successor and predecessor lists (any A; also the exact-only reference the patterns are tested
+/// against).
 
 #include <cstdint>
 #include <functional>
-#include <span>
+#include <memory>
+#include <optional>
+#include <string>
 #include <vector>
 
 #include "qsc/synth/grid.hpp"
 #include "qsc/synth/image_shape.hpp"
 #include "qsc/synth/spec.hpp"
+#include "qsc/synth/successor_patterns.hpp"
 
 namespace qsc::synth {
 
+enum class Storage {
+  kAuto,      // patterns where the translation structure applies, else explicit lists
+  kPatterns,  // patterns, or std::invalid_argument naming why they do not apply
+  kExplicit,  // every pair's successors computed by the exact test and stored
+};
+
 struct AbstractionOptions {
   unsigned threads = 0;  // 0: all hardware threads
+  Storage storage = Storage::kAuto;
   std::optional<Arithmetic> arithmetic;  // force wider exact arithmetic (tests)
   /// Called about five times a second with (cells done, cells total), from a helper thread.
   std::function<void(std::uint64_t, std::uint64_t)> progress;
@@ -21,33 +34,94 @@ struct AbstractionOptions {
 
 class Abstraction {
  public:
-  Abstraction() = default;
+  Abstraction();
+  ~Abstraction();
+  Abstraction(Abstraction&&) noexcept;
+  Abstraction& operator=(Abstraction&&) noexcept;
+
+  /// The successors of one cell under each input.
+  class CellView {
+   public:
+    /// Some state of the cell can leave K under the input.
+    bool out(std::uint32_t input) const {
+      return a_->patterns_ ? a_->patterns_->Out(context_, input) : a_->out_[first_pair_ + input] != 0;
+    }
+    /// 0 for an out pair.
+    std::uint32_t successor_count(std::uint32_t input) const {
+      if (out(input)) return 0;
+      return a_->patterns_ ? a_->patterns_->Count(context_, input)
+                           : static_cast<std::uint32_t>(a_->offsets_[first_pair_ + input + 1] -
+                                                        a_->offsets_[first_pair_ + input]);
+    }
+    /// f(id) for each successor, ascending; nothing for an out pair.
+    template <class F>
+    void ForEachSuccessor(std::uint32_t input, F&& f) const {
+      if (out(input)) return;
+      if (a_->patterns_) return a_->patterns_->ForEach(context_, input, f);
+      const std::uint64_t p = first_pair_ + input;
+      for (std::uint64_t i = a_->offsets_[p]; i < a_->offsets_[p + 1]; ++i) f(a_->targets_[i]);
+    }
+    /// The pair is not out and every successor satisfies `accept`.
+    template <class P>
+    bool AllSuccessors(std::uint32_t input, P&& accept) const {
+      if (out(input)) return false;
+      bool all = true;
+      ForEachSuccessor(input, [&](std::uint32_t t) { all = all && accept(t); });
+      return all;
+    }
+    std::vector<std::uint32_t> SuccessorList(std::uint32_t input) const {
+      std::vector<std::uint32_t> list;
+      ForEachSuccessor(input, [&](std::uint32_t t) { list.push_back(t); });
+      return list;
+    }
+
+   private:
+    friend class Abstraction;
+    CellView(const Abstraction* a, std::uint32_t cell) : a_(a), first_pair_(std::uint64_t{cell} * a->input_count_) {
+      if (a->patterns_) context_ = a->patterns_->ContextOf(cell);
+    }
+    const Abstraction* a_;
+    std::uint64_t first_pair_;
+    SuccessorPatterns::Context context_;
+  };
+
+  CellView cell(std::uint32_t c) const { return CellView(this, c); }
+
+  /// Pair-level queries (tests, small tools); hot loops use cell() once for all inputs.
+  std::uint64_t Pair(std::uint32_t cell, std::uint32_t input) const { return std::uint64_t{cell} * input_count_ + input; }
+  bool out(std::uint64_t pair) const {
+    return cell(static_cast<std::uint32_t>(pair / input_count_)).out(static_cast<std::uint32_t>(pair % input_count_));
+  }
+  std::vector<std::uint32_t> successors(std::uint64_t pair) const {
+    return cell(static_cast<std::uint32_t>(pair / input_count_)).SuccessorList(static_cast<std::uint32_t>(pair % input_count_));
+  }
+
+  /// f(cell, input) for every pair that is not out and has `target` among its successors.
+  template <class F>
+  void ForEachPredecessor(std::uint32_t target, F&& f) const {
+    if (patterns_) return patterns_->ForEachPredecessor(target, f);
+    for (std::uint64_t i = predecessor_offsets_[target]; i < predecessor_offsets_[target + 1]; ++i)
+      f(predecessors_[i] / input_count_, predecessors_[i] % input_count_);
+  }
 
   const Grid& grid() const { return grid_; }
   std::uint32_t cell_count() const { return grid_.size(); }
   std::uint32_t input_count() const { return input_count_; }
-  std::uint64_t pair_count() const { return out_.size(); }
-  std::uint64_t transition_count() const { return targets_.size(); }
-  std::uint64_t out_pair_count() const;
+  std::uint64_t pair_count() const { return std::uint64_t{grid_.size()} * input_count_; }
+  std::uint64_t transition_count() const { return transition_count_; }
+  std::uint64_t out_pair_count() const { return out_pair_count_; }
+  /// The most successors of any pair (bounds the counters of the fixed points).
+  std::uint32_t max_successors() const { return max_successors_; }
 
-  static std::uint64_t Pair(std::uint32_t cell, std::uint32_t input, std::uint32_t inputs) {
-    return static_cast<std::uint64_t>(cell) * inputs + input;
-  }
-  std::uint64_t Pair(std::uint32_t cell, std::uint32_t input) const {
-    return Pair(cell, input, input_count_);
-  }
-  /// Some state of the pair's cell can leave K under the pair's input (no successors stored).
-  bool out(std::uint64_t pair) const { return out_[pair] != 0; }
-  /// Post of a pair that is not out: K-grid ids, ascending.
-  std::span<const std::uint32_t> successors(std::uint64_t pair) const {
-    return {targets_.data() + offsets_[pair], targets_.data() + offsets_[pair + 1]};
-  }
-
+  /// Successors are translated patterns (else explicit lists); `storage_note` says why not.
+  bool patterned() const { return patterns_ != nullptr; }
+  const std::string& storage_note() const { return storage_note_; }
+  const SuccessorPatterns* patterns() const { return patterns_.get(); }
   Arithmetic arithmetic() const { return arithmetic_; }
   std::size_t normal_count() const { return normal_count_; }
   unsigned threads() const { return threads_; }
 
-  /// An abstraction given explicitly (tests, imported models): successors[pair] for every pair
+  /// An abstraction given explicitly (tests, restricted games): successors[pair] for every pair
   /// `cell * inputs + input`, ascending ids; out pairs must have no successors.
   static Abstraction FromSuccessors(Grid grid, std::uint32_t inputs,
                                     const std::vector<std::vector<std::uint32_t>>& successors,
@@ -56,11 +130,20 @@ class Abstraction {
   friend Abstraction BuildAbstraction(const Spec& spec, const AbstractionOptions& options);
 
  private:
+  void IndexPredecessors();
+
   Grid grid_;
   std::uint32_t input_count_ = 0;
-  std::vector<std::uint64_t> offsets_;  // pair_count + 1
+  std::unique_ptr<const SuccessorPatterns> patterns_;
+  std::string storage_note_;
+  // Explicit storage: CSR over pairs, and the pairs (as ids) having each cell as a successor.
+  std::vector<std::uint64_t> offsets_;
   std::vector<std::uint32_t> targets_;
   std::vector<std::uint8_t> out_;
+  std::vector<std::uint64_t> predecessor_offsets_;
+  std::vector<std::uint32_t> predecessors_;
+  std::uint64_t transition_count_ = 0, out_pair_count_ = 0;
+  std::uint32_t max_successors_ = 0;
   Arithmetic arithmetic_ = Arithmetic::kInt64;
   std::size_t normal_count_ = 0;
   unsigned threads_ = 1;
@@ -68,5 +151,9 @@ class Abstraction {
 
 /// Builds the exact abstraction of a validated spec.
 Abstraction BuildAbstraction(const Spec& spec, const AbstractionOptions& options = {});
+
+/// Runs body(thread, begin, end) on `threads` contiguous blocks of [0, count), block 0 on this thread.
+void ParallelBlocks(std::uint32_t count, unsigned threads,
+                    const std::function<void(unsigned, std::uint32_t, std::uint32_t)>& body);
 
 }  // namespace qsc::synth

@@ -14,6 +14,7 @@ using Rational = mpq_class;
 using Integer = mpz_class;
 using RationalVector = std::vector<Rational>;
 using RationalMatrix = std::vector<RationalVector>;  // row-major
+using IntegerVector = std::vector<Integer>;
 
 /// Parses "3", "-0.125", "2.5e-3", "1/3" exactly; rejects anything else (nan, inf, hex, blanks).
 std::optional<Rational> ParseRational(std::string_view text);
@@ -29,5 +30,8 @@ Integer Ceil(const Rational& value);
 
 /// Least common multiple of the denominators of `values` (1 for an empty list).
 Integer CommonDenominator(const std::vector<Rational>& values);
+
+/// Determinant of a square integer matrix (fraction-free Bareiss elimination); 1 when empty.
+Integer Determinant(std::vector<IntegerVector> rows);
 
 }  // namespace qsc::synth

@@ -1,11 +1,10 @@
 #pragma once
-/// The fixed points over an abstraction, each pass O(transitions) with counters and predecessor
-/// lists: CPre, the maximal controlled-invariant set, attractor ranks, and the practical-stability
-/// (reach-and-stay) basin `μY. νX. (H ∩ CPre(X)) ∪ CPre(Y)`.
+/// The fixed points over an abstraction, each O(transitions) with counters and the abstraction's
+/// predecessor queries: CPre, the maximal controlled-invariant set, attractor ranks, and the
+/// practical-stability (reach-and-stay) basin `μY. νX. (H ∩ CPre(X)) ∪ CPre(Y)`.
 
 #include <cstdint>
 #include <limits>
-#include <span>
 #include <vector>
 
 #include "qsc/synth/abstraction.hpp"
@@ -15,31 +14,16 @@ namespace qsc::synth {
 using CellSet = std::vector<std::uint8_t>;  // one 0/1 flag per K cell
 inline constexpr std::uint32_t kUnreached = std::numeric_limits<std::uint32_t>::max();
 
-/// For each cell, the (cell, input) pairs that have it as a successor.
-class Predecessors {
- public:
-  explicit Predecessors(const Abstraction& abstraction);
-  std::span<const std::uint32_t> of(std::uint32_t cell) const {
-    return {pairs_.data() + offsets_[cell], pairs_.data() + offsets_[cell + 1]};
-  }
-
- private:
-  std::vector<std::uint64_t> offsets_;
-  std::vector<std::uint32_t> pairs_;
-};
-
 /// CPre(X): cells with an input that is not out and whose successors all lie in X.
 CellSet ControlledPredecessors(const Abstraction& abstraction, const CellSet& x);
 
 /// Greatest X with keep ⊆ X ⊆ candidates such that every cell of X outside `keep` has an input
 /// that is not out with all successors in X.
-CellSet GreatestControlledInvariant(const Abstraction& abstraction, const Predecessors& predecessors,
-                                    const CellSet& candidates, const CellSet& keep);
+CellSet GreatestControlledInvariant(const Abstraction& abstraction, const CellSet& candidates, const CellSet& keep);
 
 /// Attractor ranks: 0 on `target`, else 1 + min over inputs of the max successor rank
 /// (kUnreached where the target cannot be forced).
-std::vector<std::uint32_t> AttractorRanks(const Abstraction& abstraction, const Predecessors& predecessors,
-                                          const CellSet& target);
+std::vector<std::uint32_t> AttractorRanks(const Abstraction& abstraction, const CellSet& target);
 
 struct FixpointResult {
   CellSet invariant;  // νX. H ∩ CPre(X)

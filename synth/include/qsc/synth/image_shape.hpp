@@ -44,6 +44,11 @@ class ImageShape {
   /// values only covers those).
   bool Meets(const CellIndex& cell, std::size_t input, const CellIndex& target) const;
 
+  /// Every cell of the unbounded grid that the image of (cell, input) meets, as n coordinates per
+  /// cell, row-major ascending. The range given at construction must contain `cell` and the whole
+  /// image (std::logic_error otherwise).
+  void LatticeSuccessors(const CellIndex& cell, std::size_t input, std::vector<std::int64_t>& cells) const;
+
   std::size_t normal_count() const;
   Arithmetic arithmetic() const;
 

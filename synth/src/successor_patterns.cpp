@@ -1,0 +1,246 @@
+#include "qsc/synth/successor_patterns.hpp"
+
+#include <algorithm>
+#include <bit>
+#include <limits>
+#include <numeric>
+
+namespace qsc::synth {
+namespace {
+
+// Beyond these the tables would outgrow what the stored abstraction needs, or setup would dominate.
+constexpr std::uint64_t kMaxPatterns = 1u << 21;
+constexpr std::uint64_t kMaxPatternCells = 1u << 25;
+const Integer kSafe = Integer(1) << 60;  // every int64 value below, with headroom for sums
+
+std::int64_t Small(const Integer& value) { return value.get_si(); }
+
+// Inverse of an odd number modulo 2^64 (Newton: each step doubles the correct low bits).
+std::uint64_t OddInverse(std::uint64_t odd) {
+  std::uint64_t inverse = odd;
+  for (int i = 0; i < 6; ++i) inverse *= 2 - odd * inverse;
+  return inverse;
+}
+
+}  // namespace
+
+std::unique_ptr<SuccessorPatterns> SuccessorPatterns::Make(const Spec& spec, const Grid& k_grid, std::string& why) {
+  const std::size_t n = spec.n();
+  const CellRange& k = k_grid.range();
+  std::unique_ptr<SuccessorPatterns> p(new SuccessorPatterns());
+  p->n_ = n;
+  p->inputs_ = static_cast<std::uint32_t>(spec.inputs.size());
+  if (k_grid.size() == 0) {
+    why = "K has no cells";
+    return nullptr;
+  }
+
+  // Ã in grid units, the periods d_j and the integer translation matrix M = Ã·diag(d).
+  RationalMatrix grid_a(n, RationalVector(n));
+  Integer classes = 1;
+  std::vector<IntegerVector> m(n, IntegerVector(n));
+  for (std::size_t j = 0; j < n; ++j) {
+    RationalVector column(n);
+    for (std::size_t i = 0; i < n; ++i) column[i] = grid_a[i][j] = spec.A[i][j] * spec.step[j] / spec.step[i];
+    const Integer period = CommonDenominator(column);
+    const std::int64_t extent = k_grid.extent(j);
+    if (period > Integer(static_cast<long>(kMaxPatterns))) {
+      why = "column " + std::to_string(j) + " of A in grid units has denominator " + period.get_str();
+      return nullptr;
+    }
+    p->period_[j] = Small(period);
+    p->classes_per_axis_[j] = std::min<std::int64_t>(p->period_[j], extent);
+    classes *= Integer(static_cast<long>(p->classes_per_axis_[j]));
+    for (std::size_t i = 0; i < n; ++i) m[i][j] = Integer(grid_a[i][j] * period);
+    p->k_lower_[j] = k.lower[j];
+    p->k_upper_[j] = k.upper[j];
+  }
+  std::uint64_t stride = 1;
+  for (std::size_t i = n; i-- > 0;) {
+    p->stride_[i] = static_cast<std::uint32_t>(stride);
+    stride *= static_cast<std::uint64_t>(k_grid.extent(i));
+  }
+  if (classes * Integer(p->inputs_) > Integer(static_cast<long>(kMaxPatterns))) {
+    why = classes.get_str() + " residue classes x " + std::to_string(p->inputs_) + " inputs";
+    return nullptr;
+  }
+  const Integer det = Determinant(m);
+  if (det == 0) {
+    why = "A is singular";
+    return nullptr;
+  }
+  const Integer index = abs(det);
+  if (index > Integer(1 << 30)) {
+    why = "lattice index " + index.get_str();
+    return nullptr;
+  }
+  p->lattice_index_ = index.get_ui();
+  p->sign_ = det < 0 ? -1 : 1;
+  p->det_twos_ = static_cast<unsigned>(std::countr_zero(p->lattice_index_));
+  p->det_odd_inverse_ = OddInverse(p->lattice_index_ >> p->det_twos_);
+  Integer largest_matrix_entry = 0;
+  for (std::size_t i = 0; i < n; ++i)
+    for (std::size_t j = 0; j < n; ++j) {
+      // adj(M)_ij = (−1)^(i+j) det(M without row j and column i).
+      std::vector<IntegerVector> minor;
+      for (std::size_t r = 0; r < n; ++r) {
+        if (r == j) continue;
+        IntegerVector row;
+        for (std::size_t c = 0; c < n; ++c)
+          if (c != i) row.push_back(m[r][c]);
+        minor.push_back(std::move(row));
+      }
+      const Integer cofactor = ((i + j) % 2 == 0 ? 1 : -1) * Determinant(std::move(minor));
+      largest_matrix_entry = std::max({largest_matrix_entry, Integer(abs(cofactor)), Integer(abs(m[i][j]))});
+      p->adjugate_[i * n + j] = Small(cofactor);
+      p->translation_[i * n + j] = Small(m[i][j]);
+    }
+
+  // A range holding K and every image of a K cell, so that the exact test's integer bound covers
+  // the representatives' whole images: |image coordinate| <= Σ|Ã_ij|(|k_j| + 1/2) + |b_i| + w_i.
+  CellRange image_range = k;
+  for (std::size_t i = 0; i < n; ++i) {
+    Rational reach = 2;
+    for (std::size_t j = 0; j < n; ++j)
+      reach += abs(grid_a[i][j]) * (std::max(std::abs(k.lower[j]), std::abs(k.upper[j])) + Rational(1, 2));
+    Rational a_offset = 0;
+    for (std::size_t j = 0; j < n; ++j) a_offset += spec.A[i][j] * spec.offset[j];
+    Rational centre = a_offset - spec.offset[i], half_w = 0;
+    if (spec.disturbance) {
+      centre += (spec.disturbance->lower[i] + spec.disturbance->upper[i]) / 2;
+      half_w = (spec.disturbance->upper[i] - spec.disturbance->lower[i]) / 2;
+    }
+    Rational largest_bu = 0;
+    for (const RationalVector& u : spec.inputs) {
+      Rational bu = centre;
+      for (std::size_t l = 0; l < u.size(); ++l) bu += spec.B[i][l] * u[l];
+      largest_bu = std::max(largest_bu, Rational(abs(bu)));
+    }
+    const Integer bound = Ceil((reach + largest_bu + half_w) / spec.step[i]);
+    if (bound > kSafe / Integer(1 << 8)) {
+      why = "images reach beyond 2^52 cells";
+      return nullptr;
+    }
+    image_range.lower[i] = std::min(image_range.lower[i], -Small(bound));
+    image_range.upper[i] = std::max(image_range.upper[i], Small(bound));
+  }
+  // Bounds on the predecessor arithmetic: adj(M)·cell and the id formula over the image range.
+  Integer coordinate = 0;
+  for (std::size_t i = 0; i < n; ++i)
+    coordinate = std::max({coordinate, Integer(std::abs(image_range.lower[i])), Integer(std::abs(image_range.upper[i]))});
+  if (Integer(static_cast<long>(n)) * largest_matrix_entry * coordinate * 4 > kSafe ||
+      Integer(static_cast<long>(n)) * coordinate * Integer(static_cast<unsigned long>(stride)) * 4 > kSafe) {
+    why = "translation arithmetic beyond 64 bits";
+    return nullptr;
+  }
+  const ImageShape shape(spec, image_range);
+  p->arithmetic_ = shape.arithmetic();
+  p->normal_count_ = shape.normal_count();
+
+  Integer key_space = 1;
+  for (std::size_t i = 0; i < n; ++i) key_space *= index;
+  if (key_space >= Integer(1) << 63) {
+    why = "lattice index " + index.get_str() + " in " + std::to_string(n) + " dimensions";
+    return nullptr;
+  }
+
+  const std::uint64_t class_count = classes.get_ui();
+  p->begin_.reserve(class_count * p->inputs_ + 1);
+  p->begin_.push_back(0);
+  p->representative_.reserve(class_count * n);
+  std::vector<std::int64_t> cells, all_cells;
+  CellIndex rep(n);
+  for (std::uint64_t c = 0; c < class_count; ++c) {
+    std::uint64_t rest = c;
+    for (std::size_t i = n; i-- > 0;) {
+      rep[i] = k.lower[i] + static_cast<std::int64_t>(rest % static_cast<std::uint64_t>(p->classes_per_axis_[i]));
+      rest /= static_cast<std::uint64_t>(p->classes_per_axis_[i]);
+    }
+    p->representative_.insert(p->representative_.end(), rep.begin(), rep.end());
+    for (std::uint32_t u = 0; u < p->inputs_; ++u) {
+      cells.clear();
+      shape.LatticeSuccessors(rep, u, cells);
+      const std::size_t count = cells.size() / n;
+      if (p->ids_.size() + count > kMaxPatternCells) {
+        why = "more than " + std::to_string(kMaxPatternCells) + " pattern cells";
+        return nullptr;
+      }
+      std::vector<std::int64_t> lower(n, std::numeric_limits<std::int64_t>::max()),
+          upper(n, std::numeric_limits<std::int64_t>::min());
+      for (std::size_t s = 0; s < count; ++s) {
+        std::int64_t id = 0;
+        for (std::size_t i = 0; i < n; ++i) {
+          const std::int64_t x = cells[s * n + i];
+          lower[i] = std::min(lower[i], x);
+          upper[i] = std::max(upper[i], x);
+          id += (x - k.lower[i]) * static_cast<std::int64_t>(p->stride_[i]);
+        }
+        p->ids_.push_back(id);
+      }
+      all_cells.insert(all_cells.end(), cells.begin(), cells.end());
+      p->box_.insert(p->box_.end(), lower.begin(), lower.end());
+      p->box_.insert(p->box_.end(), upper.begin(), upper.end());
+      p->max_successors_ = std::max(p->max_successors_, static_cast<std::uint32_t>(count));
+      p->begin_.push_back(static_cast<std::uint32_t>(p->ids_.size()));
+    }
+  }
+
+  // Predecessor entries grouped by residue class modulo M·Zⁿ, keyed by adj(M)·s mod |det M|.
+  const std::uint32_t entries = static_cast<std::uint32_t>(p->ids_.size());
+  const auto lattice_index = static_cast<std::int64_t>(p->lattice_index_);
+  std::vector<std::uint64_t> key(entries);
+  std::vector<std::int64_t> adjugate_cell(std::size_t{entries} * n);
+  for (std::uint32_t e = 0; e < entries; ++e) {
+    std::uint64_t residue_key = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+      std::int64_t sum = 0;
+      for (std::size_t l = 0; l < n; ++l) sum += p->adjugate_[i * n + l] * all_cells[e * n + l];
+      adjugate_cell[e * n + i] = sum;
+      const std::int64_t residue = ((sum % lattice_index) + lattice_index) % lattice_index;
+      residue_key = residue_key * p->lattice_index_ + static_cast<std::uint64_t>(residue);
+    }
+    key[e] = residue_key;
+  }
+  std::vector<std::uint32_t> pattern_of(entries), order(entries);
+  for (std::uint32_t pattern = 0; pattern + 1 < p->begin_.size(); ++pattern)
+    std::fill(pattern_of.begin() + p->begin_[pattern], pattern_of.begin() + p->begin_[pattern + 1], pattern);
+  std::iota(order.begin(), order.end(), 0u);
+  std::stable_sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) { return key[a] < key[b]; });
+  p->entry_adjugate_.reserve(std::size_t{entries} * n);
+  p->entry_cell_.reserve(std::size_t{entries} * n);
+  p->entry_pattern_.reserve(entries);
+  for (std::uint32_t at = 0; at < entries; ++at) {
+    const std::uint32_t e = order[at];
+    if (at == 0 || key[e] != key[order[at - 1]]) {
+      p->residue_group_.emplace(key[e], static_cast<std::uint32_t>(p->group_begin_.size()));
+      p->group_begin_.push_back(at);
+    }
+    p->entry_adjugate_.insert(p->entry_adjugate_.end(), adjugate_cell.begin() + e * n, adjugate_cell.begin() + (e + 1) * n);
+    p->entry_cell_.insert(p->entry_cell_.end(), all_cells.begin() + e * n, all_cells.begin() + (e + 1) * n);
+    p->entry_pattern_.push_back(pattern_of[e]);
+  }
+  p->group_begin_.push_back(entries);
+  return p;
+}
+
+SuccessorPatterns::Context SuccessorPatterns::ContextOf(std::uint32_t cell) const {
+  std::array<std::int64_t, kMaxDimension> index, multiple;
+  Decode(cell, index);
+  Context context;
+  std::uint32_t cls = 0;
+  for (std::size_t i = 0; i < n_; ++i) {
+    const std::int64_t from_lower = index[i] - k_lower_[i];
+    cls = cls * static_cast<std::uint32_t>(classes_per_axis_[i]) + static_cast<std::uint32_t>(from_lower % period_[i]);
+    multiple[i] = from_lower / period_[i];
+  }
+  context.pattern_row = cls * inputs_;
+  for (std::size_t i = 0; i < n_; ++i) {
+    std::int64_t t = 0;
+    for (std::size_t j = 0; j < n_; ++j) t += translation_[i * n_ + j] * multiple[j];
+    context.shift[i] = t;
+    context.id_shift += t * static_cast<std::int64_t>(stride_[i]);
+  }
+  return context;
+}
+
+}  // namespace qsc::synth
