@@ -1,6 +1,7 @@
 #include "qsc/runtime/table.hpp"
 
 #include <algorithm>
+#include <charconv>
 #include <cmath>
 #include <fstream>
 #include <sstream>
@@ -166,14 +167,30 @@ std::string ControllerJson(const ControllerTable& table) {
   for (std::size_t i = 0; i < table.inputs_exact.size(); ++i)
     text += (i ? ", " : "") + JoinArray(table.inputs_exact[i], Quoted);
   text += "],\n  \"cells\": [";
+  // Tables reach millions of lines: append in place, no temporaries per entry.
+  text.reserve(text.size() + table.entries.size() * (40 + 8 * table.step.size()));
+  char digits[24];
+  auto integer = [&](auto value) {
+    text.append(digits, static_cast<std::size_t>(std::to_chars(digits, digits + sizeof digits, value).ptr - digits));
+  };
   for (std::size_t i = 0; i < table.entries.size(); ++i) {
     const TableEntry& e = table.entries[i];
-    text += std::string(i ? ",\n" : "\n") + "    {\"cell\": " +
-            JoinArray(e.cell, [](std::int64_t k) { return std::to_string(k); }) +
-            ", \"input\": " + std::to_string(e.input) +
-            ", \"steps\": " + (e.steps ? std::to_string(*e.steps) : std::string("null")) + "}";
+    text += i ? ",\n    {\"cell\": [" : "\n    {\"cell\": [";
+    for (std::size_t k = 0; k < e.cell.size(); ++k) {
+      if (k) text += ", ";
+      integer(e.cell[k]);
+    }
+    text += "], \"input\": ";
+    integer(e.input);
+    text += ", \"steps\": ";
+    if (e.steps)
+      integer(*e.steps);
+    else
+      text += "null";
+    text += '}';
   }
-  return text + "\n  ]\n}\n";
+  text += "\n  ]\n}\n";
+  return text;
 }
 
 }  // namespace qsc::runtime

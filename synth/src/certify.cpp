@@ -5,12 +5,16 @@
 #include <CGAL/QP_functions.h>
 #include <CGAL/QP_models.h>
 
-#include <boost/graph/adjacency_list.hpp>
+#include <boost/graph/compressed_sparse_row_graph.hpp>
 #include <boost/graph/strong_components.hpp>
+#include <boost/property_map/property_map.hpp>
 
+#include <array>
 #include <chrono>
-#include <map>
+#include <limits>
+#include <span>
 #include <sstream>
+#include <unordered_map>
 
 namespace qsc::synth {
 namespace {
@@ -28,15 +32,6 @@ std::string CellText(const std::vector<std::int64_t>& cell) {
 
 Rational Centre(const Spec& spec, std::size_t axis, std::int64_t k) {
   return spec.offset[axis] + Rational(Integer(static_cast<long>(k))) * spec.step[axis];
-}
-
-// The half-open cell lies inside the closed box (its closure does).
-bool CellInside(const Spec& spec, const std::vector<std::int64_t>& cell, const Box& box) {
-  for (std::size_t i = 0; i < spec.n(); ++i) {
-    const Rational c = Centre(spec, i, cell[i]);
-    if (c - spec.step[i] / 2 < box.lower[i] || c + spec.step[i] / 2 > box.upper[i]) return false;
-  }
-  return true;
 }
 
 // Rows a·v <= b over the variables v = (x, w, s), scaled to integers one row at a time.
@@ -133,42 +128,6 @@ bool LpMeets(const Spec& spec, const std::vector<std::int64_t>& cell, std::size_
 
 namespace {
 
-// Cells that meet the closed interval hull of the image: a superset of the successors.
-std::vector<std::vector<std::int64_t>> Candidates(const Spec& spec, const std::vector<std::int64_t>& cell,
-                                                  std::size_t input) {
-  const std::size_t n = spec.n();
-  std::vector<std::int64_t> lo(n), hi(n);
-  for (std::size_t i = 0; i < n; ++i) {
-    Rational min = 0, max = 0;
-    for (std::size_t j = 0; j < n; ++j) {
-      const Rational a = spec.A[i][j], c = Centre(spec, j, cell[j]), h = spec.step[j] / 2;
-      const Rational e1 = a * (c - h), e2 = a * (c + h);
-      min += e1 < e2 ? e1 : e2;
-      max += e1 < e2 ? e2 : e1;
-    }
-    for (std::size_t j = 0; j < spec.m(); ++j) {
-      min += spec.B[i][j] * spec.inputs[input][j];
-      max += spec.B[i][j] * spec.inputs[input][j];
-    }
-    if (spec.disturbance) {
-      min += spec.disturbance->lower[i];
-      max += spec.disturbance->upper[i];
-    }
-    lo[i] = Floor((min - spec.offset[i]) / spec.step[i] - Rational(1, 2)).get_si() + 1;
-    hi[i] = Floor((max - spec.offset[i]) / spec.step[i] + Rational(1, 2)).get_si();
-  }
-  std::vector<std::vector<std::int64_t>> cells;
-  std::vector<std::int64_t> j = lo;
-  for (;;) {
-    cells.push_back(j);
-    std::size_t i = n;
-    while (i > 0 && j[i - 1] == hi[i - 1]) j[i - 1] = lo[i - 1], --i;
-    if (i == 0) break;
-    ++j[i - 1];
-  }
-  return cells;
-}
-
 bool SameText(const std::vector<std::string>& text, const RationalVector& values) {
   if (text.size() != values.size()) return false;
   for (std::size_t i = 0; i < values.size(); ++i) {
@@ -176,6 +135,107 @@ bool SameText(const std::vector<std::string>& text, const RationalVector& values
     if (!parsed || *parsed != values[i]) return false;
   }
   return true;
+}
+
+}  // namespace
+
+namespace {
+
+constexpr std::uint32_t kNone = std::numeric_limits<std::uint32_t>::max();
+
+using Residue = std::array<std::int64_t, kMaxDimension>;
+struct ResidueHash {
+  std::size_t operator()(const Residue& r) const {
+    std::uint64_t h = 0x9E3779B97F4A7C15ull;
+    for (std::int64_t x : r) h = (h ^ static_cast<std::uint64_t>(x)) * 0x100000001B3ull;
+    return static_cast<std::size_t>(h ^ (h >> 29));
+  }
+};
+
+// The cells met by an image depend on the source cell and input only through the offset
+// d = A·centre(cell) + B·u − centre(target). In grid units d/Δ = Ã·k + b_u − j; with D the common
+// denominator, z = D(Ã·k + b_u) is an integer vector, and writing z = D·q + ρ (0 <= ρ < D) gives
+// d/Δ = ρ/D − (j − q). So the met targets are q + δ for a list of δ that depends on ρ alone,
+// decided once per ρ by one exact LP per candidate δ of the image's interval hull.
+class Translation {
+ public:
+  explicit Translation(const Spec& spec) : spec_(spec), n_(spec.n()) {
+    std::vector<Rational> all;
+    grid_a_.assign(n_, RationalVector(n_));
+    for (std::size_t i = 0; i < n_; ++i)
+      for (std::size_t j = 0; j < n_; ++j) all.push_back(grid_a_[i][j] = spec.A[i][j] * spec.step[j] / spec.step[i]);
+    for (const RationalVector& u : spec.inputs) {
+      RationalVector b(n_);
+      for (std::size_t i = 0; i < n_; ++i) {
+        Rational x = -spec.offset[i];
+        for (std::size_t j = 0; j < n_; ++j) x += spec.A[i][j] * spec.offset[j];
+        for (std::size_t j = 0; j < u.size(); ++j) x += spec.B[i][j] * u[j];
+        all.push_back(b[i] = x / spec.step[i]);
+      }
+      grid_b_.push_back(std::move(b));
+    }
+    denominator_ = CommonDenominator(all);
+  }
+
+  const Integer& denominator() const { return denominator_; }
+  Integer ScaledA(std::size_t i, std::size_t j) const { return Integer(grid_a_[i][j] * denominator_); }
+  Integer ScaledB(std::size_t u, std::size_t i) const { return Integer(grid_b_[u][i] * denominator_); }
+
+  // The met offsets δ for residue ρ (flattened, n per cell), and how many candidates were decided.
+  std::size_t Decide(const Residue& rho, std::vector<std::int64_t>& met) const {
+    std::vector<std::int64_t> lo(n_), hi(n_);
+    for (std::size_t i = 0; i < n_; ++i) {
+      Rational centre = Rational(Integer(static_cast<long>(rho[i])), denominator_), radius = 0;
+      for (std::size_t j = 0; j < n_; ++j) radius += abs(grid_a_[i][j]) / 2;
+      if (spec_.disturbance) {
+        centre += (spec_.disturbance->lower[i] + spec_.disturbance->upper[i]) / 2 / spec_.step[i];
+        radius += (spec_.disturbance->upper[i] - spec_.disturbance->lower[i]) / 2 / spec_.step[i];
+      }
+      // Half-open cells [δ − 1/2, δ + 1/2) meeting the closed hull [centre − radius, centre + radius].
+      lo[i] = Floor(centre - radius - Rational(1, 2)).get_si() + 1;
+      hi[i] = Floor(centre + radius + Rational(1, 2)).get_si();
+    }
+    std::size_t candidates = 0;
+    std::vector<std::int64_t> delta = lo;
+    RationalVector d(n_);
+    for (;;) {
+      ++candidates;
+      for (std::size_t i = 0; i < n_; ++i)
+        d[i] = spec_.step[i] * (Rational(Integer(static_cast<long>(rho[i])), denominator_) - Rational(Integer(static_cast<long>(delta[i]))));
+      if (LpMeetsAtOffset(spec_, d)) met.insert(met.end(), delta.begin(), delta.end());
+      std::size_t i = n_;
+      while (i > 0 && delta[i - 1] == hi[i - 1]) delta[i - 1] = lo[i - 1], --i;
+      if (i == 0) break;
+      ++delta[i - 1];
+    }
+    return candidates;
+  }
+
+ private:
+  const Spec& spec_;
+  std::size_t n_;
+  RationalMatrix grid_a_, grid_b_;
+  Integer denominator_;
+};
+
+// The cells of K (inner) or H as index ranges, from the boxes directly.
+void InnerRange(const Spec& spec, const Box& box, std::vector<std::int64_t>& lo, std::vector<std::int64_t>& hi) {
+  for (std::size_t i = 0; i < spec.n(); ++i) {
+    lo.push_back(Ceil((box.lower[i] - spec.offset[i]) / spec.step[i] + Rational(1, 2)).get_si());
+    hi.push_back(Floor((box.upper[i] - spec.offset[i]) / spec.step[i] - Rational(1, 2)).get_si());
+  }
+}
+
+bool InRange(const std::int64_t* cell, const std::vector<std::int64_t>& lo, const std::vector<std::int64_t>& hi) {
+  for (std::size_t i = 0; i < lo.size(); ++i)
+    if (cell[i] < lo[i] || cell[i] > hi[i]) return false;
+  return true;
+}
+
+template <class Int>
+Int FloorDivide(Int a, Int b) {  // b > 0
+  Int q = a / b;
+  return q * b > a ? q - 1 : q;
 }
 
 }  // namespace
@@ -203,104 +263,195 @@ Certificate Certify(const Spec& spec, const runtime::ControllerTable& table) {
     if (!SameText(table.inputs_exact[u], spec.inputs[u]))
       return finish("input " + std::to_string(u) + " of the table differs from the spec's alphabet", std::nullopt);
 
-  const bool reach = spec.objective == Objective::kReach;
+  std::vector<std::int64_t> k_lo, k_hi, h_lo, h_hi;
+  InnerRange(spec, spec.K, k_lo, k_hi);
+  InnerRange(spec, spec.H, h_lo, h_hi);
+  const Translation translation(spec);
+  // z = D·Ã·k + D·b_u in 64-bit integers: refuse (not certified) data that would not fit.
+  const Integer& denominator = translation.denominator();
+  Integer bound = 0, largest_k = 0;
+  for (std::size_t i = 0; i < n; ++i) largest_k = std::max({largest_k, Integer(std::abs(k_lo[i])), Integer(std::abs(k_hi[i]))});
+  std::vector<std::int64_t> scaled_a(n * n), scaled_b(spec.inputs.size() * n);
+  for (std::size_t i = 0; i < n; ++i) {
+    Integer row = 0;
+    for (std::size_t j = 0; j < n; ++j) row += abs(translation.ScaledA(i, j)) * largest_k;
+    for (std::size_t u = 0; u < spec.inputs.size(); ++u) bound = std::max(bound, Integer(row + abs(translation.ScaledB(u, i))));
+  }
+  if (bound >= Integer(1) << 62 || denominator >= Integer(1) << 62)
+    return finish("not certified: the translation offsets exceed 64-bit integers (denominator " +
+                      denominator.get_str() + ")",
+                  std::nullopt);
+  for (std::size_t i = 0; i < n; ++i) {
+    for (std::size_t j = 0; j < n; ++j) scaled_a[i * n + j] = translation.ScaledA(i, j).get_si();
+    for (std::size_t u = 0; u < spec.inputs.size(); ++u) scaled_b[u * n + i] = translation.ScaledB(u, i).get_si();
+  }
+  const std::int64_t d = denominator.get_si();
+
+  // Entry of a cell: a dense slot per cell of the table's bounding box when that is affordable.
   const std::size_t count = table.entries.size();
-  std::vector<std::uint8_t> in_h(count);
-  using Graph = boost::adjacency_list<boost::vecS, boost::vecS, boost::directedS>;
-  Graph graph(count);
-  std::vector<std::vector<std::size_t>> successors(count);
-  std::map<RationalVector, bool> lp_answers;
+  const runtime::CellBox box = table.Bounds();
+  std::vector<std::uint32_t> slot;
+  if (box.cells <= (std::uint64_t{1} << 28) && box.cells <= 16 * std::uint64_t{count} + 1024) {
+    slot.assign(box.cells, kNone);
+    for (std::size_t e = 0; e < count; ++e)
+      if (table.entries[e].cell.size() == n) slot[box.Id(table.entries[e].cell)] = static_cast<std::uint32_t>(e);
+  }
+  std::vector<std::int64_t> probe(n);
+  auto find = [&](const std::int64_t* cell) -> std::uint32_t {
+    probe.assign(cell, cell + n);
+    if (!slot.empty()) {
+      for (std::size_t i = 0; i < n; ++i)
+        if (cell[i] < box.lower[i] || cell[i] > box.upper[i]) return kNone;
+      return slot[box.Id(probe)];
+    }
+    const runtime::TableEntry* entry = table.Lookup(probe);
+    return entry ? static_cast<std::uint32_t>(entry - table.entries.data()) : kNone;
+  };
+
+  const bool reach = spec.objective == Objective::kReach;
+  std::vector<std::uint8_t> in_h(count, 0);
+  std::vector<std::uint32_t> offsets{0}, targets;  // closed-loop successors, CSR over entries
+  offsets.reserve(count + 1);
+  struct Decided {
+    std::uint32_t begin = 0, end = 0;  // into `met`
+    std::size_t candidates = 0;
+  };
+  std::unordered_map<Residue, Decided, ResidueHash> decided;
+  std::vector<std::int64_t> met;  // the δ lists of all residues, n per cell
+  Residue rho{};
+  std::vector<std::int64_t> q(n), target(n);
   for (std::size_t e = 0; e < count; ++e) {
     const runtime::TableEntry& entry = table.entries[e];
-    const std::string name = "cell " + CellText(entry.cell);
-    if (entry.cell.size() != n) return finish(name + ": wrong dimension", entry.cell);
-    if (!CellInside(spec, entry.cell, spec.K)) return finish(name + " is not a cell of K", entry.cell);
-    in_h[e] = CellInside(spec, entry.cell, spec.H);
-    if (entry.input < 0) {
-      if (reach && in_h[e]) continue;
-      return finish(name + " has no input", entry.cell);
+    if (entry.cell.size() != n) return finish("cell " + CellText(entry.cell) + ": wrong dimension", entry.cell);
+    if (!InRange(entry.cell.data(), k_lo, k_hi)) return finish("cell " + CellText(entry.cell) + " is not a cell of K", entry.cell);
+    in_h[e] = InRange(entry.cell.data(), h_lo, h_hi);
+    if (entry.input < 0 || static_cast<std::size_t>(entry.input) >= spec.inputs.size()) {
+      if (entry.input < 0 && reach && in_h[e]) {
+        offsets.push_back(static_cast<std::uint32_t>(targets.size()));
+        continue;
+      }
+      return finish("cell " + CellText(entry.cell) + (entry.input < 0 ? " has no input" : " has an input outside the alphabet"),
+                    entry.cell);
     }
     const std::size_t input = static_cast<std::size_t>(entry.input);
-    for (const auto& target : Candidates(spec, entry.cell, input)) {
-      // Translates of one configuration share the LP's answer: solve each offset once.
-      ++result.candidates;
-      const RationalVector d = Offset(spec, entry.cell, input, target);
-      auto [known, inserted] = lp_answers.try_emplace(d, false);
-      if (inserted) {
-        known->second = LpMeetsAtOffset(spec, d);
-        ++result.linear_programs;
-      }
-      if (!known->second) continue;
-      if (!CellInside(spec, target, spec.K))
-        return finish(name + " with input " + std::to_string(entry.input) + " can leave K (reaches cell " +
-                          CellText(target) + ")",
-                      entry.cell);
-      const runtime::TableEntry* next = table.Lookup(target);
-      if (next == nullptr)
-        return finish(name + " with input " + std::to_string(entry.input) + " reaches cell " + CellText(target) +
-                          ", which has no entry",
-                      entry.cell);
-      const std::size_t t = static_cast<std::size_t>(next - table.entries.data());
-      successors[e].push_back(t);
-      // For reach the run is over once in H: H cells' edges do not count towards cycles.
-      if (!(reach && in_h[e])) boost::add_edge(e, t, graph);
-      ++result.transitions;
+    for (std::size_t i = 0; i < n; ++i) {
+      std::int64_t z = scaled_b[input * n + i];
+      for (std::size_t j = 0; j < n; ++j) z += scaled_a[i * n + j] * entry.cell[j];
+      q[i] = FloorDivide(z, d);
+      rho[i] = z - q[i] * d;
     }
+    auto [known, inserted] = decided.try_emplace(rho);
+    Decided& answer = known->second;
+    if (inserted) {
+      answer.begin = static_cast<std::uint32_t>(met.size() / n);
+      answer.candidates = translation.Decide(rho, met);
+      answer.end = static_cast<std::uint32_t>(met.size() / n);
+      result.linear_programs += answer.candidates;
+    }
+    result.candidates += answer.candidates;
+    for (std::uint32_t m = answer.begin; m < answer.end; ++m) {
+      for (std::size_t i = 0; i < n; ++i) target[i] = q[i] + met[m * n + i];
+      if (!InRange(target.data(), k_lo, k_hi))
+        return finish("cell " + CellText(entry.cell) + " with input " + std::to_string(entry.input) +
+                          " can leave K (reaches cell " + CellText(target) + ")",
+                      entry.cell);
+      const std::uint32_t t = find(target.data());
+      if (t == kNone)
+        return finish("cell " + CellText(entry.cell) + " with input " + std::to_string(entry.input) + " reaches cell " +
+                          CellText(target) + ", which has no entry",
+                      entry.cell);
+      targets.push_back(t);
+    }
+    offsets.push_back(static_cast<std::uint32_t>(targets.size()));
   }
+  result.transitions = targets.size();
+  auto successors = [&](std::size_t e) {
+    return std::span<const std::uint32_t>(targets.data() + offsets[e], targets.data() + offsets[e + 1]);
+  };
 
   // Cycles: for practical stability / invariance each must lie in H; for reach there may be none
-  // before H is reached (the graph has no edges out of H cells then).
-  std::vector<int> component(count);
-  const int components = count ? boost::strong_components(graph, component.data()) : 0;
-  std::vector<std::size_t> size(components, 0);
-  for (std::size_t e = 0; e < count; ++e) ++size[component[e]];
-  for (std::size_t e = 0; e < count; ++e) {
-    bool cyclic = size[component[e]] > 1;
-    for (std::size_t t : successors[e]) cyclic = cyclic || (t == e && !(reach && in_h[e]));
-    if (!cyclic) continue;
-    if (reach || !in_h[e])
-      return finish("cell " + CellText(table.entries[e].cell) + " lies on a closed-loop cycle " +
-                        (reach ? "that never visits H" : "that leaves H"),
-                    table.entries[e].cell);
+  // before H is reached (edges out of H cells do not count then).
+  {
+    using Graph = boost::compressed_sparse_row_graph<boost::directedS, boost::no_property, boost::no_property,
+                                                     boost::no_property, std::uint32_t, std::uint32_t>;
+    std::vector<std::uint32_t> sources, sinks;
+    for (std::size_t e = 0; e < count; ++e) {
+      if (reach && in_h[e]) continue;
+      for (std::uint32_t t : successors(e)) {
+        sources.push_back(static_cast<std::uint32_t>(e));
+        sinks.push_back(t);
+      }
+    }
+    const Graph graph(boost::construct_inplace_from_sources_and_targets, sources, sinks,
+                      static_cast<std::uint32_t>(count));
+    std::vector<std::uint32_t> component(count);
+    const std::uint32_t components =
+        count ? boost::strong_components(
+                    graph, boost::make_iterator_property_map(component.begin(), boost::get(boost::vertex_index, graph)))
+              : 0;
+    std::vector<std::uint32_t> size(components, 0);
+    for (std::size_t e = 0; e < count; ++e) ++size[component[e]];
+    for (std::size_t e = 0; e < count; ++e) {
+      bool cyclic = size[component[e]] > 1;
+      if (!(reach && in_h[e]))
+        for (std::uint32_t t : successors(e)) cyclic = cyclic || t == e;
+      if (!cyclic) continue;
+      if (reach || !in_h[e])
+        return finish("cell " + CellText(table.entries[e].cell) + " lies on a closed-loop cycle " +
+                          (reach ? "that never visits H" : "that leaves H"),
+                      table.entries[e].cell);
+    }
   }
 
   // Worst-case steps: the longest closed-loop path into the region F the loop never leaves again
   // (H itself for reach; else the largest successor-closed set of H cells). Cells that can reach a
   // cycle outside F have no bound.
+  std::vector<std::uint32_t> predecessor_offsets(count + 1, 0), predecessors(targets.size());
+  for (std::uint32_t t : targets) ++predecessor_offsets[t + 1];
+  for (std::size_t e = 0; e < count; ++e) predecessor_offsets[e + 1] += predecessor_offsets[e];
+  {
+    std::vector<std::uint32_t> fill(predecessor_offsets.begin(), predecessor_offsets.end() - 1);
+    for (std::size_t e = 0; e < count; ++e)
+      for (std::uint32_t t : successors(e)) predecessors[fill[t]++] = static_cast<std::uint32_t>(e);
+  }
+  auto predecessors_of = [&](std::size_t e) {
+    return std::span<const std::uint32_t>(predecessors.data() + predecessor_offsets[e],
+                                          predecessors.data() + predecessor_offsets[e + 1]);
+  };
   std::vector<std::uint8_t> in_f(in_h);
   if (!reach) {
-    for (bool changed = true; changed;) {
-      changed = false;
-      for (std::size_t e = 0; e < count; ++e) {
-        if (!in_f[e]) continue;
-        for (std::size_t t : successors[e])
-          if (!in_f[t]) {
+    std::vector<std::uint32_t> leaving;
+    for (std::size_t e = 0; e < count; ++e)
+      if (in_f[e])
+        for (std::uint32_t t : successors(e))
+          if (!in_h[t]) {
             in_f[e] = 0;
-            changed = true;
+            leaving.push_back(static_cast<std::uint32_t>(e));
             break;
           }
-      }
+    while (!leaving.empty()) {
+      const std::uint32_t gone = leaving.back();
+      leaving.pop_back();
+      for (std::uint32_t p : predecessors_of(gone))
+        if (in_f[p]) {
+          in_f[p] = 0;
+          leaving.push_back(p);
+        }
     }
   }
-  std::vector<std::vector<std::size_t>> predecessors(count);
-  std::vector<std::size_t> pending(count, 0);
-  for (std::size_t e = 0; e < count; ++e)
-    for (std::size_t t : successors[e]) {
-      predecessors[t].push_back(e);
-      ++pending[e];
-    }
   constexpr std::uint32_t kUnbounded = std::numeric_limits<std::uint32_t>::max();
-  std::vector<std::uint32_t> steps(count, kUnbounded), longest(count, 0);
-  std::vector<std::size_t> ready;
+  std::vector<std::uint32_t> steps(count, kUnbounded), longest(count, 0), pending(count);
+  for (std::size_t e = 0; e < count; ++e) pending[e] = offsets[e + 1] - offsets[e];
+  std::vector<std::uint32_t> ready;
   for (std::size_t e = 0; e < count; ++e)
     if (in_f[e]) {
       steps[e] = 0;
-      ready.push_back(e);
+      ready.push_back(static_cast<std::uint32_t>(e));
     }
   while (!ready.empty()) {
-    const std::size_t done = ready.back();
+    const std::uint32_t done = ready.back();
     ready.pop_back();
-    for (std::size_t p : predecessors[done]) {
+    for (std::uint32_t p : predecessors_of(done)) {
       if (in_f[p]) continue;
       longest[p] = std::max(longest[p], steps[done]);
       if (--pending[p] == 0) {
@@ -336,7 +487,7 @@ Certificate Certify(const Spec& spec, const runtime::ControllerTable& table) {
   std::vector<std::int64_t> j = lo;
   for (;;) {
     ++result.j_cells;
-    if (table.Lookup(j) == nullptr) {
+    if (find(j.data()) == kNone) {
       ++result.j_cells_uncovered;
       if (result.j_covered) {
         result.j_covered = false;
