@@ -6,6 +6,7 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
 endif()
 
 option(QSC_BUILD_TESTS "Build the GoogleTest suites" ON)
+option(QSC_BUILD_BENCHMARKS "Build the Google Benchmark micro-benchmarks" ON)
 
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
@@ -22,6 +23,10 @@ pkg_check_modules(GMPXX REQUIRED IMPORTED_TARGET gmpxx gmp)
 add_subdirectory(runtime)
 add_subdirectory(synth)
 add_subdirectory(examples)
+if(QSC_BUILD_BENCHMARKS)
+  find_package(benchmark REQUIRED)
+  add_subdirectory(benchmarks)
+endif()
 
 if(QSC_BUILD_TESTS)
   enable_testing()

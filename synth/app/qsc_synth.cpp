@@ -1,9 +1,14 @@
 // qsc-synth: argument parsing and exit codes only; the work is in qsc::synth.
 
+#include <sys/resource.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
+#include <chrono>
 #include <cstdio>
+#include <filesystem>
+#include <iomanip>
 #include <iostream>
 #include <sstream>
 
@@ -76,21 +81,9 @@ int RunAnalyze(const std::string& spec_path) {
   return kOk;
 }
 
-int RunSynth(const std::string& spec_path, const std::string& out_dir, synth::SynthesisOptions options) {
-  const synth::Spec spec = synth::ReadSpec(spec_path);
-  if (options.method == synth::Method::kRounding)
-    if (auto reason = synth::RoundingUnavailable(synth::Analyze(spec)))
-      throw synth::SpecError("$.system", *reason + " (--method rounding)");
-  const bool terminal = ::isatty(STDERR_FILENO) != 0;
-  if (terminal) {
-    options.phase = [](const std::string& name) { std::cerr << "\r\033[K" << name << "..." << std::flush; };
-    options.abstraction.progress = [](std::uint64_t done, std::uint64_t total) {
-      std::cerr << "\r\033[Kabstraction " << (total ? 100 * done / total : 100) << "% (" << done << " / "
-                << total << " cells)" << std::flush;
-    };
-  }
-  const synth::SynthesisResult result = synth::Synthesize(spec, options);
-  if (terminal) std::cerr << "\r\033[K";
+// Writes the outputs of one synthesis (all or nothing); the exit code of `synth`.
+int WriteSynthesis(const synth::Spec& spec, const synth::SynthesisResult& result, const std::string& out_dir,
+                   std::ostream& status) {
   // A controller the checker rejects is not handed out: only the report, which says why.
   const bool rejected = result.certificate_checked && !result.certificate.ok;
   std::vector<std::pair<std::string, std::string>> files;
@@ -102,17 +95,101 @@ int RunSynth(const std::string& spec_path, const std::string& out_dir, synth::Sy
   files.emplace_back("report.json", synth::ReportJson(spec, result));
   files.emplace_back("report.html", synth::ReportHtml(spec, result));
   qsc::runtime::WriteFilesAtomically(out_dir, files);
-  std::cout << synth::Status(result) << ": basin " << result.table.entries.size() << " of " << result.sets.k_cells
-            << " K cells, " << result.sets.j_cells_outside_basin << " J cells outside; certificate "
-            << (result.certificate_checked ? (result.certificate.ok ? "ok" : "FAILED: " + result.certificate.failure)
-                                           : std::string("not run"))
-            << "\n";
+  status << synth::Status(result) << ": basin " << result.table.entries.size() << " of " << result.sets.k_cells
+         << " K cells, " << result.sets.j_cells_outside_basin << " J cells outside; certificate "
+         << (result.certificate_checked ? (result.certificate.ok ? "ok" : "FAILED: " + result.certificate.failure)
+                                        : std::string("not run"))
+         << "\n";
   if (rejected) {
     std::cerr << "qsc-synth: internal error: the synthesized controller failed its certificate; "
                  "controller.json not written\n";
     return kInternal;
   }
   return result.table_covers_j ? kOk : kNotSatisfied;
+}
+
+synth::SynthesisResult SynthesizeSpec(const synth::Spec& spec, const synth::SynthesisOptions& options) {
+  if (options.method == synth::Method::kRounding)
+    if (auto reason = synth::RoundingUnavailable(synth::Analyze(spec)))
+      throw synth::SpecError("$.system", *reason + " (--method rounding)");
+  return synth::Synthesize(spec, options);
+}
+
+int RunSynth(const std::string& spec_path, const std::string& out_dir, synth::SynthesisOptions options) {
+  const synth::Spec spec = synth::ReadSpec(spec_path);
+  const bool terminal = ::isatty(STDERR_FILENO) != 0;
+  if (terminal) {
+    options.phase = [](const std::string& name) { std::cerr << "\r\033[K" << name << "..." << std::flush; };
+    options.abstraction.progress = [](std::uint64_t done, std::uint64_t total) {
+      std::cerr << "\r\033[Kabstraction " << (total ? 100 * done / total : 100) << "% (" << done << " / "
+                << total << " cells)" << std::flush;
+    };
+  }
+  const synth::SynthesisResult result = SynthesizeSpec(spec, options);
+  if (terminal) std::cerr << "\r\033[K";
+  return WriteSynthesis(spec, result, out_dir, std::cout);
+}
+
+// One benchmark row per spec, each run end to end (read, synthesize, certify, write) in a child
+// process, so that its peak resident memory is its own (wait4's ru_maxrss).
+int RunBench(const std::vector<std::string>& spec_paths, const std::string& out_dir,
+             const synth::SynthesisOptions& options) {
+  std::cout << "| problem | cells | inputs | transitions | out pairs | storage | abstraction s | fixed points s | "
+               "controller s | certificate s | total s | peak RSS MB | threads | basin | status |\n"
+               "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n"
+            << std::flush;
+  int worst = kOk;
+  for (const std::string& path : spec_paths) {
+    int pipe_ends[2];
+    if (::pipe(pipe_ends) != 0) throw std::runtime_error("pipe failed");
+    const auto start = std::chrono::steady_clock::now();
+    const pid_t child = ::fork();
+    if (child < 0) throw std::runtime_error("fork failed");
+    if (child == 0) {
+      ::close(pipe_ends[0]);
+      int code = kInternal;
+      std::ostringstream row;
+      try {
+        const synth::Spec spec = synth::ReadSpec(path);
+        const synth::SynthesisResult r = SynthesizeSpec(spec, options);
+        const std::string name = spec.name.empty() ? std::filesystem::path(path).stem().string() : spec.name;
+        std::ostringstream ignored;
+        code = WriteSynthesis(spec, r, (std::filesystem::path(out_dir) / name).string(), ignored);
+        const synth::Abstraction& a = r.abstraction;
+        row << std::fixed << std::setprecision(2) << name << " | " << a.cell_count() << " | " << a.input_count()
+            << " | " << a.transition_count() << " | " << a.out_pair_count() << " | "
+            << (a.patterned() ? "patterns" : "explicit") << " | " << r.abstraction_seconds << " | "
+            << r.fixpoint_seconds << " | " << r.controller_seconds << " | " << r.certify_seconds << " | ";
+        std::ostringstream tail;
+        tail << a.threads() << " | " << r.table.entries.size() << " | " << synth::Status(r);
+        row << "\t" << tail.str();
+      } catch (const std::exception& e) {
+        row << path << " | failed: " << e.what();
+      }
+      const std::string text = row.str();
+      (void)!::write(pipe_ends[1], text.data(), text.size());
+      ::_exit(code);
+    }
+    ::close(pipe_ends[1]);
+    std::string text;
+    char buffer[4096];
+    for (ssize_t got; (got = ::read(pipe_ends[0], buffer, sizeof buffer)) > 0;) text.append(buffer, static_cast<std::size_t>(got));
+    ::close(pipe_ends[0]);
+    int status = 0;
+    struct rusage usage {};
+    ::wait4(child, &status, 0, &usage);
+    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    const int code = WIFEXITED(status) ? WEXITSTATUS(status) : kInternal;
+    const std::size_t tab = text.find('\t');
+    std::ostringstream line;
+    line << std::fixed << std::setprecision(2) << "| " << text.substr(0, tab);
+    if (tab != std::string::npos)
+      line << seconds << " | " << std::setprecision(0) << static_cast<double>(usage.ru_maxrss) / 1024.0 << " | "
+           << text.substr(tab + 1);
+    std::cout << line.str() << " |\n" << std::flush;
+    if (code != kOk && code != kNotSatisfied) worst = code;
+  }
+  return worst;
 }
 
 int RunSweep(const std::string& spec_path, const std::string& h_range, const std::string& j_range,
@@ -212,6 +289,16 @@ int main(int argc, char** argv) {
   sweep->add_option("-o,--output", out_dir, "Output directory (sweep.json, sweep.svg)")->required();
   sweep->add_option("--threads", threads, "Threads for the abstraction (0: all cores)");
 
+  std::vector<std::string> bench_specs;
+  CLI::App* bench = app.add_subcommand("bench", "Benchmark: synthesize, certify and write each spec in its own "
+                                                "process; print a table with timings and peak memory");
+  bench->add_option("SPEC", bench_specs, "Spec files")->required();
+  bench->add_option("-o,--output", out_dir, "Directory for the outputs (one subdirectory per spec)")->required();
+  bench->add_option("--threads", threads, "Threads (0: all cores)");
+  bench->add_option("--storage", storage_name, "auto or explicit, as for synth")
+      ->check(CLI::IsMember({"auto", "explicit"}));
+  bench->add_flag("--no-certify", no_certify, "Skip the independent certificate");
+
   CLI::App* certify = app.add_subcommand("certify", "Check a controller table against a spec");
   certify->add_option("SPEC", spec_path, "Spec file (qsc: 1)")->required();
   certify->add_option("CONTROLLER", controller_path, "controller.json")->required();
@@ -229,14 +316,13 @@ int main(int argc, char** argv) {
 
   try {
     if (check->parsed()) return RunCheck(spec_path);
-    if (synth_cmd->parsed()) {
-      synth::SynthesisOptions options;
-      options.method = method_name == "rounding" ? synth::Method::kRounding : synth::Method::kMaximal;
-      options.abstraction.threads = threads;
-      options.abstraction.storage = storage_name == "explicit" ? synth::Storage::kExplicit : synth::Storage::kAuto;
-      options.certify = !no_certify;
-      return RunSynth(spec_path, out_dir, std::move(options));
-    }
+    synth::SynthesisOptions options;
+    options.method = method_name == "rounding" ? synth::Method::kRounding : synth::Method::kMaximal;
+    options.abstraction.threads = threads;
+    options.abstraction.storage = storage_name == "explicit" ? synth::Storage::kExplicit : synth::Storage::kAuto;
+    options.certify = !no_certify;
+    if (synth_cmd->parsed()) return RunSynth(spec_path, out_dir, std::move(options));
+    if (bench->parsed()) return RunBench(bench_specs, out_dir, options);
     if (analyze->parsed()) return RunAnalyze(spec_path);
     if (sweep->parsed()) return RunSweep(spec_path, h_range, j_range, out_dir, threads);
     if (certify->parsed()) return RunCertify(spec_path, controller_path);

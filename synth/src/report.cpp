@@ -103,8 +103,17 @@ std::string ReportJson(const Spec& spec, const SynthesisResult& result) {
                            {"seconds", result.abstraction_seconds},
                            {"normals", a.normal_count()},
                            {"arithmetic", ArithmeticName(a.arithmetic())},
+                           // No floating-point filter: every decision is exact integer arithmetic.
                            {"exact_fallbacks", 0},
+                           {"storage", a.patterned() ? "patterns" : "explicit"},
+                           {"storage_note", a.storage_note()},
+                           // (cell, input) pairs decided by the exact test itself; with patterns
+                           // one per residue class and input, every other pair is a translate.
+                           {"exact_tests", a.patterned() ? a.patterns()->pattern_count() : a.pair_count()},
                            {"threads", a.threads()}};
+  if (a.patterned())
+    report["abstraction"]["patterns"] = {{"pattern_cells", a.patterns()->pattern_cells()},
+                                         {"lattice_index", a.patterns()->lattice_index()}};
   report["sets"] = {{"K_cells", result.sets.k_cells},
                     {"H_cells", result.sets.h_cells},
                     {"J_cells", result.sets.j_cells},

@@ -1,0 +1,144 @@
+// The fast path (successors as translated patterns, predecessors by lattice inversion) against the
+// exact-only path (every pair decided by the exact test and stored): identical abstractions,
+// fixed points and controllers on random problems with uneven steps, offsets, disturbances and
+// fractional A in grid units (many residue classes).
+
+#include "qsc/synth/successor_patterns.hpp"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <random>
+
+#include "qsc/synth/abstraction.hpp"
+#include "qsc/synth/controller.hpp"
+#include "qsc/synth/fixpoint.hpp"
+#include "test_support.hpp"
+
+namespace qsc::synth {
+namespace {
+
+using testing::RandomRational;
+
+Spec VariedSpec(std::mt19937& rng, std::size_t n) {
+  Spec spec = testing::RandomSpec(rng, n);
+  const std::vector<Rational> steps{Rational(1, 2), Rational(1, 3), Rational(2, 5), Rational(3, 4)};
+  std::uniform_int_distribution<std::size_t> pick(0, steps.size() - 1);
+  for (std::size_t i = 0; i < n; ++i) spec.step[i] = steps[pick(rng)];
+  for (auto& row : spec.A)
+    for (auto& a : row) a = RandomRational(rng, -2, 2, {1, 2, 3, 5});
+  std::uniform_int_distribution<int> below(n == 3 ? 2 : 3, n == 3 ? 3 : 7), above(n == 3 ? 2 : 3, n == 3 ? 4 : 8);
+  auto face = [&](std::size_t i, int k) { return spec.offset[i] + (Rational(k) - Rational(1, 2)) * spec.step[i]; };
+  for (std::size_t i = 0; i < n; ++i) {
+    spec.K.lower[i] = face(i, -below(rng));
+    spec.K.upper[i] = face(i, above(rng) + 1);
+    spec.H.lower[i] = face(i, -1);
+    spec.H.upper[i] = face(i, 2);
+  }
+  spec.J = spec.H;
+  return spec;
+}
+
+std::vector<std::uint64_t> PredecessorPairs(const Abstraction& a, std::uint32_t cell) {
+  std::vector<std::uint64_t> pairs;
+  a.ForEachPredecessor(cell, [&](std::uint32_t c, std::uint32_t u) { pairs.push_back(a.Pair(c, u)); });
+  std::sort(pairs.begin(), pairs.end());
+  return pairs;
+}
+
+TEST(SuccessorPatterns, AgreeWithTheExplicitExactPathOnRandomProblems) {
+  std::mt19937 rng(2026);
+  int patterned = 0, with_classes = 0;
+  for (int trial = 0; trial < 36; ++trial) {
+    const std::size_t n = 1 + trial % 3;
+    const Spec spec = VariedSpec(rng, n);
+    AbstractionOptions fast_options, exact_options;
+    fast_options.storage = Storage::kAuto;
+    exact_options.storage = Storage::kExplicit;
+    const Abstraction fast = BuildAbstraction(spec, fast_options);
+    const Abstraction exact = BuildAbstraction(spec, exact_options);
+    const std::string what = "trial " + std::to_string(trial) + " (" + fast.storage_note() + ")";
+    ASSERT_FALSE(exact.patterned());
+    if (!fast.patterned()) {
+      EXPECT_NE(fast.storage_note().find("singular"), std::string::npos) << what;
+      continue;
+    }
+    ++patterned;
+    with_classes += fast.patterns()->pattern_count() > spec.inputs.size();
+
+    ASSERT_EQ(fast.transition_count(), exact.transition_count()) << what;
+    ASSERT_EQ(fast.out_pair_count(), exact.out_pair_count()) << what;
+    for (std::uint64_t p = 0; p < exact.pair_count(); ++p) {
+      ASSERT_EQ(fast.out(p), exact.out(p)) << what << " pair " << p;
+      ASSERT_EQ(fast.successors(p), exact.successors(p)) << what << " pair " << p;
+    }
+    for (std::uint32_t c = 0; c < exact.cell_count(); ++c)
+      ASSERT_EQ(PredecessorPairs(fast, c), PredecessorPairs(exact, c)) << what << " cell " << c;
+
+    const CellSet h = CellsOf(exact.grid(), InnerCells(spec.H, spec.step, spec.offset));
+    const std::vector<std::uint32_t> preference = InputPreference(spec);
+    for (Objective objective : {Objective::kPracticalStability, Objective::kInvariance, Objective::kReach}) {
+      const FixpointResult f = Solve(fast, h, objective), e = Solve(exact, h, objective);
+      ASSERT_EQ(f.invariant, e.invariant) << what;
+      ASSERT_EQ(f.basin, e.basin) << what;
+      ASSERT_EQ(f.rank, e.rank) << what;
+      ASSERT_EQ(f.layer, e.layer) << what;
+      const ControllerChoice cf = ChooseController(fast, f, h, objective, preference);
+      const ControllerChoice ce = ChooseController(exact, e, h, objective, preference);
+      ASSERT_EQ(cf.input, ce.input) << what;
+      ASSERT_EQ(cf.steps, ce.steps) << what;
+    }
+  }
+  // The comparison must have exercised the patterns, including many residue classes.
+  EXPECT_GE(patterned, 24);
+  EXPECT_GE(with_classes, 12);
+}
+
+TEST(SuccessorPatterns, PredecessorsInvertSuccessors) {
+  std::mt19937 rng(7);
+  const Spec spec = VariedSpec(rng, 2);
+  const Abstraction a = BuildAbstraction(spec);
+  ASSERT_TRUE(a.patterned()) << a.storage_note();
+  std::uint64_t total = 0;
+  for (std::uint32_t c = 0; c < a.cell_count(); ++c)
+    a.ForEachPredecessor(c, [&](std::uint32_t from, std::uint32_t u) {
+      const auto succ = a.successors(a.Pair(from, u));
+      EXPECT_TRUE(std::binary_search(succ.begin(), succ.end(), c));
+      ++total;
+    });
+  EXPECT_EQ(total, a.transition_count());
+}
+
+TEST(SuccessorPatterns, SingularSystemsFallBackToExplicitLists) {
+  std::mt19937 rng(11);
+  Spec spec = VariedSpec(rng, 2);
+  spec.A = {{Rational(1), Rational(2)}, {Rational(1, 2), Rational(1)}};  // det 0
+  const Abstraction a = BuildAbstraction(spec);
+  EXPECT_FALSE(a.patterned());
+  EXPECT_NE(a.storage_note().find("singular"), std::string::npos) << a.storage_note();
+  AbstractionOptions only_patterns;
+  only_patterns.storage = Storage::kPatterns;
+  EXPECT_THROW(BuildAbstraction(spec, only_patterns), std::invalid_argument);
+}
+
+TEST(SuccessorPatterns, ClassesFollowTheDenominatorsOfAInGridUnits) {
+  // Ã = diag(Δ)⁻¹ A diag(Δ): with A = [[1, 1/10], [0, 1]] and equal steps, column 2 has period 10,
+  // so 10 classes (K has more than 10 cells along axis 2), one pattern per class and input.
+  Spec spec;
+  spec.A = {{Rational(1), Rational(1, 10)}, {Rational(0), Rational(1)}};
+  spec.B = {{Rational(0)}, {Rational(1, 10)}};
+  spec.inputs = {{Rational(-1)}, {Rational(0)}, {Rational(1)}};
+  spec.step = {Rational(1, 20), Rational(1, 20)};
+  spec.offset = {Rational(0), Rational(0)};
+  spec.K = Box{{Rational(-41, 40), Rational(-41, 40)}, {Rational(41, 40), Rational(41, 40)}};
+  spec.H = Box{{Rational(-11, 40), Rational(-11, 40)}, {Rational(11, 40), Rational(11, 40)}};
+  spec.J = spec.H;
+  std::string why;
+  const auto patterns = SuccessorPatterns::Make(spec, Grid(InnerCells(spec.K, spec.step, spec.offset)), why);
+  ASSERT_NE(patterns, nullptr) << why;
+  EXPECT_EQ(patterns->pattern_count(), 10u * 3u);
+  EXPECT_EQ(patterns->lattice_index(), 10u);  // |det M| = det(Ã) · 1 · 10
+}
+
+}  // namespace
+}  // namespace qsc::synth
