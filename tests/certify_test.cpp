@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <random>
+
 #include "qsc/synth/synthesis.hpp"
 #include "test_support.hpp"
 
@@ -11,6 +13,32 @@ namespace {
 Spec Canon() { return ReadSpec(QSC_SOURCE_DIR "/specs/canon_unstable.json"); }
 
 runtime::ControllerTable CanonTable() { return Synthesize(Canon(), testing::WithoutCertificate()).table; }
+
+// The projected meeting condition (Fourier–Motzkin) decides exactly as one exact LP per
+// candidate, on random systems with disturbances, offsets and uneven data.
+TEST(Certify, ProjectedConditionAgreesWithExactLps) {
+  std::mt19937 rng(424242);
+  int decided = 0, met = 0;
+  for (int trial = 0; trial < 9; ++trial) {
+    Spec spec = testing::RandomSpec(rng, 1 + trial % 3);
+    if (trial % 2 == 0) spec.step[0] = spec.step[0] * Rational(2, 3);
+    const Grid grid(InnerCells(spec.K, spec.step, spec.offset));
+    const std::uint32_t stride = spec.n() == 3 ? 37 : spec.n() == 2 ? 7 : 2;
+    for (std::uint32_t c = 0; c < grid.size(); c += stride) {
+      const CellIndex cell = grid.Index(c);
+      for (std::size_t u = 0; u < spec.inputs.size(); u += 3)
+        for (const CellIndex& target : testing::HullCells(spec, cell, u)) {
+          const std::optional<bool> projected = ProjectedMeets(spec, cell, u, target);
+          ASSERT_TRUE(projected.has_value()) << "trial " << trial;
+          ASSERT_EQ(*projected, LpMeets(spec, cell, u, target)) << "trial " << trial << " cell " << c;
+          ++decided;
+          met += *projected;
+        }
+    }
+  }
+  EXPECT_GT(met, decided / 10);  // both answers occur often
+  EXPECT_GT(decided - met, decided / 10);
+}
 
 TEST(Certify, AcceptsTheSynthesizedController) {
   const Certificate c = Certify(Canon(), CanonTable());

@@ -28,7 +28,7 @@ Spec VariedSpec(std::mt19937& rng, std::size_t n) {
   for (auto& row : spec.A)
     for (auto& a : row) a = RandomRational(rng, -2, 2, {1, 2, 3, 5});
   std::uniform_int_distribution<int> below(n == 3 ? 2 : 3, n == 3 ? 3 : 7), above(n == 3 ? 2 : 3, n == 3 ? 4 : 8);
-  auto face = [&](std::size_t i, int k) { return spec.offset[i] + (Rational(k) - Rational(1, 2)) * spec.step[i]; };
+  auto face = [&](std::size_t i, int k) -> Rational { return spec.offset[i] + (Rational(k) - Rational(1, 2)) * spec.step[i]; };
   for (std::size_t i = 0; i < n; ++i) {
     spec.K.lower[i] = face(i, -below(rng));
     spec.K.upper[i] = face(i, above(rng) + 1);

@@ -3,6 +3,7 @@
 // cell of a concrete state, and plainly written reference fixed points (repeat until stable).
 
 #include <cstdint>
+#include <limits>
 #include <random>
 #include <string>
 #include <vector>
@@ -101,6 +102,68 @@ inline RationalVector Image(const Spec& spec, const RationalVector& x, std::size
     if (!w.empty()) y[i] += w[i];
   }
   return y;
+}
+
+// Samples of a half-open cell: per axis the lower face, interior points and points just below the
+// upper face; all combinations (corners included), exact rationals.
+inline std::vector<RationalVector> CellSamples(const Spec& spec, const CellIndex& cell) {
+  const std::vector<Rational> fractions = {Rational(0), Rational(1, 3), Rational(1, 2), Rational(999, 1000)};
+  std::vector<RationalVector> samples(1);
+  for (std::size_t i = 0; i < spec.n(); ++i) {
+    const Rational lower = spec.offset[i] + (Rational(Integer(static_cast<long>(cell[i]))) - Rational(1, 2)) * spec.step[i];
+    std::vector<RationalVector> next;
+    for (const RationalVector& s : samples)
+      for (const Rational& f : fractions) {
+        RationalVector t = s;
+        t.push_back(lower + f * spec.step[i]);
+        next.push_back(std::move(t));
+      }
+    samples = std::move(next);
+  }
+  return samples;
+}
+
+inline std::vector<RationalVector> DisturbanceSamples(const Spec& spec) {
+  if (!spec.disturbance) return {RationalVector{}};
+  std::vector<RationalVector> samples(1);
+  for (std::size_t i = 0; i < spec.n(); ++i) {
+    std::vector<RationalVector> next;
+    for (const RationalVector& s : samples)
+      for (const Rational& w : {spec.disturbance->lower[i], spec.disturbance->upper[i]}) {
+        RationalVector t = s;
+        t.push_back(w);
+        next.push_back(std::move(t));
+      }
+    samples = std::move(next);
+  }
+  return samples;
+}
+
+// Cells meeting the closed interval hull of the image, widened by one cell: a superset of Post.
+inline std::vector<CellIndex> HullCells(const Spec& spec, const CellIndex& cell, std::size_t input) {
+  std::vector<std::int64_t> lo(spec.n(), std::numeric_limits<std::int64_t>::max()),
+      hi(spec.n(), std::numeric_limits<std::int64_t>::min());
+  for (const RationalVector& x : CellSamples(spec, cell))
+    for (const RationalVector& w : DisturbanceSamples(spec)) {
+      const CellIndex t = ExactCell(spec, Image(spec, x, input, w));
+      for (std::size_t i = 0; i < spec.n(); ++i) {
+        lo[i] = std::min(lo[i], t[i]);
+        hi[i] = std::max(hi[i], t[i]);
+      }
+    }
+  // The samples come within (1/1000)·Σ|A_ij|Δ_j < Δ_i of the true hull: one more cell each side.
+  std::vector<CellIndex> cells(1);
+  for (std::size_t i = 0; i < spec.n(); ++i) {
+    std::vector<CellIndex> next;
+    for (const CellIndex& c : cells)
+      for (std::int64_t k = lo[i] - 1; k <= hi[i] + 1; ++k) {
+        CellIndex t = c;
+        t.push_back(k);
+        next.push_back(std::move(t));
+      }
+    cells = std::move(next);
+  }
+  return cells;
 }
 
 // ---- reference fixed points: sets as vector<bool>, loops over all cells until nothing changes ----

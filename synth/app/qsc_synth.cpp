@@ -242,7 +242,8 @@ int RunCertify(const std::string& spec_path, const std::string& controller_path)
     return kNotSatisfied;
   }
   std::cout << "certificate ok: " << certificate.entries << " entries, " << certificate.transitions
-            << " closed-loop transitions, " << certificate.linear_programs << " exact LPs, max steps "
+            << " closed-loop transitions, " << certificate.projected_decisions << " offsets decided by the projected "
+            << "condition and " << certificate.linear_programs << " by exact LPs, max steps "
             << (certificate.max_steps ? std::to_string(*certificate.max_steps) : std::string("-")) << ", "
             << certificate.unbounded_entries << " entries without a step bound; all " << certificate.j_cells
             << " J cells covered\n";

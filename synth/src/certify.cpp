@@ -12,6 +12,8 @@
 #include <array>
 #include <chrono>
 #include <limits>
+#include <map>
+#include <optional>
 #include <span>
 #include <sstream>
 #include <unordered_map>
@@ -152,6 +154,179 @@ struct ResidueHash {
   }
 };
 
+// The meeting condition projected onto the offset g (grid units, target centre relative to the
+// image centre): ∃ ξ ∈ [−1/2, 1/2)ⁿ, w ∈ W/Δ with Ã·ξ + w + g ∈ [−1/2, 1/2)ⁿ. Eliminating w is
+// direct (it widens the target rows); ξ goes by Fourier–Motzkin, which is exact over the rationals
+// with strict and non-strict rows (a combination is strict when either row is). What remains is a
+// list of rows c·g ≤ b (or <), decided per candidate in 128-bit integers.
+class ProjectedCondition {
+ public:
+  static constexpr std::size_t kMaxRows = 4096;
+
+  ProjectedCondition(const Spec& spec, const RationalMatrix& grid_a, const Integer& denominator) : n_(spec.n()) {
+    const std::size_t n = n_;
+    std::vector<Row> rows;
+    auto row = [&](bool strict) {
+      Row r;
+      r.a.assign(2 * n, Rational(0));
+      r.strict = strict;
+      return r;
+    };
+    for (std::size_t i = 0; i < n; ++i) {
+      Row lower = row(false), upper = row(true);
+      lower.a[i] = -1;  // −ξ_i <= 1/2
+      lower.b = Rational(1, 2);
+      upper.a[i] = 1;  // ξ_i < 1/2
+      upper.b = Rational(1, 2);
+      rows.push_back(std::move(lower));
+      rows.push_back(std::move(upper));
+      Rational w_lower = 0, w_upper = 0;
+      if (spec.disturbance) {
+        w_lower = spec.disturbance->lower[i] / spec.step[i];
+        w_upper = spec.disturbance->upper[i] / spec.step[i];
+      }
+      Row low = row(false), high = row(true);  // −1/2 − w_upper <= (Ãξ)_i + g_i < 1/2 − w_lower
+      for (std::size_t j = 0; j < n; ++j) {
+        low.a[j] = -grid_a[i][j];
+        high.a[j] = grid_a[i][j];
+      }
+      low.a[n + i] = -1;
+      high.a[n + i] = 1;
+      low.b = Rational(1, 2) + w_upper;
+      high.b = Rational(1, 2) - w_lower;
+      rows.push_back(std::move(low));
+      rows.push_back(std::move(high));
+    }
+    for (std::size_t x = 0; x < n && available_; ++x) rows = Eliminate(rows, x);
+    if (!available_) return;
+    // Integer rows over g: C·g op B with C, B integers; tested as C·(ρ − D·δ) op D·B.
+    Integer largest = 0;
+    for (const Row& r : rows) {
+      IntegerRow out;
+      std::vector<Rational> values(r.a.begin() + static_cast<std::ptrdiff_t>(n), r.a.end());
+      values.push_back(r.b);
+      const Integer scale = CommonDenominator(values);
+      for (std::size_t i = 0; i < n; ++i) {
+        const Integer c = Integer(values[i] * scale);
+        largest = std::max(largest, Integer(abs(c)));
+        out.c.push_back(c);
+      }
+      out.b = Integer(r.b * scale) * denominator;
+      largest = std::max(largest, Integer(abs(out.b)));
+      out.strict = r.strict;
+      integer_rows_.push_back(std::move(out));
+    }
+    largest_coefficient_ = largest;
+  }
+
+  bool available() const { return available_; }
+  std::size_t rows() const { return integer_rows_.size(); }
+  const Integer& largest_coefficient() const { return largest_coefficient_; }
+
+  // Whether the target at g = (numerator)/D meets the image; numerator = ρ − D·δ, |numerator|
+  // and every coefficient bounded so that the sums fit (checked by the caller).
+  bool Meets(const std::vector<__int128>& numerator) const {
+    for (const CompiledRow& r : compiled_) {
+      __int128 sum = 0;
+      for (std::size_t i = 0; i < n_; ++i) sum += r.c[i] * numerator[i];
+      if (r.strict ? sum >= r.b : sum > r.b) return false;
+    }
+    return true;
+  }
+  void Compile() {
+    for (const IntegerRow& r : integer_rows_) {
+      CompiledRow c;
+      for (const Integer& x : r.c) c.c.push_back(static_cast<__int128>(x.get_si()));
+      c.b = static_cast<__int128>(r.b.get_si());
+      c.strict = r.strict;
+      compiled_.push_back(std::move(c));
+    }
+  }
+
+ private:
+  struct Row {
+    RationalVector a;  // over (ξ, g)
+    Rational b;
+    bool strict = false;
+  };
+  struct IntegerRow {
+    IntegerVector c;
+    Integer b;
+    bool strict = false;
+  };
+  struct CompiledRow {
+    std::vector<__int128> c;
+    __int128 b = 0;
+    bool strict = false;
+  };
+
+  // Rows scaled so that the coefficients are coprime integers: duplicates then coincide and only
+  // the tightest bound of each direction is kept.
+  std::vector<Row> Eliminate(const std::vector<Row>& rows, std::size_t x) {
+    std::vector<const Row*> lower, upper;
+    std::map<IntegerVector, Row> kept;
+    auto keep = [&](Row r) {
+      std::vector<Rational> values = r.a;
+      const Integer scale = CommonDenominator(values);
+      IntegerVector key;
+      Integer g = 0;
+      for (const Rational& v : values) {
+        key.push_back(Integer(v * scale));
+        mpz_gcd(g.get_mpz_t(), g.get_mpz_t(), key.back().get_mpz_t());
+      }
+      if (g == 0) {  // 0 <= b: always true or never (then nothing meets: keep as 0 < 0)
+        if (r.b > 0 || (r.b == 0 && !r.strict)) return;
+        never_ = true;
+        return;
+      }
+      for (Integer& k : key) k /= g;
+      const Rational factor = Rational(scale) / Rational(g);
+      for (Rational& v : r.a) v *= factor;
+      r.b *= factor;
+      auto [it, inserted] = kept.try_emplace(key, r);
+      if (!inserted && (r.b < it->second.b || (r.b == it->second.b && r.strict))) it->second = std::move(r);
+    };
+    for (const Row& r : rows) {
+      if (r.a[x] > 0) upper.push_back(&r);
+      else if (r.a[x] < 0) lower.push_back(&r);
+      else keep(r);
+    }
+    if (lower.size() * upper.size() + kept.size() > kMaxRows) {
+      available_ = false;
+      return {};
+    }
+    for (const Row* l : lower)
+      for (const Row* u : upper) {
+        // a_u·v <= b_u with a_u[x] > 0 and a_l·v <= b_l with a_l[x] < 0: eliminate v[x].
+        const Rational su = -l->a[x], sl = u->a[x];
+        Row r;
+        r.a.resize(l->a.size());
+        for (std::size_t i = 0; i < r.a.size(); ++i) r.a[i] = su * u->a[i] + sl * l->a[i];
+        r.a[x] = 0;
+        r.b = su * u->b + sl * l->b;
+        r.strict = l->strict || u->strict;
+        keep(std::move(r));
+      }
+    std::vector<Row> out;
+    if (never_) {
+      Row r;
+      r.a.assign(rows.front().a.size(), Rational(0));
+      r.a[rows.front().a.size() - 1] = 0;
+      r.b = 0;
+      r.strict = true;
+      out.push_back(r);  // 0 < 0
+    }
+    for (auto& [key, r] : kept) out.push_back(std::move(r));
+    return out;
+  }
+
+  std::size_t n_;
+  bool available_ = true, never_ = false;
+  std::vector<IntegerRow> integer_rows_;
+  std::vector<CompiledRow> compiled_;
+  Integer largest_coefficient_ = 0;
+};
+
 // The cells met by an image depend on the source cell and input only through the offset
 // d = A·centre(cell) + B·u − centre(target). In grid units d/Δ = Ã·k + b_u − j; with D the common
 // denominator, z = D(Ã·k + b_u) is an integer vector, and writing z = D·q + ρ (0 <= ρ < D) gives
@@ -175,14 +350,34 @@ class Translation {
       grid_b_.push_back(std::move(b));
     }
     denominator_ = CommonDenominator(all);
+    projection_.emplace(spec, grid_a_, denominator_);
+    // 128-bit sums: every |ρ − D·δ| below D·(reach + 2), coefficients below 2^62.
+    Rational reach = 2;
+    for (std::size_t i = 0; i < n_; ++i) {
+      Rational row = 0;
+      for (std::size_t j = 0; j < n_; ++j) row += abs(grid_a_[i][j]);
+      if (spec.disturbance)
+        row += (abs(spec.disturbance->lower[i]) + abs(spec.disturbance->upper[i])) / spec.step[i];
+      reach = std::max(reach, Rational(row + 2));
+    }
+    if (projection_->available() && projection_->largest_coefficient() < (Integer(1) << 62) &&
+        Ceil(reach) * denominator_ < (Integer(1) << 56)) {
+      projection_->Compile();
+    } else {
+      projection_.reset();
+    }
   }
+
+  std::size_t projection_rows() const { return projection_ ? projection_->rows() : 0; }
+  const ProjectedCondition* projection() const { return projection_ ? &*projection_ : nullptr; }
 
   const Integer& denominator() const { return denominator_; }
   Integer ScaledA(std::size_t i, std::size_t j) const { return Integer(grid_a_[i][j] * denominator_); }
   Integer ScaledB(std::size_t u, std::size_t i) const { return Integer(grid_b_[u][i] * denominator_); }
 
-  // The met offsets δ for residue ρ (flattened, n per cell), and how many candidates were decided.
-  std::size_t Decide(const Residue& rho, std::vector<std::int64_t>& met) const {
+  // The met offsets δ for residue ρ (flattened, n per cell); counts the candidates decided by the
+  // projected rows and by LPs.
+  void Decide(const Residue& rho, std::vector<std::int64_t>& met, std::size_t& projected, std::size_t& programs) const {
     std::vector<std::int64_t> lo(n_), hi(n_);
     for (std::size_t i = 0; i < n_; ++i) {
       Rational centre = Rational(Integer(static_cast<long>(rho[i])), denominator_), radius = 0;
@@ -195,20 +390,28 @@ class Translation {
       lo[i] = Floor(centre - radius - Rational(1, 2)).get_si() + 1;
       hi[i] = Floor(centre + radius + Rational(1, 2)).get_si();
     }
-    std::size_t candidates = 0;
     std::vector<std::int64_t> delta = lo;
     RationalVector d(n_);
+    std::vector<__int128> numerator(n_);
+    const std::int64_t den = denominator_.get_si();
     for (;;) {
-      ++candidates;
-      for (std::size_t i = 0; i < n_; ++i)
-        d[i] = spec_.step[i] * (Rational(Integer(static_cast<long>(rho[i])), denominator_) - Rational(Integer(static_cast<long>(delta[i]))));
-      if (LpMeetsAtOffset(spec_, d)) met.insert(met.end(), delta.begin(), delta.end());
+      bool meets;
+      if (projection_) {
+        for (std::size_t i = 0; i < n_; ++i) numerator[i] = static_cast<__int128>(rho[i]) - static_cast<__int128>(den) * delta[i];
+        meets = projection_->Meets(numerator);
+        ++projected;
+      } else {
+        for (std::size_t i = 0; i < n_; ++i)
+          d[i] = spec_.step[i] * (Rational(Integer(static_cast<long>(rho[i])), denominator_) - Rational(Integer(static_cast<long>(delta[i]))));
+        meets = LpMeetsAtOffset(spec_, d);
+        ++programs;
+      }
+      if (meets) met.insert(met.end(), delta.begin(), delta.end());
       std::size_t i = n_;
       while (i > 0 && delta[i - 1] == hi[i - 1]) delta[i - 1] = lo[i - 1], --i;
       if (i == 0) break;
       ++delta[i - 1];
     }
-    return candidates;
   }
 
  private:
@@ -216,6 +419,7 @@ class Translation {
   std::size_t n_;
   RationalMatrix grid_a_, grid_b_;
   Integer denominator_;
+  std::optional<ProjectedCondition> projection_;
 };
 
 // The cells of K (inner) or H as index ranges, from the boxes directly.
@@ -239,6 +443,21 @@ Int FloorDivide(Int a, Int b) {  // b > 0
 }
 
 }  // namespace
+
+std::optional<bool> ProjectedMeets(const Spec& spec, const std::vector<std::int64_t>& cell, std::size_t input,
+                                   const std::vector<std::int64_t>& target) {
+  const Translation translation(spec);
+  if (!translation.projection()) return std::nullopt;
+  // Numerator of g = Ã·k + b_u − j over the common denominator D.
+  std::vector<__int128> numerator;
+  for (std::size_t i = 0; i < spec.n(); ++i) {
+    Integer z = translation.ScaledB(input, i) - translation.denominator() * Integer(static_cast<long>(target[i]));
+    for (std::size_t j = 0; j < spec.n(); ++j) z += translation.ScaledA(i, j) * Integer(static_cast<long>(cell[j]));
+    if (abs(z) >= Integer(1) << 56) throw std::out_of_range("ProjectedMeets: offset beyond the 128-bit bound");
+    numerator.push_back(static_cast<__int128>(z.get_si()));
+  }
+  return translation.projection()->Meets(numerator);
+}
 
 Certificate Certify(const Spec& spec, const runtime::ControllerTable& table) {
   const auto start = std::chrono::steady_clock::now();
@@ -286,6 +505,7 @@ Certificate Certify(const Spec& spec, const runtime::ControllerTable& table) {
     for (std::size_t u = 0; u < spec.inputs.size(); ++u) scaled_b[u * n + i] = translation.ScaledB(u, i).get_si();
   }
   const std::int64_t d = denominator.get_si();
+  result.projection_rows = translation.projection_rows();
 
   // Entry of a cell: a dense slot per cell of the table's bounding box when that is affordable.
   const std::size_t count = table.entries.size();
@@ -344,9 +564,12 @@ Certificate Certify(const Spec& spec, const runtime::ControllerTable& table) {
     Decided& answer = known->second;
     if (inserted) {
       answer.begin = static_cast<std::uint32_t>(met.size() / n);
-      answer.candidates = translation.Decide(rho, met);
+      std::size_t projected = 0, programs = 0;
+      translation.Decide(rho, met, projected, programs);
       answer.end = static_cast<std::uint32_t>(met.size() / n);
-      result.linear_programs += answer.candidates;
+      answer.candidates = projected + programs;
+      result.projected_decisions += projected;
+      result.linear_programs += programs;
     }
     result.candidates += answer.candidates;
     for (std::uint32_t m = answer.begin; m < answer.end; ++m) {

@@ -143,12 +143,15 @@ std::string ReportJson(const Spec& spec, const SynthesisResult& result) {
   ordered_json certificate = {{"checked", result.certificate_checked},
                               {"ok", result.certificate_checked ? ordered_json(cert.ok) : ordered_json(nullptr)},
                               {"j_covered", cert.j_covered},
-                              {"method", "exact LP per distinct cell-to-candidate offset (CGAL QP solver, "
-                                         "Gmpz); Boost.Graph strong_components"},
+                              {"method", "meeting condition per distinct translation offset: Fourier-Motzkin "
+                                         "projection (exact rationals), else exact LP (CGAL QP solver, Gmpz); "
+                                         "Boost.Graph strong_components"},
                               {"entries", cert.entries},
                               {"transitions", cert.transitions},
                               {"candidates", cert.candidates},
                               {"linear_programs", cert.linear_programs},
+                              {"projected_decisions", cert.projected_decisions},
+                              {"projection_rows", cert.projection_rows},
                               {"unbounded_entries", cert.unbounded_entries},
                               {"seconds", cert.seconds}};
   certificate["max_steps"] = cert.max_steps ? ordered_json(*cert.max_steps) : ordered_json(nullptr);
@@ -174,7 +177,8 @@ std::string ReportHtml(const Spec& spec, const SynthesisResult& result) {
   const Certificate& c = result.certificate;
   body += !result.certificate_checked ? std::string("<p>Certificate: not run.</p>\n")
           : c.ok ? "<p class=\"ok\">Certificate: the table was re-checked independently (" +
-                       std::to_string(c.linear_programs) + " exact LPs over " + std::to_string(c.candidates) +
+                       std::to_string(c.projected_decisions) + " offsets decided by the projected condition, " +
+                       std::to_string(c.linear_programs) + " by exact LPs, over " + std::to_string(c.candidates) +
                        " candidate cells) and holds.</p>\n"
                  : "<p class=\"bad\">Certificate FAILED: " + runtime::XmlEscape(c.failure) + "</p>\n";
   auto text = [](const ordered_json& j) { return j.is_string() ? j.get<std::string>() : j.dump(); };

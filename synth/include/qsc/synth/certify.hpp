@@ -1,7 +1,9 @@
 #pragma once
 /// The independent checker of a controller table. It shares no geometry with the abstraction:
-/// each table entry's successors are recomputed by exact linear programs (CGAL's QP solver, strict
-/// upper faces through a slack variable), the closed loop is analysed with Boost.Graph.
+/// which cells an image meets is decided per distinct translation offset by the meeting condition
+/// projected with Fourier–Motzkin (exact rationals), or by exact linear programs (CGAL's QP
+/// solver, strict upper faces through a slack variable) where the projection grows too large;
+/// the closed loop is analysed with Boost.Graph.
 
 #include <cstdint>
 #include <optional>
@@ -25,6 +27,9 @@ struct Certificate {
   std::uint64_t transitions = 0;             // closed-loop successor cells found
   std::uint64_t candidates = 0;       // (entry, cell) pairs decided
   std::uint64_t linear_programs = 0;  // distinct LPs solved (answers are shared by translates)
+  /// Distinct offsets decided by the projected meeting condition instead of an LP, and its rows
+  /// (0 when the projection was not available and every offset went to an LP).
+  std::uint64_t projected_decisions = 0, projection_rows = 0;
   std::uint64_t j_cells = 0, j_cells_uncovered = 0;
   std::optional<std::uint32_t> max_steps;    // over entries with a bound
   std::uint64_t unbounded_entries = 0;
@@ -39,5 +44,10 @@ Certificate Certify(const Spec& spec, const runtime::ControllerTable& table);
 /// target cell, decided by one exact LP. Exposed for tests.
 bool LpMeets(const Spec& spec, const std::vector<std::int64_t>& cell, std::size_t input,
              const std::vector<std::int64_t>& target);
+
+/// The same question decided by the meeting condition projected with Fourier–Motzkin; nullopt
+/// when the projection is not available for the spec. Exposed for tests.
+std::optional<bool> ProjectedMeets(const Spec& spec, const std::vector<std::int64_t>& cell, std::size_t input,
+                                   const std::vector<std::int64_t>& target);
 
 }  // namespace qsc::synth
