@@ -1,6 +1,7 @@
 #include "qsc/synth/fixpoint.hpp"
 
 #include <algorithm>
+#include <limits>
 
 namespace qsc::synth {
 namespace {
@@ -65,25 +66,30 @@ CellSet GreatestControlledInvariant(const Abstraction& abstraction, const CellSe
   const std::uint32_t inputs = abstraction.input_count();
   CellSet x = candidates;
   for (std::uint32_t c = 0; c < cells; ++c) x[c] = x[c] || keep[c];
-  // Only cells of X outside `keep` can be removed: good_pair marks their pairs that are not out
-  // with every successor in X, good[c] counts them.
-  std::vector<std::uint8_t> good_pair(abstraction.pair_count(), 0);
-  std::vector<std::uint32_t> good(cells, 0);
+  // Only cells of X outside `keep` can be removed; they get a compact slot. good_pair marks
+  // their pairs that are not out with every successor in X, good counts them per slot.
+  constexpr std::uint32_t kFixed = std::numeric_limits<std::uint32_t>::max();
+  std::vector<std::uint32_t> slot(cells, kFixed);
+  std::uint32_t removable = 0;
+  for (std::uint32_t c = 0; c < cells; ++c)
+    if (x[c] && !keep[c]) slot[c] = removable++;
+  std::vector<std::uint8_t> good_pair(std::uint64_t{removable} * inputs, 0);
+  std::vector<std::uint32_t> good(removable, 0);
   auto in_x = [&](std::uint32_t t) { return x[t] != 0; };
   ParallelBlocks(cells, abstraction.threads(), [&](unsigned, std::uint32_t begin, std::uint32_t end) {
     for (std::uint32_t c = begin; c < end; ++c) {
-      if (!x[c] || keep[c]) continue;
+      if (slot[c] == kFixed) continue;
       const Abstraction::CellView view = abstraction.cell(c);
       for (std::uint32_t u = 0; u < inputs; ++u)
         if (view.AllSuccessors(u, in_x)) {
-          good_pair[std::uint64_t{c} * inputs + u] = 1;
-          ++good[c];
+          good_pair[std::uint64_t{slot[c]} * inputs + u] = 1;
+          ++good[slot[c]];
         }
     }
   });
   std::vector<std::uint32_t> removed;
   for (std::uint32_t c = 0; c < cells; ++c)
-    if (x[c] && !keep[c] && good[c] == 0) {
+    if (slot[c] != kFixed && good[slot[c]] == 0) {
       x[c] = 0;
       removed.push_back(c);
     }
@@ -91,10 +97,11 @@ CellSet GreatestControlledInvariant(const Abstraction& abstraction, const CellSe
     const std::uint32_t gone = removed.back();
     removed.pop_back();
     abstraction.ForEachPredecessor(gone, [&](std::uint32_t c, std::uint32_t u) {
-      std::uint8_t& flag = good_pair[std::uint64_t{c} * inputs + u];
-      if (!flag || !x[c]) return;
+      if (slot[c] == kFixed || !x[c]) return;
+      std::uint8_t& flag = good_pair[std::uint64_t{slot[c]} * inputs + u];
+      if (!flag) return;
       flag = 0;
-      if (--good[c] == 0) {
+      if (--good[slot[c]] == 0) {
         x[c] = 0;
         removed.push_back(c);
       }
@@ -104,6 +111,7 @@ CellSet GreatestControlledInvariant(const Abstraction& abstraction, const CellSe
 }
 
 std::vector<std::uint32_t> AttractorRanks(const Abstraction& abstraction, const CellSet& target) {
+  if (abstraction.max_successors() < 0xFF) return Ranks<std::uint8_t>(abstraction, target);
   if (abstraction.max_successors() < 0xFFFF) return Ranks<std::uint16_t>(abstraction, target);
   return Ranks<std::uint32_t>(abstraction, target);
 }

@@ -206,18 +206,31 @@ std::unique_ptr<SuccessorPatterns> SuccessorPatterns::Make(const Spec& spec, con
     std::fill(pattern_of.begin() + p->begin_[pattern], pattern_of.begin() + p->begin_[pattern + 1], pattern);
   std::iota(order.begin(), order.end(), 0u);
   std::stable_sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) { return key[a] < key[b]; });
-  p->entry_adjugate_.reserve(std::size_t{entries} * n);
-  p->entry_cell_.reserve(std::size_t{entries} * n);
-  p->entry_pattern_.reserve(entries);
+  p->entry_data_.reserve(std::size_t{entries} * 4 * n);
+  p->entry_base_.reserve(entries);
+  p->entry_input_.reserve(entries);
+  for (std::size_t i = 0; i < n; ++i) p->period_stride_[i] = p->period_[i] * static_cast<std::int64_t>(p->stride_[i]);
   for (std::uint32_t at = 0; at < entries; ++at) {
     const std::uint32_t e = order[at];
     if (at == 0 || key[e] != key[order[at - 1]]) {
       p->residue_group_.emplace(key[e], static_cast<std::uint32_t>(p->group_begin_.size()));
       p->group_begin_.push_back(at);
     }
-    p->entry_adjugate_.insert(p->entry_adjugate_.end(), adjugate_cell.begin() + e * n, adjugate_cell.begin() + (e + 1) * n);
-    p->entry_cell_.insert(p->entry_cell_.end(), all_cells.begin() + e * n, all_cells.begin() + (e + 1) * n);
-    p->entry_pattern_.push_back(pattern_of[e]);
+    const std::uint32_t pattern = pattern_of[e];
+    const std::int64_t* rep_cell = &p->representative_[(pattern / p->inputs_) * n];
+    const std::int64_t* box = &p->box_[std::size_t{pattern} * 2 * n];
+    std::int64_t base = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+      const std::int64_t s = all_cells[e * n + i];
+      // Target j = s + shift; the pair stays in K iff box + shift lies in K.
+      p->entry_data_.push_back(adjugate_cell[e * n + i]);
+      p->entry_data_.push_back(k.lower[i] - box[i] + s);
+      p->entry_data_.push_back(k.upper[i] - box[n + i] + s);
+      p->entry_data_.push_back((k.upper[i] - rep_cell[i]) / p->period_[i]);
+      base += (rep_cell[i] - k.lower[i]) * static_cast<std::int64_t>(p->stride_[i]);
+    }
+    p->entry_base_.push_back(base);
+    p->entry_input_.push_back(pattern % p->inputs_);
   }
   p->group_begin_.push_back(entries);
   return p;

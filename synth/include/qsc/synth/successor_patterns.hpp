@@ -95,11 +95,13 @@ class SuccessorPatterns {
   std::vector<std::int64_t> ids_;              // K-grid id formula of the representative's successors
   std::vector<std::int64_t> box_;              // per pattern: n lower then n upper cell indices
   std::uint32_t max_successors_ = 0;
-  // Predecessor entries, grouped by residue: adj(M)·s and s, then the pattern they belong to.
+  // Predecessor entries (one per pattern cell s), grouped by residue of s modulo M·Zⁿ.
   std::unordered_map<std::uint64_t, std::uint32_t> residue_group_;
   std::vector<std::uint32_t> group_begin_;
-  std::vector<std::int64_t> entry_adjugate_, entry_cell_;
-  std::vector<std::uint32_t> entry_pattern_;
+  std::vector<std::int64_t> entry_data_;  // 4 per axis: adj(M)·s, lowest and highest target, largest m
+  std::vector<std::int64_t> entry_base_;  // K-grid id of the class representative
+  std::vector<std::uint32_t> entry_input_;
+  std::array<std::int64_t, kMaxDimension> period_stride_{};  // d_i · stride_i
 };
 
 template <class F>
@@ -116,22 +118,21 @@ void SuccessorPatterns::ForEachPredecessor(std::uint32_t target, F&& f) const {
   }
   const auto group = residue_group_.find(key);
   if (group == residue_group_.end()) return;
+  const std::size_t width = 4 * n_;
   for (std::uint32_t e = group_begin_[group->second]; e < group_begin_[group->second + 1]; ++e) {
-    const std::int64_t* as = &entry_adjugate_[e * n_];
-    const std::int64_t* s = &entry_cell_[e * n_];
-    const std::uint32_t pattern = entry_pattern_[e];
-    const std::int64_t* rep = &representative_[(pattern / inputs_) * n_];
-    const std::int64_t* lo = &box_[std::size_t{pattern} * 2 * n_];
-    const std::int64_t* hi = lo + n_;
-    std::uint64_t id = 0;
+    // Per axis: adj(M)·s, the targets for which the pair stays in K, and the largest multiple m
+    // that keeps the source in K; the source is representative + d∘m with m = M⁻¹(j − s).
+    const std::int64_t* entry = &entry_data_[e * width];
     bool inside = true;
+    for (std::size_t i = 0; i < n_ && inside; ++i) inside = j[i] >= entry[4 * i + 1] && j[i] <= entry[4 * i + 2];
+    if (!inside) continue;
+    std::int64_t id = entry_base_[e];
     for (std::size_t i = 0; i < n_ && inside; ++i) {
-      const std::int64_t k = rep[i] + period_[i] * DivideByDeterminant(aj[i] - as[i]);
-      const std::int64_t shift = j[i] - s[i];
-      inside = k >= k_lower_[i] && k <= k_upper_[i] && lo[i] + shift >= k_lower_[i] && hi[i] + shift <= k_upper_[i];
-      id += static_cast<std::uint64_t>(k - k_lower_[i]) * stride_[i];
+      const std::int64_t m = DivideByDeterminant(aj[i] - entry[4 * i]);
+      inside = static_cast<std::uint64_t>(m) <= static_cast<std::uint64_t>(entry[4 * i + 3]);
+      id += m * period_stride_[i];
     }
-    if (inside) f(static_cast<std::uint32_t>(id), pattern % inputs_);
+    if (inside) f(static_cast<std::uint32_t>(id), entry_input_[e]);
   }
 }
 
