@@ -530,29 +530,17 @@ Certificate Certify(const Spec& spec, const runtime::ControllerTable& table) {
 
   const bool reach = spec.objective == Objective::kReach;
   std::vector<std::uint8_t> in_h(count, 0);
-  std::vector<std::uint32_t> offsets{0}, targets;  // closed-loop successors, CSR over entries
-  offsets.reserve(count + 1);
   struct Decided {
     std::uint32_t begin = 0, end = 0;  // into `met`
     std::size_t candidates = 0;
   };
-  std::unordered_map<Residue, Decided, ResidueHash> decided;
+  std::unordered_map<Residue, std::uint32_t, ResidueHash> residue_index;
+  std::vector<Decided> decided;
   std::vector<std::int64_t> met;  // the δ lists of all residues, n per cell
-  Residue rho{};
+  std::vector<std::uint32_t> decision(count, kNone);
   std::vector<std::int64_t> q(n), target(n);
-  for (std::size_t e = 0; e < count; ++e) {
-    const runtime::TableEntry& entry = table.entries[e];
-    if (entry.cell.size() != n) return finish("cell " + CellText(entry.cell) + ": wrong dimension", entry.cell);
-    if (!InRange(entry.cell.data(), k_lo, k_hi)) return finish("cell " + CellText(entry.cell) + " is not a cell of K", entry.cell);
-    in_h[e] = InRange(entry.cell.data(), h_lo, h_hi);
-    if (entry.input < 0 || static_cast<std::size_t>(entry.input) >= spec.inputs.size()) {
-      if (entry.input < 0 && reach && in_h[e]) {
-        offsets.push_back(static_cast<std::uint32_t>(targets.size()));
-        continue;
-      }
-      return finish("cell " + CellText(entry.cell) + (entry.input < 0 ? " has no input" : " has an input outside the alphabet"),
-                    entry.cell);
-    }
+  // z = D(Ã·k + b_u) = D·q + ρ for an entry with an input.
+  auto translate = [&](const runtime::TableEntry& entry, Residue& rho) {
     const std::size_t input = static_cast<std::size_t>(entry.input);
     for (std::size_t i = 0; i < n; ++i) {
       std::int64_t z = scaled_b[input * n + i];
@@ -560,9 +548,24 @@ Certificate Certify(const Spec& spec, const runtime::ControllerTable& table) {
       q[i] = FloorDivide(z, d);
       rho[i] = z - q[i] * d;
     }
-    auto [known, inserted] = decided.try_emplace(rho);
-    Decided& answer = known->second;
+  };
+  // Pass 1: validate the entries, decide each residue once, count the closed-loop edges.
+  std::uint64_t edges = 0;
+  Residue rho{};
+  for (std::size_t e = 0; e < count; ++e) {
+    const runtime::TableEntry& entry = table.entries[e];
+    if (entry.cell.size() != n) return finish("cell " + CellText(entry.cell) + ": wrong dimension", entry.cell);
+    if (!InRange(entry.cell.data(), k_lo, k_hi)) return finish("cell " + CellText(entry.cell) + " is not a cell of K", entry.cell);
+    in_h[e] = InRange(entry.cell.data(), h_lo, h_hi);
+    if (entry.input < 0 || static_cast<std::size_t>(entry.input) >= spec.inputs.size()) {
+      if (entry.input < 0 && reach && in_h[e]) continue;
+      return finish("cell " + CellText(entry.cell) + (entry.input < 0 ? " has no input" : " has an input outside the alphabet"),
+                    entry.cell);
+    }
+    translate(entry, rho);
+    auto [known, inserted] = residue_index.try_emplace(rho, static_cast<std::uint32_t>(decided.size()));
     if (inserted) {
+      Decided answer;
       answer.begin = static_cast<std::uint32_t>(met.size() / n);
       std::size_t projected = 0, programs = 0;
       translation.Decide(rho, met, projected, programs);
@@ -570,8 +573,23 @@ Certificate Certify(const Spec& spec, const runtime::ControllerTable& table) {
       answer.candidates = projected + programs;
       result.projected_decisions += projected;
       result.linear_programs += programs;
+      decided.push_back(answer);
     }
-    result.candidates += answer.candidates;
+    decision[e] = known->second;
+    result.candidates += decided[known->second].candidates;
+    edges += decided[known->second].end - decided[known->second].begin;
+  }
+  residue_index = {};
+  // Pass 2: the successors must be table entries inside K. For reach, the run is over once in H:
+  // edges out of H cells are checked but not part of the closed loop.
+  std::vector<std::uint32_t> sources, sinks;
+  sources.reserve(edges);
+  sinks.reserve(edges);
+  for (std::size_t e = 0; e < count; ++e) {
+    if (decision[e] == kNone) continue;
+    const runtime::TableEntry& entry = table.entries[e];
+    translate(entry, rho);
+    const Decided& answer = decided[decision[e]];
     for (std::uint32_t m = answer.begin; m < answer.end; ++m) {
       for (std::size_t i = 0; i < n; ++i) target[i] = q[i] + met[m * n + i];
       if (!InRange(target.data(), k_lo, k_hi))
@@ -583,105 +601,83 @@ Certificate Certify(const Spec& spec, const runtime::ControllerTable& table) {
         return finish("cell " + CellText(entry.cell) + " with input " + std::to_string(entry.input) + " reaches cell " +
                           CellText(target) + ", which has no entry",
                       entry.cell);
-      targets.push_back(t);
+      ++result.transitions;
+      if (reach && in_h[e]) continue;
+      sources.push_back(static_cast<std::uint32_t>(e));
+      sinks.push_back(t);
     }
-    offsets.push_back(static_cast<std::uint32_t>(targets.size()));
   }
-  result.transitions = targets.size();
-  auto successors = [&](std::size_t e) {
-    return std::span<const std::uint32_t>(targets.data() + offsets[e], targets.data() + offsets[e + 1]);
-  };
+  decision = {};
+
+  using Graph = boost::compressed_sparse_row_graph<boost::directedS, boost::no_property, boost::no_property,
+                                                   boost::no_property, std::uint32_t, std::uint32_t>;
+  const Graph graph(boost::construct_inplace_from_sources_and_targets, sources, sinks, static_cast<std::uint32_t>(count));
+  sources = {};
+  sinks = {};
+  std::vector<std::uint32_t> component(count);
+  const std::uint32_t components =
+      count ? boost::strong_components(
+                  graph, boost::make_iterator_property_map(component.begin(), boost::get(boost::vertex_index, graph)))
+            : 0;
+  // Tarjan's algorithm completes a component after every component it reaches, so the numbering is
+  // a reverse topological order of the condensation; checked here rather than assumed.
+  std::vector<std::uint32_t> size(components, 0);
+  std::vector<std::uint8_t> self_loop(count, 0);
+  for (std::uint32_t e = 0; e < count; ++e) {
+    ++size[component[e]];
+    for (auto [t, end] = boost::adjacent_vertices(e, graph); t != end; ++t) {
+      if (component[*t] > component[e])
+        return finish("internal: strong components not in reverse topological order", std::nullopt);
+      self_loop[e] = self_loop[e] || *t == e;
+    }
+  }
 
   // Cycles: for practical stability / invariance each must lie in H; for reach there may be none
-  // before H is reached (edges out of H cells do not count then).
-  {
-    using Graph = boost::compressed_sparse_row_graph<boost::directedS, boost::no_property, boost::no_property,
-                                                     boost::no_property, std::uint32_t, std::uint32_t>;
-    std::vector<std::uint32_t> sources, sinks;
-    for (std::size_t e = 0; e < count; ++e) {
-      if (reach && in_h[e]) continue;
-      for (std::uint32_t t : successors(e)) {
-        sources.push_back(static_cast<std::uint32_t>(e));
-        sinks.push_back(t);
-      }
-    }
-    const Graph graph(boost::construct_inplace_from_sources_and_targets, sources, sinks,
-                      static_cast<std::uint32_t>(count));
-    std::vector<std::uint32_t> component(count);
-    const std::uint32_t components =
-        count ? boost::strong_components(
-                    graph, boost::make_iterator_property_map(component.begin(), boost::get(boost::vertex_index, graph)))
-              : 0;
-    std::vector<std::uint32_t> size(components, 0);
-    for (std::size_t e = 0; e < count; ++e) ++size[component[e]];
-    for (std::size_t e = 0; e < count; ++e) {
-      bool cyclic = size[component[e]] > 1;
-      if (!(reach && in_h[e]))
-        for (std::uint32_t t : successors(e)) cyclic = cyclic || t == e;
-      if (!cyclic) continue;
-      if (reach || !in_h[e])
-        return finish("cell " + CellText(table.entries[e].cell) + " lies on a closed-loop cycle " +
-                          (reach ? "that never visits H" : "that leaves H"),
-                      table.entries[e].cell);
-    }
+  // before H is reached.
+  for (std::uint32_t e = 0; e < count; ++e) {
+    if (size[component[e]] == 1 && !self_loop[e]) continue;
+    if (reach || !in_h[e])
+      return finish("cell " + CellText(table.entries[e].cell) + " lies on a closed-loop cycle " +
+                        (reach ? "that never visits H" : "that leaves H"),
+                    table.entries[e].cell);
   }
 
   // Worst-case steps: the longest closed-loop path into the region F the loop never leaves again
   // (H itself for reach; else the largest successor-closed set of H cells). Cells that can reach a
-  // cycle outside F have no bound.
-  std::vector<std::uint32_t> predecessor_offsets(count + 1, 0), predecessors(targets.size());
-  for (std::uint32_t t : targets) ++predecessor_offsets[t + 1];
-  for (std::size_t e = 0; e < count; ++e) predecessor_offsets[e + 1] += predecessor_offsets[e];
+  // cycle outside F have no bound. Components in increasing number come successors first.
+  std::vector<std::uint32_t> order(count), first(components + 1, 0);
+  for (std::uint32_t e = 0; e < count; ++e) ++first[component[e] + 1];
+  for (std::uint32_t c = 0; c < components; ++c) first[c + 1] += first[c];
   {
-    std::vector<std::uint32_t> fill(predecessor_offsets.begin(), predecessor_offsets.end() - 1);
-    for (std::size_t e = 0; e < count; ++e)
-      for (std::uint32_t t : successors(e)) predecessors[fill[t]++] = static_cast<std::uint32_t>(e);
-  }
-  auto predecessors_of = [&](std::size_t e) {
-    return std::span<const std::uint32_t>(predecessors.data() + predecessor_offsets[e],
-                                          predecessors.data() + predecessor_offsets[e + 1]);
-  };
-  std::vector<std::uint8_t> in_f(in_h);
-  if (!reach) {
-    std::vector<std::uint32_t> leaving;
-    for (std::size_t e = 0; e < count; ++e)
-      if (in_f[e])
-        for (std::uint32_t t : successors(e))
-          if (!in_h[t]) {
-            in_f[e] = 0;
-            leaving.push_back(static_cast<std::uint32_t>(e));
-            break;
-          }
-    while (!leaving.empty()) {
-      const std::uint32_t gone = leaving.back();
-      leaving.pop_back();
-      for (std::uint32_t p : predecessors_of(gone))
-        if (in_f[p]) {
-          in_f[p] = 0;
-          leaving.push_back(p);
-        }
-    }
+    std::vector<std::uint32_t> fill(first.begin(), first.end() - 1);
+    for (std::uint32_t e = 0; e < count; ++e) order[fill[component[e]]++] = e;
   }
   constexpr std::uint32_t kUnbounded = std::numeric_limits<std::uint32_t>::max();
-  std::vector<std::uint32_t> steps(count, kUnbounded), longest(count, 0), pending(count);
-  for (std::size_t e = 0; e < count; ++e) pending[e] = offsets[e + 1] - offsets[e];
-  std::vector<std::uint32_t> ready;
-  for (std::size_t e = 0; e < count; ++e)
-    if (in_f[e]) {
-      steps[e] = 0;
-      ready.push_back(static_cast<std::uint32_t>(e));
+  std::vector<std::uint8_t> in_f(count, 0);
+  std::vector<std::uint32_t> steps(count, kUnbounded);
+  for (std::uint32_t c = 0; c < components; ++c) {
+    const std::uint32_t* begin = order.data() + first[c];
+    const std::uint32_t* end = order.data() + first[c + 1];
+    bool closed = true;  // every member in H with every successor in the component or in F
+    for (const std::uint32_t* v = begin; v != end && closed; ++v) {
+      closed = in_h[*v] != 0;
+      for (auto [t, t_end] = boost::adjacent_vertices(*v, graph); t != t_end && closed; ++t)
+        closed = component[*t] == c || in_f[*t];
     }
-  while (!ready.empty()) {
-    const std::uint32_t done = ready.back();
-    ready.pop_back();
-    for (std::uint32_t p : predecessors_of(done)) {
-      if (in_f[p]) continue;
-      longest[p] = std::max(longest[p], steps[done]);
-      if (--pending[p] == 0) {
-        steps[p] = longest[p] + 1;
-        ready.push_back(p);
-      }
+    if (reach) closed = in_h[*begin] != 0;
+    if (closed) {
+      for (const std::uint32_t* v = begin; v != end; ++v) in_f[*v] = 1, steps[*v] = 0;
+      continue;
     }
+    if (end - begin > 1 || self_loop[*begin]) continue;  // a cycle outside F: unbounded
+    const std::uint32_t v = *begin;
+    std::uint32_t longest = 0;
+    bool bounded = boost::out_degree(v, graph) > 0;
+    for (auto [t, t_end] = boost::adjacent_vertices(v, graph); t != t_end && bounded; ++t) {
+      bounded = steps[*t] != kUnbounded;
+      longest = std::max(longest, steps[*t]);
+    }
+    if (bounded) steps[v] = longest + 1;
   }
   for (std::size_t e = 0; e < count; ++e) {
     const runtime::TableEntry& entry = table.entries[e];
