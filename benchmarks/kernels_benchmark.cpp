@@ -101,7 +101,7 @@ void CertifyTable(benchmark::State& state) {
   options.certify = false;
   const SynthesisResult result = Synthesize(spec, options);
   for (auto _ : state) benchmark::DoNotOptimize(Certify(spec, result.table).ok);
-  state.SetItemsProcessed(state.iterations() * static_cast<std::int64_t>(result.table.entries.size()));
+  state.SetItemsProcessed(state.iterations() * static_cast<std::int64_t>(result.table.size()));
 }
 BENCHMARK(CertifyTable)->Arg(0)->Unit(benchmark::kMillisecond);
 

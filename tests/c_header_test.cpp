@@ -49,7 +49,7 @@ TEST(ControllerHeader, CompilesAsStrictC99AndCpp) {
 
 TEST(ControllerHeader, RefersToTheBinaryTableWhenTooLarge) {
   runtime::ControllerTable table = Table("scalar_unstable.json");
-  table.entries.push_back({{static_cast<std::int64_t>(kMaxInlineCells) * 2}, 0, 0});
+  table.Add(std::vector<std::int64_t>{static_cast<std::int64_t>(kMaxInlineCells) * 2}, 0, 0);
   const std::string header = ControllerHeader(table, "controller.qsct");
   EXPECT_NE(header.find("#define QSC_TABLE_INLINE 0"), std::string::npos);
   EXPECT_NE(header.find("controller.qsct"), std::string::npos);
@@ -83,11 +83,11 @@ TEST(ControllerHeader, EmbeddedExampleAgreesWithRuntimeLookup) {
   std::string line;
   std::size_t i = 0, inside = 0;
   for (; std::getline(lines, line) && i < states.size(); ++i) {
-    const runtime::TableEntry* entry = table.Lookup(quantizer.Cell({states[i][0], states[i][1]}));
+    const std::size_t entry = table.Find(quantizer.Cell({states[i][0], states[i][1]}));
     std::istringstream fields(line);
     int index;
     fields >> index;
-    ASSERT_EQ(index, entry ? entry->input : -1) << states[i][0] << " " << states[i][1];
+    ASSERT_EQ(index, entry != runtime::ControllerTable::kNotFound ? table.input(entry) : -1) << states[i][0] << " " << states[i][1];
     if (index >= 0) {
       double u;
       fields >> u;

@@ -52,11 +52,9 @@ TEST(Certify, AcceptsTheSynthesizedController) {
 TEST(Certify, RejectsAnInputThatLeadsOutOfTheBasin) {
   runtime::ControllerTable table = CanonTable();
   // The largest input from the corner cell of H throws the state far out of K.
-  runtime::TableEntry* entry = nullptr;
-  for (auto& e : table.entries)
-    if (e.cell == std::vector<std::int64_t>{3, 3}) entry = &e;
-  ASSERT_NE(entry, nullptr);
-  entry->input = static_cast<std::int32_t>(table.inputs.size()) - 1;
+  const std::size_t entry = table.Find(std::vector<std::int64_t>{3, 3});
+  ASSERT_NE(entry, runtime::ControllerTable::kNotFound);
+  table.set_input(entry, static_cast<std::int32_t>(table.inputs.size()) - 1);
   const Certificate c = Certify(Canon(), table);
   EXPECT_FALSE(c.ok);
   ASSERT_TRUE(c.failing_cell.has_value());
@@ -66,9 +64,9 @@ TEST(Certify, RejectsAnInputThatLeadsOutOfTheBasin) {
 
 TEST(Certify, RejectsAClaimedStepCountThatIsWrong) {
   runtime::ControllerTable table = CanonTable();
-  for (auto& e : table.entries)
-    if (e.steps && *e.steps > 0) {
-      e.steps = *e.steps - 1;
+  for (std::size_t e = 0; e < table.size(); ++e)
+    if (table.steps(e) && *table.steps(e) > 0) {
+      table.set_steps(e, *table.steps(e) - 1);
       break;
     }
   const Certificate c = Certify(Canon(), table);
@@ -78,8 +76,9 @@ TEST(Certify, RejectsAClaimedStepCountThatIsWrong) {
 
 TEST(Certify, RejectsAMissingSuccessor) {
   runtime::ControllerTable table = CanonTable();
-  table.entries.erase(std::find_if(table.entries.begin(), table.entries.end(),
-                                   [](const auto& e) { return e.cell == std::vector<std::int64_t>{0, 0}; }));
+  const std::size_t centre = table.Find(std::vector<std::int64_t>{0, 0});
+  ASSERT_NE(centre, runtime::ControllerTable::kNotFound);
+  table.KeepIf([&](std::size_t e) { return e != centre; });
   const Certificate c = Certify(Canon(), table);
   EXPECT_FALSE(c.ok);
   EXPECT_NE(c.failure.find("[0, 0], which has no entry"), std::string::npos) << c.failure;
@@ -88,7 +87,7 @@ TEST(Certify, RejectsAMissingSuccessor) {
 TEST(Certify, ReportsUncoveredJCells) {
   runtime::ControllerTable table = CanonTable();
   // Drop every entry outside H: the rest is still a sound controller, but J is not covered.
-  std::erase_if(table.entries, [](const auto& e) { return std::abs(e.cell[0]) > 3 || std::abs(e.cell[1]) > 3; });
+  table.KeepIf([&](std::size_t e) { return std::abs(table.cell(e)[0]) <= 3 && std::abs(table.cell(e)[1]) <= 3; });
   const Certificate c = Certify(Canon(), table);
   EXPECT_TRUE(c.ok) << c.failure;
   EXPECT_FALSE(c.j_covered);
@@ -118,7 +117,7 @@ TEST(Certify, RejectsACycleOutsideH) {
   spec.J = spec.H;
   runtime::ControllerTable table = Synthesize(spec, testing::WithoutCertificate()).table;
   ASSERT_TRUE(Certify(spec, table).ok);
-  for (auto& e : table.entries) e.input = 0, e.steps = 0;
+  for (std::size_t e = 0; e < table.size(); ++e) table.set_input(e, 0), table.set_steps(e, 0);
   const Certificate c = Certify(spec, table);
   EXPECT_FALSE(c.ok);
   EXPECT_NE(c.failure.find("cycle"), std::string::npos) << c.failure;
@@ -140,11 +139,12 @@ TEST(Certify, RejectsAReachTableThatCanCircleOutsideH) {
   runtime::ControllerTable table = Synthesize(spec, testing::WithoutCertificate()).table;
   const Certificate good = Certify(spec, table);
   ASSERT_TRUE(good.ok) << good.failure;
-  ASSERT_NE(table.Lookup({1}), nullptr);
-  for (auto& e : table.entries) {
-    if (e.cell == std::vector<std::int64_t>{0}) e.input = 3;
-    if (e.cell == std::vector<std::int64_t>{1}) e.input = 1, e.steps.reset();
-  }
+  const std::size_t zero = table.Find(std::vector<std::int64_t>{0}), one = table.Find(std::vector<std::int64_t>{1});
+  ASSERT_NE(zero, runtime::ControllerTable::kNotFound);
+  ASSERT_NE(one, runtime::ControllerTable::kNotFound);
+  table.set_input(zero, 3);
+  table.set_input(one, 1);
+  table.set_steps(one, std::nullopt);
   const Certificate bad = Certify(spec, table);
   EXPECT_FALSE(bad.ok);
   EXPECT_NE(bad.failure.find("cell [1] lies on a closed-loop cycle"), std::string::npos) << bad.failure;

@@ -38,8 +38,9 @@ TEST(Simulate, CertifiedTablesHaveNoViolations) {
 // A hand-edited table: the origin's cell gets the largest input. The simulation must catch it.
 TEST(Simulate, FindsTheViolationOfAnEditedTable) {
   Case c = Synthesized("canon_unstable.json");
-  for (auto& e : c.table.entries)
-    if (std::abs(e.cell[0]) <= 1 && std::abs(e.cell[1]) <= 1) e.input = static_cast<std::int32_t>(c.table.inputs.size()) - 1;
+  for (std::size_t e = 0; e < c.table.size(); ++e)
+    if (std::abs(c.table.cell(e)[0]) <= 1 && std::abs(c.table.cell(e)[1]) <= 1)
+      c.table.set_input(e, static_cast<std::int32_t>(c.table.inputs.size()) - 1);
   SimulationOptions options;
   options.trials = 2000;
   const SimulationResult r = Simulate(c.system, c.table, options);
@@ -66,8 +67,8 @@ TEST(Simulate, ChecksThatReachTablesReachH) {
   SimulationOptions options;
   options.trials = 500;
   EXPECT_EQ(Simulate(system, table, options).violations, 0u);
-  for (auto& e : table.entries)
-    if (e.cell[0] > 0) e.input = 1;  // stay put
+  for (std::size_t e = 0; e < table.size(); ++e)
+    if (table.cell(e)[0] > 0) table.set_input(e, 1);  // stay put
   const SimulationResult r = Simulate(system, table, options);
   ASSERT_GT(r.violations, 0u);
   EXPECT_EQ(r.first_violation->what, "H not reached within its steps bound");

@@ -119,11 +119,11 @@ TEST(InputPreference, SmallestInputsFirst) {
 TEST(MakeTable, ListsTheBasinWithExactGridAndAlphabet) {
   const Spec spec = ReadSpec(QSC_SOURCE_DIR "/specs/canon_unstable.json");
   const SynthesisResult r = Synthesize(spec, testing::WithoutCertificate());
-  EXPECT_EQ(r.table.entries.size(), 265u);
+  EXPECT_EQ(r.table.size(), 265u);
   EXPECT_EQ(r.table.step_exact, (std::vector<std::string>{"1/4", "1/4"}));
   EXPECT_EQ(r.table.inputs_exact.front(), std::vector<std::string>{"-6"});
-  EXPECT_TRUE(std::is_sorted(r.table.entries.begin(), r.table.entries.end(),
-                             [](const auto& x, const auto& y) { return x.cell < y.cell; }));
+  for (std::size_t e = 1; e < r.table.size(); ++e)
+    EXPECT_TRUE(std::ranges::lexicographical_compare(r.table.cell(e - 1), r.table.cell(e)));
 }
 
 }  // namespace

@@ -35,7 +35,7 @@ ControllerTable Table(int half_cells) {
   t.inputs = {{0}};
   for (int i = -half_cells; i <= half_cells; ++i)
     for (int j = -half_cells; j <= half_cells; ++j)
-      t.entries.push_back({{i, j}, 0, static_cast<std::uint32_t>(std::max(std::abs(i), std::abs(j)) / 3)});
+      t.Add(std::vector<std::int64_t>{i, j}, 0, static_cast<std::uint32_t>(std::max(std::abs(i), std::abs(j)) / 3));
   return t;
 }
 

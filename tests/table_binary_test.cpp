@@ -21,11 +21,11 @@ void ExpectSameTable(const ControllerTable& a, const ControllerTable& b) {
   EXPECT_EQ(a.offset_exact, b.offset_exact);
   EXPECT_EQ(a.inputs, b.inputs);
   EXPECT_EQ(a.inputs_exact, b.inputs_exact);
-  ASSERT_EQ(a.entries.size(), b.entries.size());
-  for (std::size_t i = 0; i < a.entries.size(); ++i) {
-    EXPECT_EQ(a.entries[i].cell, b.entries[i].cell);
-    EXPECT_EQ(a.entries[i].input, b.entries[i].input);
-    EXPECT_EQ(a.entries[i].steps, b.entries[i].steps);
+  ASSERT_EQ(a.size(), b.size());
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    EXPECT_TRUE(std::ranges::equal(a.cell(i), b.cell(i)));
+    EXPECT_EQ(a.input(i), b.input(i));
+    EXPECT_EQ(a.steps(i), b.steps(i));
   }
 }
 
@@ -45,9 +45,9 @@ TEST(ControllerBinary, JsonAndBinaryGiveTheSameTable) {
 
 TEST(ControllerBinary, SparseLayoutAndSentinelsRoundTrip) {
   ControllerTable table = Synthesized("scalar_unstable.json");
-  table.entries.back().input = -1;
-  table.entries.back().steps.reset();
-  table.entries.push_back({{100000}, 3, 70000});  // far cell: sparse layout, 4-byte values
+  table.set_input(table.size() - 1, -1);
+  table.set_steps(table.size() - 1, std::nullopt);
+  table.Add(std::vector<std::int64_t>{100000}, 3, 70000);  // far cell: sparse layout, 4-byte values
   const ControllerTable back = ParseControllerBinary(ControllerBinary(table));
   ExpectSameTable(back, table);
 }

@@ -18,7 +18,9 @@ ControllerTable Sample() {
   t.offset_exact = {"0", "1/10"};
   t.inputs = {{-1}, {0}, {1}};
   t.inputs_exact = {{"-1"}, {"0"}, {"1"}};
-  t.entries = {{{-1, 2}, 0, 3}, {{0, 0}, 1, 0}, {{0, 1}, 2, std::nullopt}};
+  t.Add(std::vector<std::int64_t>{-1, 2}, 0, 3);
+  t.Add(std::vector<std::int64_t>{0, 0}, 1, 0);
+  t.Add(std::vector<std::int64_t>{0, 1}, 2, std::nullopt);
   return t;
 }
 
@@ -29,17 +31,32 @@ TEST(ControllerJson, RoundTrips) {
   EXPECT_EQ(u.step, t.step);
   EXPECT_EQ(u.offset_exact, t.offset_exact);
   EXPECT_EQ(u.inputs_exact, t.inputs_exact);
-  ASSERT_EQ(u.entries.size(), 3u);
-  EXPECT_EQ(u.entries[0].cell, (std::vector<std::int64_t>{-1, 2}));
-  EXPECT_EQ(u.entries[0].steps, 3u);
-  EXPECT_FALSE(u.entries[2].steps.has_value());
+  ASSERT_EQ(u.size(), 3u);
+  EXPECT_EQ(u.entry(0).cell, (std::vector<std::int64_t>{-1, 2}));
+  EXPECT_EQ(u.steps(0), 3u);
+  EXPECT_FALSE(u.steps(2).has_value());
 }
 
 TEST(ControllerTable, LooksUpCells) {
   const ControllerTable t = Sample();
-  ASSERT_NE(t.Lookup({0, 1}), nullptr);
-  EXPECT_EQ(t.Lookup({0, 1})->input, 2);
-  EXPECT_EQ(t.Lookup({5, 5}), nullptr);
+  const std::size_t found = t.Find(std::vector<std::int64_t>{0, 1});
+  ASSERT_NE(found, ControllerTable::kNotFound);
+  EXPECT_EQ(t.input(found), 2);
+  EXPECT_EQ(t.Find(std::vector<std::int64_t>{5, 5}), ControllerTable::kNotFound);
+  EXPECT_EQ(t.Find(std::vector<std::int64_t>{-2, 0}), ControllerTable::kNotFound);
+  EXPECT_EQ(t.Find(std::vector<std::int64_t>{0}), ControllerTable::kNotFound);  // wrong dimension
+}
+
+TEST(ControllerTable, SortsCellsAndRejectsDuplicates) {
+  ControllerTable t = Sample();
+  t.Add(std::vector<std::int64_t>{-3, 7}, 1, 9);
+  ASSERT_TRUE(t.SortCells());
+  EXPECT_EQ(t.entry(0).cell, (std::vector<std::int64_t>{-3, 7}));
+  EXPECT_EQ(t.steps(0), 9u);
+  EXPECT_EQ(t.input(3), 2);
+  t.Add(std::vector<std::int64_t>{0, 0}, 2, 1);
+  EXPECT_FALSE(t.SortCells());
+  EXPECT_THROW(t.Add(std::vector<std::int64_t>{1}, 0, 0), std::invalid_argument);
 }
 
 TEST(ParseControllerJson, RejectsBrokenTables) {

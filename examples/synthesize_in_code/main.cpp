@@ -16,23 +16,24 @@ int main(int argc, char** argv) {
     const qsc::synth::SynthesisResult result = qsc::synth::Synthesize(spec);
     std::cout << "abstraction: " << result.abstraction.cell_count() << " cells, "
               << result.abstraction.transition_count() << " transitions\n"
-              << "basin: " << result.table.entries.size() << " cells, realizable: " << std::boolalpha
+              << "basin: " << result.table.size() << " cells, realizable: " << std::boolalpha
               << result.realizable << ", certified: " << result.certificate.ok << "\n";
     const auto quantizer = qsc::runtime::Quantizer::FromTable(result.table);
     // A few states along the diagonal of J: their cell, the table's input, the worst-case steps.
     for (double s : {-1.5, -0.6, 0.0, 0.125, 0.9, 1.5}) {
       std::vector<double> x(spec.n(), s);
       const auto cell = quantizer.Cell(x);
-      const qsc::runtime::TableEntry* entry = result.table.Lookup(cell);
+      const std::size_t entry = result.table.Find(cell);
       std::cout << "x = " << s << " (all coordinates) -> cell [";
       for (std::size_t i = 0; i < cell.size(); ++i) std::cout << (i ? ", " : "") << cell[i];
       std::cout << "] -> ";
-      if (entry == nullptr || entry->input < 0) {
+      if (entry == qsc::runtime::ControllerTable::kNotFound || result.table.input(entry) < 0) {
         std::cout << "outside the basin\n";
         continue;
       }
-      std::cout << "u = " << result.table.inputs[entry->input][0] << ", in H within "
-                << (entry->steps ? std::to_string(*entry->steps) : std::string("(unbounded)")) << " steps\n";
+      const auto steps = result.table.steps(entry);
+      std::cout << "u = " << result.table.inputs[static_cast<std::size_t>(result.table.input(entry))][0]
+                << ", in H within " << (steps ? std::to_string(*steps) : std::string("(unbounded)")) << " steps\n";
     }
     return result.realizable && result.certificate.ok ? 0 : 10;
   } catch (const std::exception& e) {

@@ -12,7 +12,8 @@ SimulationResult Simulate(const LinearSystem& system, const ControllerTable& tab
   const std::size_t n = system.n();
   const Quantizer quantizer = Quantizer::FromTable(table);
   SimulationResult result;
-  for (const TableEntry& e : table.entries) result.certified_max_steps = std::max(result.certified_max_steps, e.steps.value_or(0));
+  for (std::size_t e = 0; e < table.size(); ++e)
+    result.certified_max_steps = std::max(result.certified_max_steps, table.steps(e).value_or(0));
   result.steps = options.steps != 0 ? options.steps : result.certified_max_steps + 20;
   std::mt19937_64 rng(options.seed);
   std::uniform_real_distribution<double> unit(0.0, 1.0);
@@ -53,8 +54,7 @@ SimulationResult Simulate(const LinearSystem& system, const ControllerTable& tab
 
   for (std::uint64_t trial = 0; trial < options.trials; ++trial) {
     std::vector<double> x = initial_state(trial);
-    const TableEntry* first = table.Lookup(quantizer.Cell(x));
-    if (first == nullptr) {
+    if (table.Find(quantizer.Cell(x)) == ControllerTable::kNotFound) {
       ++result.skipped_outside_table;
       continue;
     }
@@ -67,12 +67,12 @@ SimulationResult Simulate(const LinearSystem& system, const ControllerTable& tab
     bool outside_h_before = false, reached = false;
     std::optional<Violation> violation;
     for (std::uint32_t t = 0;; ++t) {
-      const TableEntry* entry = table.Lookup(quantizer.Cell(x));
-      if (entry == nullptr) {
+      const std::size_t entry = table.Find(quantizer.Cell(x));
+      if (entry == ControllerTable::kNotFound) {
         violation = Violation{trial, t, system.K.Contains(x) ? "left the controller's domain" : "left K", {}};
         break;
       }
-      if (entry->steps) deadline = std::min(deadline.value_or(t + *entry->steps), t + *entry->steps);
+      if (const auto steps = table.steps(entry)) deadline = std::min(deadline.value_or(t + *steps), t + *steps);
       const bool in_h = system.H.Contains(x);
       if (!in_h) {
         last_outside_h = t;
@@ -90,11 +90,11 @@ SimulationResult Simulate(const LinearSystem& system, const ControllerTable& tab
         break;
       }
       if (t == result.steps) break;
-      if (entry->input < 0) {
+      if (table.input(entry) < 0) {
         violation = Violation{trial, t, "no input outside H", {}};
         break;
       }
-      x = system.Next(x, table.inputs[static_cast<std::size_t>(entry->input)], disturbance());
+      x = system.Next(x, table.inputs[static_cast<std::size_t>(table.input(entry))], disturbance());
       trajectory.push_back(x);
     }
     if (outside_h_before) result.max_steps_seen = std::max(result.max_steps_seen, last_outside_h + 1);

@@ -57,7 +57,7 @@ std::string CellMapSvg(const LinearSystem& system, const ControllerTable& table,
   auto py = [&](double y) { return margin + (y1 - y) * scale; };
 
   std::uint32_t max_steps = 0;
-  for (const TableEntry& e : table.entries) max_steps = std::max(max_steps, e.steps.value_or(0));
+  for (std::size_t e = 0; e < table.size(); ++e) max_steps = std::max(max_steps, table.steps(e).value_or(0));
   std::ostringstream svg;
   svg << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << width << "\" height=\"" << height << "\" viewBox=\"0 0 "
       << width << " " << height << "\" font-family=\"sans-serif\" font-size=\"12\">\n<rect width=\"" << width
@@ -65,12 +65,12 @@ std::string CellMapSvg(const LinearSystem& system, const ControllerTable& table,
       << "\" y=\"20\" text-anchor=\"middle\" font-size=\"14\">" << XmlEscape(options.title) << "</text>\n"
       << "<rect x=\"" << px(x0) << "\" y=\"" << py(y1) << "\" width=\"" << (x1 - x0) * scale << "\" height=\""
       << (y1 - y0) * scale << "\" fill=\"#eeeeee\"/>\n";
-  std::vector<const TableEntry*> plane;
-  for (const TableEntry& entry : table.entries) {
+  std::vector<std::size_t> plane;
+  for (std::size_t entry = 0; entry < table.size(); ++entry) {
     bool on_plane = true;
     for (std::size_t i = 0; i < n; ++i)
-      if (i != xa && i != ya && entry.cell[i] != slice[i]) on_plane = false;
-    if (on_plane) plane.push_back(&entry);
+      if (i != xa && i != ya && table.cell(entry)[i] != slice[i]) on_plane = false;
+    if (on_plane) plane.push_back(entry);
   }
   auto colour_of = [&](const std::optional<std::uint32_t>& steps) {
     return !steps ? std::string("#b39ddb") : *steps == 0 ? std::string("#7fc97f") : StepsColour(*steps, max_steps);
@@ -81,23 +81,27 @@ std::string CellMapSvg(const LinearSystem& system, const ControllerTable& table,
   const double cells_x = (x1 - x0) / table.step[xa], cells_y = n > 1 ? (y1 - y0) / table.step[ya] : 1;
   const long block = std::max(1L, static_cast<long>(std::ceil(std::max(cells_x, cells_y) / 200)));
   if (block == 1) {
-    for (const TableEntry* entry : plane) {
-      const double cx = table.offset[xa] + entry->cell[xa] * table.step[xa];
-      const double cy = n > 1 ? table.offset[ya] + entry->cell[ya] * table.step[ya] : 0.0;
+    for (std::size_t entry : plane) {
+      const auto cell = table.cell(entry);
+      const auto steps = table.steps(entry);
+      const double cx = table.offset[xa] + cell[xa] * table.step[xa];
+      const double cy = n > 1 ? table.offset[ya] + cell[ya] * table.step[ya] : 0.0;
       svg << "<rect x=\"" << px(cx - hx) << "\" y=\"" << py(cy + hy) << "\" width=\"" << 2 * hx * scale << "\" height=\""
-          << 2 * hy * scale << "\" fill=\"" << colour_of(entry->steps) << "\" stroke=\"white\" stroke-width=\"0.3\"><title>cell ["
-          << entry->cell[0];
-      for (std::size_t i = 1; i < n; ++i) svg << ", " << entry->cell[i];
-      svg << "]: input " << entry->input << ", steps " << (entry->steps ? std::to_string(*entry->steps) : "unbounded")
+          << 2 * hy * scale << "\" fill=\"" << colour_of(steps) << "\" stroke=\"white\" stroke-width=\"0.3\"><title>cell ["
+          << cell[0];
+      for (std::size_t i = 1; i < n; ++i) svg << ", " << cell[i];
+      svg << "]: input " << table.input(entry) << ", steps " << (steps ? std::to_string(*steps) : "unbounded")
           << "</title></rect>\n";
     }
   } else {
     std::map<std::pair<long, long>, std::optional<std::uint32_t>> worst;  // per block
     auto floor_div = [](std::int64_t a, long b) { return static_cast<long>(a >= 0 ? a / b : -((-a + b - 1) / b)); };
-    for (const TableEntry* entry : plane) {
-      const std::pair<long, long> key{floor_div(entry->cell[xa], block), n > 1 ? floor_div(entry->cell[ya], block) : 0};
-      auto [it, fresh] = worst.try_emplace(key, entry->steps);
-      if (!fresh && it->second) it->second = entry->steps ? std::max(*it->second, *entry->steps) : entry->steps;
+    for (std::size_t entry : plane) {
+      const auto cell = table.cell(entry);
+      const auto steps = table.steps(entry);
+      const std::pair<long, long> key{floor_div(cell[xa], block), n > 1 ? floor_div(cell[ya], block) : 0};
+      auto [it, fresh] = worst.try_emplace(key, steps);
+      if (!fresh && it->second) it->second = steps ? std::max(*it->second, *steps) : steps;
     }
     for (const auto& [key, steps] : worst) {
       const double cx = table.offset[xa] + (key.first * block - 0.5) * table.step[xa];

@@ -60,31 +60,94 @@ std::string Quoted(const std::string& s) { return json(s).dump(); }
 
 }  // namespace
 
-std::uint64_t CellBox::Id(const std::vector<std::int64_t>& cell) const {
+std::uint64_t CellBox::Id(std::span<const std::int64_t> cell) const {
   std::uint64_t id = 0;
   for (std::size_t i = 0; i < cell.size(); ++i) id = id * extent(i) + static_cast<std::uint64_t>(cell[i] - lower[i]);
   return id;
 }
 
+bool CellBox::Contains(std::span<const std::int64_t> cell) const {
+  for (std::size_t i = 0; i < cell.size(); ++i)
+    if (cell[i] < lower[i] || cell[i] > upper[i]) return false;
+  return cells != 0;
+}
+
+TableEntry ControllerTable::entry(std::size_t i) const {
+  const auto c = cell(i);
+  return TableEntry{std::vector<std::int64_t>(c.begin(), c.end()), input(i), steps(i)};
+}
+
+void ControllerTable::Add(std::span<const std::int64_t> cell, std::int32_t input, std::optional<std::uint32_t> steps) {
+  if (cell.size() != step.size())
+    throw std::invalid_argument("ControllerTable::Add: cell of dimension " + std::to_string(cell.size()) +
+                                ", the grid has " + std::to_string(step.size()));
+  if (steps == kNoBound) throw std::invalid_argument("ControllerTable::Add: step count too large");
+  cells_.insert(cells_.end(), cell.begin(), cell.end());
+  inputs_of_.push_back(input);
+  steps_.push_back(steps.value_or(kNoBound));
+}
+
+void ControllerTable::Reserve(std::size_t entries) {
+  cells_.reserve(entries * step.size());
+  inputs_of_.reserve(entries);
+  steps_.reserve(entries);
+}
+
+bool ControllerTable::SortCells() {
+  std::vector<std::size_t> order(size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+  auto less = [&](std::size_t a, std::size_t b) {
+    const auto x = cell(a), y = cell(b);
+    return std::lexicographical_compare(x.begin(), x.end(), y.begin(), y.end());
+  };
+  if (std::is_sorted(order.begin(), order.end(), less)) {
+    for (std::size_t i = 1; i < size(); ++i)
+      if (std::ranges::equal(cell(i), cell(i - 1))) return false;
+    return true;
+  }
+  std::sort(order.begin(), order.end(), less);
+  for (std::size_t i = 1; i < order.size(); ++i)
+    if (std::ranges::equal(cell(order[i]), cell(order[i - 1]))) return false;
+  ControllerTable sorted;
+  sorted.step = step;
+  sorted.Reserve(size());
+  for (std::size_t i : order) sorted.Add(cell(i), input(i), steps(i));
+  cells_ = std::move(sorted.cells_);
+  inputs_of_ = std::move(sorted.inputs_of_);
+  steps_ = std::move(sorted.steps_);
+  return true;
+}
+
 CellBox ControllerTable::Bounds() const {
   const std::size_t n = step.size();
   CellBox box{std::vector<std::int64_t>(n, 0), std::vector<std::int64_t>(n, -1), 0};
-  if (entries.empty()) return box;
-  box.lower = box.upper = entries.front().cell;
-  for (const TableEntry& e : entries)
+  if (empty()) return box;
+  box.lower.assign(cell(0).begin(), cell(0).end());
+  box.upper = box.lower;
+  for (std::size_t e = 0; e < size(); ++e) {
+    const auto c = cell(e);
     for (std::size_t i = 0; i < n; ++i) {
-      box.lower[i] = std::min(box.lower[i], e.cell[i]);
-      box.upper[i] = std::max(box.upper[i], e.cell[i]);
+      box.lower[i] = std::min(box.lower[i], c[i]);
+      box.upper[i] = std::max(box.upper[i], c[i]);
     }
+  }
   box.cells = 1;
   for (std::size_t i = 0; i < n; ++i) box.cells *= static_cast<std::uint64_t>(box.upper[i] - box.lower[i] + 1);
   return box;
 }
 
-const TableEntry* ControllerTable::Lookup(const std::vector<std::int64_t>& cell) const {
-  auto it = std::lower_bound(entries.begin(), entries.end(), cell,
-                             [](const TableEntry& e, const std::vector<std::int64_t>& c) { return e.cell < c; });
-  return it != entries.end() && it->cell == cell ? &*it : nullptr;
+std::size_t ControllerTable::Find(std::span<const std::int64_t> target) const {
+  if (target.size() != step.size()) return kNotFound;
+  std::size_t lo = 0, hi = size();
+  while (lo < hi) {  // first entry not below target
+    const std::size_t mid = lo + (hi - lo) / 2;
+    const auto c = cell(mid);
+    if (std::lexicographical_compare(c.begin(), c.end(), target.begin(), target.end()))
+      lo = mid + 1;
+    else
+      hi = mid;
+  }
+  return lo < size() && std::ranges::equal(cell(lo), target) ? lo : kNotFound;
 }
 
 ControllerTable ParseControllerJson(const std::string& text) {
@@ -123,6 +186,7 @@ ControllerTable ParseControllerJson(const std::string& text) {
     }
     const json& cells = Field(root, "$", "cells");
     if (!cells.is_array()) throw TableError("$.cells: expected an array");
+    table.Reserve(cells.size());
     for (std::size_t i = 0; i < cells.size(); ++i) {
       const std::string at = "$.cells[" + std::to_string(i) + "]";
       const json& cell = Field(cells[i], at, "cell");
@@ -139,18 +203,16 @@ ControllerTable ParseControllerJson(const std::string& text) {
       entry.input = input.get<std::int32_t>();
       if (cells[i].contains("steps") && !cells[i]["steps"].is_null()) {
         const json& steps = cells[i]["steps"];
-        if (!steps.is_number_unsigned()) throw TableError(at + ".steps: expected a non-negative integer or null");
+        if (!steps.is_number_unsigned() || steps.get<std::uint64_t>() >= 0xFFFFFFFFu)
+          throw TableError(at + ".steps: expected a non-negative integer below 2^32 - 1, or null");
         entry.steps = steps.get<std::uint32_t>();
       }
-      table.entries.push_back(std::move(entry));
+      table.Add(entry);
     }
   } catch (const json::exception& e) {
     throw TableError(std::string("$: ") + e.what());
   }
-  std::sort(table.entries.begin(), table.entries.end(),
-            [](const TableEntry& a, const TableEntry& b) { return a.cell < b.cell; });
-  for (std::size_t i = 1; i < table.entries.size(); ++i)
-    if (table.entries[i].cell == table.entries[i - 1].cell) throw TableError("$.cells: duplicate cell");
+  if (!table.SortCells()) throw TableError("$.cells: duplicate cell");
   return table;
 }
 
@@ -168,23 +230,23 @@ std::string ControllerJson(const ControllerTable& table) {
     text += (i ? ", " : "") + JoinArray(table.inputs_exact[i], Quoted);
   text += "],\n  \"cells\": [";
   // Tables reach millions of lines: append in place, no temporaries per entry.
-  text.reserve(text.size() + table.entries.size() * (40 + 8 * table.step.size()));
+  text.reserve(text.size() + table.size() * (40 + 8 * table.step.size()));
   char digits[24];
   auto integer = [&](auto value) {
     text.append(digits, static_cast<std::size_t>(std::to_chars(digits, digits + sizeof digits, value).ptr - digits));
   };
-  for (std::size_t i = 0; i < table.entries.size(); ++i) {
-    const TableEntry& e = table.entries[i];
+  for (std::size_t i = 0; i < table.size(); ++i) {
+    const auto cell = table.cell(i);
     text += i ? ",\n    {\"cell\": [" : "\n    {\"cell\": [";
-    for (std::size_t k = 0; k < e.cell.size(); ++k) {
+    for (std::size_t k = 0; k < cell.size(); ++k) {
       if (k) text += ", ";
-      integer(e.cell[k]);
+      integer(cell[k]);
     }
     text += "], \"input\": ";
-    integer(e.input);
+    integer(table.input(i));
     text += ", \"steps\": ";
-    if (e.steps)
-      integer(*e.steps);
+    if (const auto steps = table.steps(i))
+      integer(*steps);
     else
       text += "null";
     text += '}';

@@ -105,20 +105,21 @@ std::string ControllerBinary(const ControllerTable& table) {
   for (std::int64_t v : bounds.upper) w.Put<std::int64_t>(v);
   const std::uint64_t box = bounds.cells;
   std::uint32_t max_steps = 0;
-  for (const TableEntry& e : table.entries) max_steps = std::max(max_steps, e.steps.value_or(0));
+  for (std::size_t e = 0; e < table.size(); ++e) max_steps = std::max(max_steps, table.steps(e).value_or(0));
   const int width = table.inputs.size() + 2 < 0xFFFF && max_steps < 0xFFFF ? 2 : 4;
-  const bool dense = box <= 4 * std::max<std::uint64_t>(table.entries.size(), 1);
+  const bool dense = box <= 4 * std::max<std::uint64_t>(table.size(), 1);
   w.Put<std::uint8_t>(dense ? 0 : 1);
   w.Put<std::uint8_t>(static_cast<std::uint8_t>(width));
-  auto linear = [&](const std::vector<std::int64_t>& cell) { return bounds.Id(cell); };
-  auto input_value = [&](const TableEntry& e) { return e.input < 0 ? AllOnes(width) - 1 : static_cast<std::uint64_t>(e.input); };
-  auto steps_value = [&](const TableEntry& e) { return e.steps ? *e.steps : AllOnes(width); };
+  auto input_value = [&](std::size_t e) {
+    return table.input(e) < 0 ? AllOnes(width) - 1 : static_cast<std::uint64_t>(table.input(e));
+  };
+  auto steps_value = [&](std::size_t e) { return table.steps(e) ? *table.steps(e) : AllOnes(width); };
   if (dense) {
     std::size_t next = 0;
     for (std::uint64_t id = 0; id < box; ++id) {
-      if (next < table.entries.size() && linear(table.entries[next].cell) == id) {
-        w.Value(input_value(table.entries[next]), width);
-        w.Value(steps_value(table.entries[next]), width);
+      if (next < table.size() && bounds.Id(table.cell(next)) == id) {
+        w.Value(input_value(next), width);
+        w.Value(steps_value(next), width);
         ++next;
       } else {
         w.Value(AllOnes(width), width);
@@ -126,9 +127,9 @@ std::string ControllerBinary(const ControllerTable& table) {
       }
     }
   } else {
-    w.Put<std::uint64_t>(table.entries.size());
-    for (const TableEntry& e : table.entries) {
-      w.Put<std::uint64_t>(linear(e.cell));
+    w.Put<std::uint64_t>(table.size());
+    for (std::size_t e = 0; e < table.size(); ++e) {
+      w.Put<std::uint64_t>(bounds.Id(table.cell(e)));
       w.Value(input_value(e), width);
       w.Value(steps_value(e), width);
     }
@@ -189,20 +190,17 @@ ControllerTable ParseControllerBinary(std::string_view bytes) {
     if (extent[i] != 0 && box > std::numeric_limits<std::uint64_t>::max() / extent[i]) throw TableError("qsct: box too large");
     box *= extent[i];
   }
-  auto cell_of = [&](std::uint64_t id) {
-    std::vector<std::int64_t> cell(n);
+  std::vector<std::int64_t> cell(n);
+  // Ids come in ascending order (checked for the sparse layout), so entries arrive sorted.
+  auto add = [&](std::uint64_t id, std::uint64_t input, std::uint64_t steps) {
+    if (input == AllOnes(width)) return;
+    if (input != AllOnes(width) - 1 && input >= inputs) throw TableError("qsct: input index out of range");
     for (std::uint32_t i = n; i-- > 0;) {
       cell[i] = lower[i] + static_cast<std::int64_t>(id % extent[i]);
       id /= extent[i];
     }
-    return cell;
-  };
-  auto add = [&](std::uint64_t id, std::uint64_t input, std::uint64_t steps) {
-    if (input == AllOnes(width)) return;
-    if (input != AllOnes(width) - 1 && input >= inputs) throw TableError("qsct: input index out of range");
-    TableEntry e{cell_of(id), input == AllOnes(width) - 1 ? -1 : static_cast<std::int32_t>(input), std::nullopt};
-    if (steps != AllOnes(width)) e.steps = static_cast<std::uint32_t>(steps);
-    t.entries.push_back(std::move(e));
+    t.Add(cell, input == AllOnes(width) - 1 ? -1 : static_cast<std::int32_t>(input),
+          steps != AllOnes(width) ? std::optional<std::uint32_t>(static_cast<std::uint32_t>(steps)) : std::nullopt);
   };
   if (layout == 0) {
     if (empty) box = 0;

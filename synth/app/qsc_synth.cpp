@@ -95,7 +95,7 @@ int WriteSynthesis(const synth::Spec& spec, const synth::SynthesisResult& result
   files.emplace_back("report.json", synth::ReportJson(spec, result));
   files.emplace_back("report.html", synth::ReportHtml(spec, result));
   qsc::runtime::WriteFilesAtomically(out_dir, files);
-  status << synth::Status(result) << ": basin " << result.table.entries.size() << " of " << result.sets.k_cells
+  status << synth::Status(result) << ": basin " << result.table.size() << " of " << result.sets.k_cells
          << " K cells, " << result.sets.j_cells_outside_basin << " J cells outside; certificate "
          << (result.certificate_checked ? (result.certificate.ok ? "ok" : "FAILED: " + result.certificate.failure)
                                         : std::string("not run"))
@@ -161,7 +161,7 @@ int RunBench(const std::vector<std::string>& spec_paths, const std::string& out_
             << (a.patterned() ? "patterns" : "explicit") << " | " << r.abstraction_seconds << " | "
             << r.fixpoint_seconds << " | " << r.controller_seconds << " | " << r.certify_seconds << " | ";
         std::ostringstream tail;
-        tail << a.threads() << " | " << r.table.entries.size() << " | " << synth::Status(r);
+        tail << a.threads() << " | " << r.table.size() << " | " << synth::Status(r);
         row << "\t" << tail.str();
       } catch (const std::exception& e) {
         row << path << " | failed: " << e.what();

@@ -66,7 +66,7 @@ std::string ControllerHeader(const runtime::ControllerTable& table, const std::s
     // short while every index fits, else int (alphabets reach 65 536 inputs).
     h << "static const " << (table.inputs.size() <= 32767 ? "short" : "int") << " qsc_table[" << box << "] = {";
     std::vector<int> values(box, -1);
-    for (const auto& e : table.entries) values[bounds.Id(e.cell)] = e.input < 0 ? -2 : e.input;
+    for (std::size_t e = 0; e < table.size(); ++e) values[bounds.Id(table.cell(e))] = table.input(e) < 0 ? -2 : table.input(e);
     for (std::uint64_t id = 0; id < box; ++id) h << (id % 32 == 0 ? "\n  " : "") << values[id] << (id + 1 < box ? "," : "");
     h << "\n};\n\nstatic inline int qsc_lookup(const double x[]) {\n"
       << "  const long long id = qsc_box_index(x);\n  return id < 0 ? -1 : qsc_table[id];\n}\n";

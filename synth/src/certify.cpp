@@ -24,7 +24,7 @@ namespace {
 using Program = CGAL::Quadratic_program<CGAL::Gmpz>;
 using Solution = CGAL::Quadratic_program_solution<CGAL::Gmpz>;
 
-std::string CellText(const std::vector<std::int64_t>& cell) {
+std::string CellText(std::span<const std::int64_t> cell) {
   std::ostringstream out;
   out << "[";
   for (std::size_t i = 0; i < cell.size(); ++i) out << (i ? ", " : "") << cell[i];
@@ -462,7 +462,7 @@ std::optional<bool> ProjectedMeets(const Spec& spec, const std::vector<std::int6
 Certificate Certify(const Spec& spec, const runtime::ControllerTable& table) {
   const auto start = std::chrono::steady_clock::now();
   Certificate result;
-  result.entries = table.entries.size();
+  result.entries = table.size();
   auto finish = [&](std::string failure, std::optional<std::vector<std::int64_t>> cell) {
     result.ok = false;
     result.failure = std::move(failure);
@@ -472,6 +472,7 @@ Certificate Certify(const Spec& spec, const runtime::ControllerTable& table) {
   };
 
   const std::size_t n = spec.n();
+  if (table.step.size() != n) return finish("the table's cells have the wrong dimension", std::nullopt);
   if (!SameText(table.step_exact, spec.step) || !SameText(table.offset_exact, spec.offset))
     return finish("the table's grid (step/offset) differs from the spec's output quantizer", std::nullopt);
   if (table.inputs_exact.size() != spec.inputs.size())
@@ -508,13 +509,12 @@ Certificate Certify(const Spec& spec, const runtime::ControllerTable& table) {
   result.projection_rows = translation.projection_rows();
 
   // Entry of a cell: a dense slot per cell of the table's bounding box when that is affordable.
-  const std::size_t count = table.entries.size();
+  const std::size_t count = table.size();
   const runtime::CellBox box = table.Bounds();
   std::vector<std::uint32_t> slot;
   if (box.cells <= (std::uint64_t{1} << 28) && box.cells <= 16 * std::uint64_t{count} + 1024) {
     slot.assign(box.cells, kNone);
-    for (std::size_t e = 0; e < count; ++e)
-      if (table.entries[e].cell.size() == n) slot[box.Id(table.entries[e].cell)] = static_cast<std::uint32_t>(e);
+    for (std::size_t e = 0; e < count; ++e) slot[box.Id(table.cell(e))] = static_cast<std::uint32_t>(e);
   }
   std::vector<std::int64_t> probe(n);
   auto find = [&](const std::int64_t* cell) -> std::uint32_t {
@@ -524,8 +524,8 @@ Certificate Certify(const Spec& spec, const runtime::ControllerTable& table) {
         if (cell[i] < box.lower[i] || cell[i] > box.upper[i]) return kNone;
       return slot[box.Id(probe)];
     }
-    const runtime::TableEntry* entry = table.Lookup(probe);
-    return entry ? static_cast<std::uint32_t>(entry - table.entries.data()) : kNone;
+    const std::size_t entry = table.Find(probe);
+    return entry == runtime::ControllerTable::kNotFound ? kNone : static_cast<std::uint32_t>(entry);
   };
 
   const bool reach = spec.objective == Objective::kReach;
@@ -540,7 +540,14 @@ Certificate Certify(const Spec& spec, const runtime::ControllerTable& table) {
   std::vector<std::uint32_t> decision(count, kNone);
   std::vector<std::int64_t> q(n), target(n);
   // z = D(Ã·k + b_u) = D·q + ρ for an entry with an input.
-  auto translate = [&](const runtime::TableEntry& entry, Residue& rho) {
+  struct Entry {
+    std::span<const std::int64_t> cell;
+    std::int32_t input;
+    std::optional<std::uint32_t> steps;
+  };
+  auto entry_at = [&](std::size_t e) { return Entry{table.cell(e), table.input(e), table.steps(e)}; };
+  auto copy = [](std::span<const std::int64_t> cell) { return std::vector<std::int64_t>(cell.begin(), cell.end()); };
+  auto translate = [&](const Entry& entry, Residue& rho) {
     const std::size_t input = static_cast<std::size_t>(entry.input);
     for (std::size_t i = 0; i < n; ++i) {
       std::int64_t z = scaled_b[input * n + i];
@@ -553,14 +560,13 @@ Certificate Certify(const Spec& spec, const runtime::ControllerTable& table) {
   std::uint64_t edges = 0;
   Residue rho{};
   for (std::size_t e = 0; e < count; ++e) {
-    const runtime::TableEntry& entry = table.entries[e];
-    if (entry.cell.size() != n) return finish("cell " + CellText(entry.cell) + ": wrong dimension", entry.cell);
-    if (!InRange(entry.cell.data(), k_lo, k_hi)) return finish("cell " + CellText(entry.cell) + " is not a cell of K", entry.cell);
+    const Entry entry = entry_at(e);
+    if (!InRange(entry.cell.data(), k_lo, k_hi)) return finish("cell " + CellText(entry.cell) + " is not a cell of K", copy(entry.cell));
     in_h[e] = InRange(entry.cell.data(), h_lo, h_hi);
     if (entry.input < 0 || static_cast<std::size_t>(entry.input) >= spec.inputs.size()) {
       if (entry.input < 0 && reach && in_h[e]) continue;
       return finish("cell " + CellText(entry.cell) + (entry.input < 0 ? " has no input" : " has an input outside the alphabet"),
-                    entry.cell);
+                    copy(entry.cell));
     }
     translate(entry, rho);
     auto [known, inserted] = residue_index.try_emplace(rho, static_cast<std::uint32_t>(decided.size()));
@@ -587,7 +593,7 @@ Certificate Certify(const Spec& spec, const runtime::ControllerTable& table) {
   sinks.reserve(edges);
   for (std::size_t e = 0; e < count; ++e) {
     if (decision[e] == kNone) continue;
-    const runtime::TableEntry& entry = table.entries[e];
+    const Entry entry = entry_at(e);
     translate(entry, rho);
     const Decided& answer = decided[decision[e]];
     for (std::uint32_t m = answer.begin; m < answer.end; ++m) {
@@ -595,12 +601,12 @@ Certificate Certify(const Spec& spec, const runtime::ControllerTable& table) {
       if (!InRange(target.data(), k_lo, k_hi))
         return finish("cell " + CellText(entry.cell) + " with input " + std::to_string(entry.input) +
                           " can leave K (reaches cell " + CellText(target) + ")",
-                      entry.cell);
+                      copy(entry.cell));
       const std::uint32_t t = find(target.data());
       if (t == kNone)
         return finish("cell " + CellText(entry.cell) + " with input " + std::to_string(entry.input) + " reaches cell " +
                           CellText(target) + ", which has no entry",
-                      entry.cell);
+                      copy(entry.cell));
       ++result.transitions;
       if (reach && in_h[e]) continue;
       sources.push_back(static_cast<std::uint32_t>(e));
@@ -637,9 +643,9 @@ Certificate Certify(const Spec& spec, const runtime::ControllerTable& table) {
   for (std::uint32_t e = 0; e < count; ++e) {
     if (size[component[e]] == 1 && !self_loop[e]) continue;
     if (reach || !in_h[e])
-      return finish("cell " + CellText(table.entries[e].cell) + " lies on a closed-loop cycle " +
+      return finish("cell " + CellText(table.cell(e)) + " lies on a closed-loop cycle " +
                         (reach ? "that never visits H" : "that leaves H"),
-                    table.entries[e].cell);
+                    copy(table.cell(e)));
   }
 
   // Worst-case steps: the longest closed-loop path into the region F the loop never leaves again
@@ -680,7 +686,7 @@ Certificate Certify(const Spec& spec, const runtime::ControllerTable& table) {
     if (bounded) steps[v] = longest + 1;
   }
   for (std::size_t e = 0; e < count; ++e) {
-    const runtime::TableEntry& entry = table.entries[e];
+    const Entry entry = entry_at(e);
     const bool bounded = steps[e] != kUnbounded;
     if (bounded) {
       result.max_steps = std::max(result.max_steps.value_or(0), steps[e]);
@@ -692,7 +698,7 @@ Certificate Certify(const Spec& spec, const runtime::ControllerTable& table) {
       return finish("cell " + CellText(entry.cell) + " claims steps " +
                         (entry.steps ? std::to_string(*entry.steps) : std::string("null")) +
                         ", the closed loop needs " + (bounded ? std::to_string(steps[e]) : std::string("unbounded")),
-                    entry.cell);
+                    copy(entry.cell));
   }
 
   // Coverage of J (outer cells: every initial state in J).

@@ -96,13 +96,20 @@ runtime::ControllerTable MakeTable(const Spec& spec, const Abstraction& abstract
     table.inputs.push_back(std::move(value));
     table.inputs_exact.push_back(std::move(exact));
   }
+  // Row-major cell ids are in lexicographic cell order, so the entries come sorted.
+  const Grid& grid = abstraction.grid();
+  table.Reserve(static_cast<std::size_t>(std::count(fixpoint.basin.begin(), fixpoint.basin.end(), std::uint8_t{1})));
+  CellIndex cell = grid.range().lower;
   for (std::uint32_t c = 0; c < abstraction.cell_count(); ++c) {
-    if (!fixpoint.basin[c]) continue;
-    runtime::TableEntry entry;
-    entry.cell = abstraction.grid().Index(c);
-    entry.input = choice.input[c];
-    if (choice.steps[c] != kUnreached) entry.steps = choice.steps[c];
-    table.entries.push_back(std::move(entry));
+    if (fixpoint.basin[c])
+      table.Add(cell, choice.input[c], choice.steps[c] != kUnreached ? std::optional<std::uint32_t>(choice.steps[c]) : std::nullopt);
+    for (std::size_t i = cell.size(); i-- > 0;) {
+      if (cell[i] < grid.range().upper[i]) {
+        ++cell[i];
+        break;
+      }
+      cell[i] = grid.range().lower[i];
+    }
   }
   return table;
 }

@@ -126,7 +126,7 @@ std::string ReportJson(const Spec& spec, const SynthesisResult& result) {
   report["practical_stability"] = {{"holds", result.realizable},
                                    {"J_cells_outside_basin", result.sets.j_cells_outside_basin}};
   ordered_json controller = {{"method", result.method == Method::kRounding ? "rounding" : "maximal"},
-                             {"cells", result.table.entries.size()},
+                             {"cells", result.table.size()},
                              {"covers_J", result.table_covers_j}};
   if (result.rounding) {
     const BasinSummary r = Summarize(result.rounding->fixpoint.basin, result.rounding->choice);
