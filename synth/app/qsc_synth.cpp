@@ -7,6 +7,8 @@
 #include <CLI/CLI.hpp>
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <iomanip>
 #include <iostream>
@@ -250,9 +252,20 @@ int RunCertify(const std::string& spec_path, const std::string& controller_path)
   return kOk;
 }
 
+// The engine's arrays (hundreds of MB) fault in page by page, and on virtual machines every fault
+// is costly. glibc backs its large chunks with transparent huge pages when its tunable asks for it,
+// and reads tunables only at start-up: re-execute once with it set (on failure, carry on).
+void PreferHugePages(char** argv) {
+  const char* tunables = std::getenv("GLIBC_TUNABLES");
+  if (tunables != nullptr && std::strstr(tunables, "glibc.malloc.hugetlb") != nullptr) return;
+  const std::string value = std::string(tunables ? tunables : "") + (tunables ? ":" : "") + "glibc.malloc.hugetlb=1";
+  if (::setenv("GLIBC_TUNABLES", value.c_str(), 1) == 0) ::execv("/proc/self/exe", argv);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
+  PreferHugePages(argv);
   CLI::App app{"qsc-synth: exact symbolic controller synthesis under assigned I/O quantization"};
   app.require_subcommand(1);
   std::string spec_path, out_dir, controller_path;
