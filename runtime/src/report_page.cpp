@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <map>
 #include <optional>
 #include <sstream>
 
@@ -94,22 +93,40 @@ std::string CellMapSvg(const LinearSystem& system, const ControllerTable& table,
           << "</title></rect>\n";
     }
   } else {
-    std::map<std::pair<long, long>, std::optional<std::uint32_t>> worst;  // per block
+    // The worst steps per block in a dense grid of blocks (kEmpty: no cell, kUnbounded: some cell
+    // without a bound), emitted block column by block column.
+    constexpr std::int64_t kEmpty = -2, kUnbounded = -1;
     auto floor_div = [](std::int64_t a, long b) { return static_cast<long>(a >= 0 ? a / b : -((-a + b - 1) / b)); };
+    long bx0 = 0, bx1 = -1, by0 = 0, by1 = 0;
+    for (std::size_t entry : plane) {
+      const auto cell = table.cell(entry);
+      const long bx = floor_div(cell[xa], block), by = n > 1 ? floor_div(cell[ya], block) : 0;
+      if (bx1 < bx0) bx0 = bx1 = bx, by0 = by1 = by;
+      bx0 = std::min(bx0, bx), bx1 = std::max(bx1, bx), by0 = std::min(by0, by), by1 = std::max(by1, by);
+    }
+    const std::size_t columns = bx1 < bx0 ? 0 : static_cast<std::size_t>(bx1 - bx0 + 1), rows = static_cast<std::size_t>(by1 - by0 + 1);
+    std::vector<std::int64_t> worst(columns * rows, kEmpty);
     for (std::size_t entry : plane) {
       const auto cell = table.cell(entry);
       const auto steps = table.steps(entry);
-      const std::pair<long, long> key{floor_div(cell[xa], block), n > 1 ? floor_div(cell[ya], block) : 0};
-      auto [it, fresh] = worst.try_emplace(key, steps);
-      if (!fresh && it->second) it->second = steps ? std::max(*it->second, *steps) : steps;
+      std::int64_t& w = worst[static_cast<std::size_t>(floor_div(cell[xa], block) - bx0) * rows +
+                              static_cast<std::size_t>((n > 1 ? floor_div(cell[ya], block) : 0) - by0)];
+      if (w == kEmpty) w = steps ? static_cast<std::int64_t>(*steps) : kUnbounded;
+      else if (w != kUnbounded) w = steps ? std::max<std::int64_t>(w, *steps) : kUnbounded;
     }
-    for (const auto& [key, steps] : worst) {
-      const double cx = table.offset[xa] + (key.first * block - 0.5) * table.step[xa];
-      const double cy = n > 1 ? table.offset[ya] + (key.second * block - 0.5) * table.step[ya] : -hy;
-      const double wy = n > 1 ? block * table.step[ya] : 2 * hy;
-      svg << "<rect x=\"" << px(cx) << "\" y=\"" << py(cy + wy) << "\" width=\"" << block * table.step[xa] * scale
-          << "\" height=\"" << wy * scale << "\" fill=\"" << colour_of(steps) << "\"/>\n";
-    }
+    for (std::size_t column = 0; column < columns; ++column)
+      for (std::size_t row = 0; row < rows; ++row) {
+        const std::int64_t w = worst[column * rows + row];
+        if (w == kEmpty) continue;
+        const long kx = bx0 + static_cast<long>(column), ky = by0 + static_cast<long>(row);
+        const double cx = table.offset[xa] + (kx * block - 0.5) * table.step[xa];
+        const double cy = n > 1 ? table.offset[ya] + (ky * block - 0.5) * table.step[ya] : -hy;
+        const double wy = n > 1 ? block * table.step[ya] : 2 * hy;
+        const std::optional<std::uint32_t> steps =
+            w == kUnbounded ? std::nullopt : std::optional<std::uint32_t>(static_cast<std::uint32_t>(w));
+        svg << "<rect x=\"" << px(cx) << "\" y=\"" << py(cy + wy) << "\" width=\"" << block * table.step[xa] * scale
+            << "\" height=\"" << wy * scale << "\" fill=\"" << colour_of(steps) << "\"/>\n";
+      }
   }
   auto outline = [&](const BoxD& box, const char* colour, const char* label) {
     const double by0 = n > 1 ? box.lower[ya] : y0, by1 = n > 1 ? box.upper[ya] : y1;

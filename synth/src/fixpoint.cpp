@@ -1,6 +1,7 @@
 #include "qsc/synth/fixpoint.hpp"
 
 #include <algorithm>
+#include <atomic>
 #include <limits>
 
 namespace qsc::synth {
@@ -40,13 +41,38 @@ std::vector<std::uint32_t> Ranks(const Abstraction& abstraction, const CellSet& 
       rank[c] = 0;
       frontier.push_back(c);
     }
+  // Level by level; a large level is split over the threads, which share the counters through
+  // relaxed atomics (the join ends each level). Ranks do not depend on the order of processing.
+  const unsigned threads = abstraction.threads();
+  std::vector<std::vector<std::uint32_t>> next_of(threads);
   for (std::uint32_t level = 0; !frontier.empty(); ++level) {
-    for (std::uint32_t reached : frontier)
-      abstraction.ForEachPredecessor(reached, [&](std::uint32_t c, std::uint32_t u) {
-        if (rank[c] != kUnreached || --missing[std::uint64_t{c} * inputs + u] != 0) return;
-        rank[c] = level + 1;
-        next.push_back(c);
-      });
+    if (threads == 1 || frontier.size() < 4096) {
+      for (std::uint32_t reached : frontier)
+        abstraction.ForEachPredecessor(reached, [&](std::uint32_t c, std::uint32_t u) {
+          if (rank[c] != kUnreached || --missing[std::uint64_t{c} * inputs + u] != 0) return;
+          rank[c] = level + 1;
+          next.push_back(c);
+        });
+    } else {
+      ParallelBlocks(static_cast<std::uint32_t>(frontier.size()), threads,
+                     [&](unsigned t, std::uint32_t begin, std::uint32_t end) {
+                       std::vector<std::uint32_t>& mine = next_of[t];
+                       for (std::uint32_t i = begin; i < end; ++i)
+                         abstraction.ForEachPredecessor(frontier[i], [&](std::uint32_t c, std::uint32_t u) {
+                           std::atomic_ref<std::uint32_t> cell_rank(rank[c]);
+                           if (cell_rank.load(std::memory_order_relaxed) != kUnreached) return;
+                           std::atomic_ref<Counter> count(missing[std::uint64_t{c} * inputs + u]);
+                           if (count.fetch_sub(1, std::memory_order_relaxed) != 1) return;
+                           std::uint32_t unreached = kUnreached;
+                           if (cell_rank.compare_exchange_strong(unreached, level + 1, std::memory_order_relaxed))
+                             mine.push_back(c);
+                         });
+                     });
+      for (std::vector<std::uint32_t>& mine : next_of) {
+        next.insert(next.end(), mine.begin(), mine.end());
+        mine.clear();
+      }
+    }
     frontier.swap(next);
     next.clear();
   }

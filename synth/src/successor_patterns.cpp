@@ -201,16 +201,26 @@ std::unique_ptr<SuccessorPatterns> SuccessorPatterns::Make(const Spec& spec, con
     }
     key[e] = residue_key;
   }
-  std::vector<std::uint32_t> pattern_of(entries), order(entries);
+  std::vector<std::uint32_t> pattern_of(entries), order;
   for (std::uint32_t pattern = 0; pattern + 1 < p->begin_.size(); ++pattern)
     std::fill(pattern_of.begin() + p->begin_[pattern], pattern_of.begin() + p->begin_[pattern + 1], pattern);
-  std::iota(order.begin(), order.end(), 0u);
+  // A pattern wider than K along some axis leaves K from every source: no predecessor entries.
+  auto fits_k = [&](std::uint32_t pattern) {
+    const std::int64_t* box = &p->box_[std::size_t{pattern} * 2 * n];
+    for (std::size_t i = 0; i < n; ++i)
+      if (box[n + i] - box[i] > k.upper[i] - k.lower[i]) return false;
+    return true;
+  };
+  order.clear();
+  for (std::uint32_t e = 0; e < entries; ++e)
+    if (fits_k(pattern_of[e])) order.push_back(e);
   std::stable_sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) { return key[a] < key[b]; });
-  p->entry_data_.reserve(std::size_t{entries} * 4 * n);
-  p->entry_base_.reserve(entries);
-  p->entry_input_.reserve(entries);
+  const auto kept = static_cast<std::uint32_t>(order.size());
+  p->entry_data_.reserve(std::size_t{kept} * 4 * n);
+  p->entry_base_.reserve(kept);
+  p->entry_input_.reserve(kept);
   for (std::size_t i = 0; i < n; ++i) p->period_stride_[i] = p->period_[i] * static_cast<std::int64_t>(p->stride_[i]);
-  for (std::uint32_t at = 0; at < entries; ++at) {
+  for (std::uint32_t at = 0; at < kept; ++at) {
     const std::uint32_t e = order[at];
     if (at == 0 || key[e] != key[order[at - 1]]) {
       p->residue_group_.emplace(key[e], static_cast<std::uint32_t>(p->group_begin_.size()));
@@ -222,17 +232,18 @@ std::unique_ptr<SuccessorPatterns> SuccessorPatterns::Make(const Spec& spec, con
     std::int64_t base = 0;
     for (std::size_t i = 0; i < n; ++i) {
       const std::int64_t s = all_cells[e * n + i];
-      // Target j = s + shift; the pair stays in K iff box + shift lies in K.
+      // Target j = s + shift; the pair stays in K iff box + shift lies in K, i.e. j lies in
+      // [K.lower − box.lower + s, K.upper − box.upper + s] (a range of non-negative width).
       p->entry_data_.push_back(adjugate_cell[e * n + i]);
       p->entry_data_.push_back(k.lower[i] - box[i] + s);
-      p->entry_data_.push_back(k.upper[i] - box[n + i] + s);
+      p->entry_data_.push_back((k.upper[i] - k.lower[i]) - (box[n + i] - box[i]));
       p->entry_data_.push_back((k.upper[i] - rep_cell[i]) / p->period_[i]);
       base += (rep_cell[i] - k.lower[i]) * static_cast<std::int64_t>(p->stride_[i]);
     }
     p->entry_base_.push_back(base);
     p->entry_input_.push_back(pattern % p->inputs_);
   }
-  p->group_begin_.push_back(entries);
+  p->group_begin_.push_back(kept);
   return p;
 }
 

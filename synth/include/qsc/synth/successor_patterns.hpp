@@ -68,6 +68,8 @@ class SuccessorPatterns {
 
  private:
   SuccessorPatterns() = default;
+  template <std::size_t N, class F>
+  void Predecessors(std::uint32_t target, F& f) const;
   std::int64_t DivideByDeterminant(std::int64_t x) const {  // x is a multiple of det M
     return sign_ * static_cast<std::int64_t>(static_cast<std::uint64_t>(x >> det_twos_) * det_odd_inverse_);
   }
@@ -98,7 +100,7 @@ class SuccessorPatterns {
   // Predecessor entries (one per pattern cell s), grouped by residue of s modulo M·Zⁿ.
   std::unordered_map<std::uint64_t, std::uint32_t> residue_group_;
   std::vector<std::uint32_t> group_begin_;
-  std::vector<std::int64_t> entry_data_;  // 4 per axis: adj(M)·s, lowest and highest target, largest m
+  std::vector<std::int64_t> entry_data_;  // 4 per axis: adj(M)·s, lowest target, target range, largest m
   std::vector<std::int64_t> entry_base_;  // K-grid id of the class representative
   std::vector<std::uint32_t> entry_input_;
   std::array<std::int64_t, kMaxDimension> period_stride_{};  // d_i · stride_i
@@ -106,33 +108,49 @@ class SuccessorPatterns {
 
 template <class F>
 void SuccessorPatterns::ForEachPredecessor(std::uint32_t target, F&& f) const {
-  std::array<std::int64_t, kMaxDimension> j, aj;
-  Decode(target, j);
+  switch (n_) {
+    case 1: return Predecessors<1>(target, f);
+    case 2: return Predecessors<2>(target, f);
+    case 3: return Predecessors<3>(target, f);
+    case 4: return Predecessors<4>(target, f);
+    case 5: return Predecessors<5>(target, f);
+    default: return Predecessors<6>(target, f);
+  }
+}
+
+template <std::size_t N, class F>
+void SuccessorPatterns::Predecessors(std::uint32_t target, F& f) const {
+  std::array<std::int64_t, N> j, aj;
+  for (std::size_t i = 0; i < N; ++i) {
+    j[i] = k_lower_[i] + static_cast<std::int64_t>(target / stride_[i]);
+    target %= stride_[i];
+  }
   std::uint64_t key = 0;
-  for (std::size_t i = 0; i < n_; ++i) {
+  const auto index = static_cast<std::int64_t>(lattice_index_);
+  for (std::size_t i = 0; i < N; ++i) {
     std::int64_t sum = 0;
-    for (std::size_t l = 0; l < n_; ++l) sum += adjugate_[i * n_ + l] * j[l];
+    for (std::size_t l = 0; l < N; ++l) sum += adjugate_[i * N + l] * j[l];
     aj[i] = sum;
-    const std::int64_t residue = sum % static_cast<std::int64_t>(lattice_index_);
-    key = key * lattice_index_ + static_cast<std::uint64_t>(residue < 0 ? residue + static_cast<std::int64_t>(lattice_index_) : residue);
+    const std::int64_t residue = sum % index;
+    key = key * lattice_index_ + static_cast<std::uint64_t>(residue < 0 ? residue + index : residue);
   }
   const auto group = residue_group_.find(key);
   if (group == residue_group_.end()) return;
-  const std::size_t width = 4 * n_;
-  for (std::uint32_t e = group_begin_[group->second]; e < group_begin_[group->second + 1]; ++e) {
-    // Per axis: adj(M)·s, the targets for which the pair stays in K, and the largest multiple m
-    // that keeps the source in K; the source is representative + d∘m with m = M⁻¹(j − s).
-    const std::int64_t* entry = &entry_data_[e * width];
-    bool inside = true;
-    for (std::size_t i = 0; i < n_ && inside; ++i) inside = j[i] >= entry[4 * i + 1] && j[i] <= entry[4 * i + 2];
-    if (!inside) continue;
+  const std::int64_t* entry = &entry_data_[std::size_t{group_begin_[group->second]} * 4 * N];
+  for (std::uint32_t e = group_begin_[group->second]; e < group_begin_[group->second + 1]; ++e, entry += 4 * N) {
+    // Per axis: adj(M)·s, the lowest target and the range width for which the pair stays in K,
+    // and the largest multiple m keeping the source representative + d∘m in K, m = M⁻¹(j − s).
+    // Branch-free per axis: acceptance is data-dependent and mispredicts otherwise.
+    std::uint64_t outside = 0;
     std::int64_t id = entry_base_[e];
-    for (std::size_t i = 0; i < n_ && inside; ++i) {
+    for (std::size_t i = 0; i < N; ++i) {
       const std::int64_t m = DivideByDeterminant(aj[i] - entry[4 * i]);
-      inside = static_cast<std::uint64_t>(m) <= static_cast<std::uint64_t>(entry[4 * i + 3]);
+      outside |= static_cast<std::uint64_t>(static_cast<std::uint64_t>(j[i] - entry[4 * i + 1]) >
+                                            static_cast<std::uint64_t>(entry[4 * i + 2]));
+      outside |= static_cast<std::uint64_t>(static_cast<std::uint64_t>(m) > static_cast<std::uint64_t>(entry[4 * i + 3]));
       id += m * period_stride_[i];
     }
-    if (inside) f(static_cast<std::uint32_t>(id), entry_input_[e]);
+    if (!outside) f(static_cast<std::uint32_t>(id), entry_input_[e]);
   }
 }
 
