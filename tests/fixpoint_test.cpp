@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <array>
+#include <map>
 
 #include "qsc/synth/synthesis.hpp"
 #include "random_abstraction.hpp"
@@ -127,6 +128,38 @@ TEST(Fixpoint, MatchesReferenceOnRandomSystems) {
     ExpectMatchesReference(a, CellsOf(a.grid(), InnerCells(spec.H, spec.step, spec.offset)),
                            "system " + std::to_string(trial));
   }
+}
+
+// P1's dynamics on a coarser grid (45 369 cells): attractor levels of thousands of cells take
+// the two-thread path. One thread, two threads and the explicit lists must agree exactly.
+TEST(Fixpoint, ThreadsAndStoragesGiveTheSameFixedPoints) {
+  Spec spec = ReadSpec(QSC_SOURCE_DIR "/specs/bench/P1.json");
+  spec.step = {Rational(1, 50), Rational(1, 50)};
+  spec.K = Box{{Rational(-213, 100), Rational(-213, 100)}, {Rational(213, 100), Rational(213, 100)}};
+  spec.H = Box{{Rational(-89, 100), Rational(-89, 100)}, {Rational(89, 100), Rational(89, 100)}};
+  AbstractionOptions one, two, explicit_lists;
+  one.threads = 1;
+  two.threads = 2;
+  explicit_lists.threads = 1;
+  explicit_lists.storage = Storage::kExplicit;
+  const Abstraction a1 = BuildAbstraction(spec, one), a2 = BuildAbstraction(spec, two),
+                    ae = BuildAbstraction(spec, explicit_lists);
+  ASSERT_TRUE(a2.patterned());
+  ASSERT_EQ(a2.threads(), 2u);
+  const CellSet h = CellsOf(a1.grid(), InnerCells(spec.H, spec.step, spec.offset));
+  const FixpointResult r1 = Solve(a1, h, spec.objective), r2 = Solve(a2, h, spec.objective),
+                       re = Solve(ae, h, spec.objective);
+  std::map<std::uint32_t, std::size_t> level_sizes;  // cells per rank = attractor level
+  for (std::uint32_t rank : r1.rank) ++level_sizes[rank];
+  EXPECT_TRUE(std::any_of(level_sizes.begin(), level_sizes.end(), [](const auto& level) {
+    return level.first != 0 && level.first != kUnreached && level.second >= kParallelLevelCells;
+  })) << "no level large enough for the two-thread path";
+  EXPECT_EQ(r1.invariant, r2.invariant);
+  EXPECT_EQ(r1.basin, r2.basin);
+  EXPECT_EQ(r1.rank, r2.rank);
+  EXPECT_EQ(r1.layer, r2.layer);
+  EXPECT_EQ(r1.rank, re.rank);
+  EXPECT_EQ(r1.basin, re.basin);
 }
 
 TEST(Fixpoint, PredecessorsInvertSuccessors) {

@@ -46,7 +46,7 @@ std::vector<std::uint32_t> Ranks(const Abstraction& abstraction, const CellSet& 
   const unsigned threads = abstraction.threads();
   std::vector<std::vector<std::uint32_t>> next_of(threads);
   for (std::uint32_t level = 0; !frontier.empty(); ++level) {
-    if (threads == 1 || frontier.size() < 4096) {
+    if (threads == 1 || frontier.size() < kParallelLevelCells) {
       for (std::uint32_t reached : frontier)
         abstraction.ForEachPredecessor(reached, [&](std::uint32_t c, std::uint32_t u) {
           if (rank[c] != kUnreached || --missing[std::uint64_t{c} * inputs + u] != 0) return;

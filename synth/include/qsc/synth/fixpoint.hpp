@@ -13,6 +13,8 @@ namespace qsc::synth {
 
 using CellSet = std::vector<std::uint8_t>;  // one 0/1 flag per K cell
 inline constexpr std::uint32_t kUnreached = std::numeric_limits<std::uint32_t>::max();
+/// Attractor levels of at least this many cells are split over the abstraction's threads.
+inline constexpr std::size_t kParallelLevelCells = 4096;
 
 /// CPre(X): cells with an input that is not out and whose successors all lie in X.
 CellSet ControlledPredecessors(const Abstraction& abstraction, const CellSet& x);
