@@ -8,6 +8,8 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+
+#include "qsc/synth/spec.hpp"
 #include <set>
 #include <sstream>
 
@@ -92,6 +94,25 @@ TEST(EndToEnd, EveryShippedSpecSynthesizesAndCertifies) {
       EXPECT_EQ(std::system(("xmllint --noout " + (out / page).string()).c_str()), 0) << page;
     fs::remove_all(out);
   }
+}
+
+// A singular A has no successor patterns; stored explicitly, 4.19e9 pairs would need about
+// 42 GB: refused up front with the reason (exit 65), nothing written.
+TEST(EndToEnd, RefusesAnExplicitAbstractionThatCannotFit) {
+  const fs::path dir = fs::temp_directory_path() / ("qsc_too_big_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  std::ofstream(dir / "singular.json")
+      << R"({"qsc": 1, "system": {"A": [[1, 1], [1, 1]], "B": [[1, 0], [0, 1]]},
+            "input": {"uniform": {"step": [1, 1], "lower": [-127.5, -127.5], "upper": [127.5, 127.5]}},
+            "output": {"step": [1, 1]},
+            "sets": {"K": {"hypercube": 126.5}, "H": {"hypercube": 1.5}}})";
+  ASSERT_LT(qsc::synth::PhysicalMemoryBytes(), 40ull << 30) << "the refusal needs a machine below 40 GiB";
+  const CommandResult run = Execute("synth " + (dir / "singular.json").string() + " -o " + (dir / "out").string());
+  EXPECT_EQ(run.status, 65) << run.output;
+  EXPECT_NE(run.output.find("$.sets.K"), std::string::npos) << run.output;
+  EXPECT_NE(run.output.find("stored explicitly (explicit lists: A is singular)"), std::string::npos) << run.output;
+  EXPECT_FALSE(fs::exists(dir / "out"));
+  fs::remove_all(dir);
 }
 
 TEST(EndToEnd, CanonicalExampleFigures) {

@@ -141,6 +141,13 @@ Abstraction BuildAbstraction(const Spec& spec, const AbstractionOptions& options
     return abstraction;
   }
 
+  // Offsets (8 bytes), an out flag and a counter per pair, before any successor is stored.
+  const Integer explicit_bytes = Integer(static_cast<unsigned long>(abstraction.pair_count())) * 10;
+  const Integer available(std::to_string(PhysicalMemoryBytes()));
+  if (explicit_bytes > available)
+    throw SpecError("$.sets.K", "the abstraction must be stored explicitly (" + abstraction.storage_note_ +
+                                    ") and needs at least " + GiB(explicit_bytes) + ", more than the " +
+                                    GiB(available) + " of this machine");
   const ImageShape shape(spec, grid.range(), options.arithmetic);
   abstraction.arithmetic_ = shape.arithmetic();
   abstraction.normal_count_ = shape.normal_count();

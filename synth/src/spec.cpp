@@ -200,25 +200,13 @@ Objective ReadObjective(const JsonNode& node, const std::string& path) {
                   "expected one of \"practical_stability\", \"invariance\", \"reach\"");
 }
 
-std::uint64_t PhysicalMemoryBytes() {
-  const long pages = sysconf(_SC_PHYS_PAGES);
-  const long page_size = sysconf(_SC_PAGE_SIZE);
-  return pages > 0 && page_size > 0 ? static_cast<std::uint64_t>(pages) * page_size : (1ull << 34);
-}
-
-std::string GiB(const Integer& bytes) {
-  std::ostringstream out;
-  out.precision(3);
-  out << Rational(bytes, Integer(1) << 30).get_d() << " GiB";
-  return out.str();
-}
-
-// The abstraction needs at least an offset (8 bytes) and an out flag per (cell, input) pair,
-// plus one 4-byte successor and a predecessor entry per pair that stays: refuse what cannot fit.
+// Even without stored transitions the fixed points keep a counter byte per (cell, input) pair and
+// about 32 bytes per cell (sets, ranks, the controller): refuse what cannot fit. The explicit
+// storage, where successor patterns do not apply, checks its own larger need (BuildAbstraction).
 void CheckSize(const Spec& spec, const CellRange& k_cells) {
   const Integer cells = k_cells.Count();
   const Integer pairs = cells * Integer(static_cast<unsigned long>(spec.inputs.size()));
-  const Integer bytes = pairs * 17;
+  const Integer bytes = pairs + cells * 32;
   const std::string what = "K has " + cells.get_str() + " cells x " +
                            std::to_string(spec.inputs.size()) + " inputs = " + pairs.get_str() +
                            " pairs; the abstraction would need at least " + GiB(bytes);
@@ -322,6 +310,19 @@ std::string ReadTextFile(const std::filesystem::path& path) {
 Spec ReadSpec(const std::filesystem::path& path) {
   if (std::filesystem::is_directory(path)) throw UnreadableInput(path.string() + " is a directory");
   return ParseSpec(ReadTextFile(path));
+}
+
+std::uint64_t PhysicalMemoryBytes() {
+  const long pages = sysconf(_SC_PHYS_PAGES);
+  const long page_size = sysconf(_SC_PAGE_SIZE);
+  return pages > 0 && page_size > 0 ? static_cast<std::uint64_t>(pages) * page_size : (1ull << 34);
+}
+
+std::string GiB(const Integer& bytes) {
+  std::ostringstream out;
+  out.precision(3);
+  out << Rational(bytes, Integer(1) << 30).get_d() << " GiB";
+  return out.str();
 }
 
 }  // namespace qsc::synth

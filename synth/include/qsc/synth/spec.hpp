@@ -58,6 +58,10 @@ Spec ParseSpec(std::string_view json_text);
 /// Reads and validates a spec file. Throws UnreadableInput or SpecError.
 Spec ReadSpec(const std::filesystem::path& path);
 
+/// This machine's memory, and a byte count as "1.5 GiB" (size checks and their messages).
+std::uint64_t PhysicalMemoryBytes();
+std::string GiB(const Integer& bytes);
+
 /// Reads a whole file; throws UnreadableInput.
 std::string ReadTextFile(const std::filesystem::path& path);
 
