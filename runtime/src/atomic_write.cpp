@@ -6,20 +6,29 @@
 namespace qsc::runtime {
 namespace {
 
-// Writes and flushes one file to disk; false on any error.
-bool WriteDurably(const std::filesystem::path& path, const std::string& content) {
+// Writes and flushes one file to disk; false on a write error. Exceptions of the producer pass
+// through (the file is closed first).
+bool WriteDurably(const std::filesystem::path& path, const OutputFile& file) {
   const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
   if (fd < 0) return false;
-  std::size_t done = 0;
-  while (done < content.size()) {
-    const ssize_t n = ::write(fd, content.data() + done, content.size() - done);
-    if (n <= 0) {
-      ::close(fd);
-      return false;
+  bool written = true;
+  const ByteSink sink = [&](std::string_view piece) {
+    while (written && !piece.empty()) {
+      const ssize_t n = ::write(fd, piece.data(), piece.size());
+      if (n <= 0) {
+        written = false;
+        break;
+      }
+      piece.remove_prefix(static_cast<std::size_t>(n));
     }
-    done += static_cast<std::size_t>(n);
+  };
+  try {
+    file.produce(sink);
+  } catch (...) {
+    ::close(fd);
+    throw;
   }
-  const bool synced = ::fsync(fd) == 0;
+  const bool synced = written && ::fsync(fd) == 0;
   return ::close(fd) == 0 && synced;
 }
 
@@ -27,14 +36,21 @@ bool WriteDurably(const std::filesystem::path& path, const std::string& content)
 
 void WriteFilesAtomically(const std::filesystem::path& dir,
                           const std::vector<std::pair<std::string, std::string>>& files) {
+  std::vector<OutputFile> outputs;
+  for (const auto& [name, content] : files)
+    outputs.push_back({name, [&content = content](const ByteSink& write) { write(content); }});
+  WriteFilesAtomically(dir, outputs);
+}
+
+void WriteFilesAtomically(const std::filesystem::path& dir, const std::vector<OutputFile>& files) {
   namespace fs = std::filesystem;
   std::error_code error;
   fs::create_directories(dir, error);
   if (error || !fs::is_directory(dir))
     throw OutputError("cannot create output directory " + dir.string() +
                       (error ? ": " + error.message() : std::string()));
-  for (const auto& [name, content] : files) {
-    const fs::path target = dir / name;
+  for (const OutputFile& file : files) {
+    const fs::path target = dir / file.name;
     if (fs::exists(fs::symlink_status(target)) && !fs::is_regular_file(fs::symlink_status(target)))
       throw OutputError("cannot write " + target.string() + ": exists and is not a regular file");
   }
@@ -43,21 +59,28 @@ void WriteFilesAtomically(const std::filesystem::path& dir,
   auto roll_back = [&] {
     for (const fs::path& p : placed) fs::remove(p, error);
     for (std::size_t i = 0; i < files.size(); ++i)
-      if (!backups[i].empty()) fs::rename(backups[i], dir / files[i].first, error);
+      if (!backups[i].empty()) fs::rename(backups[i], dir / files[i].name, error);
     for (const fs::path& t : temporaries) fs::remove(t, error);
   };
-  for (const auto& [name, content] : files) {
-    temporaries.push_back(dir / ("." + name + ".tmp" + suffix));
-    if (!WriteDurably(temporaries.back(), content)) {
+  for (const OutputFile& file : files) {
+    temporaries.push_back(dir / ("." + file.name + ".tmp" + suffix));
+    bool written = false;
+    try {
+      written = WriteDurably(temporaries.back(), file);
+    } catch (...) {
       roll_back();
-      throw OutputError("cannot write " + (dir / name).string());
+      throw;
+    }
+    if (!written) {
+      roll_back();
+      throw OutputError("cannot write " + (dir / file.name).string());
     }
   }
   // Existing outputs step aside first, so a failure part-way can put every one of them back.
   for (std::size_t i = 0; i < files.size(); ++i) {
-    const fs::path target = dir / files[i].first;
+    const fs::path target = dir / files[i].name;
     if (!fs::exists(target)) continue;
-    const fs::path backup = dir / ("." + files[i].first + ".old" + suffix);
+    const fs::path backup = dir / ("." + files[i].name + ".old" + suffix);
     fs::rename(target, backup, error);
     if (error) {
       roll_back();
@@ -66,7 +89,7 @@ void WriteFilesAtomically(const std::filesystem::path& dir,
     backups[i] = backup;
   }
   for (std::size_t i = 0; i < files.size(); ++i) {
-    const fs::path target = dir / files[i].first;
+    const fs::path target = dir / files[i].name;
     fs::rename(temporaries[i], target, error);
     if (error) {
       roll_back();

@@ -122,8 +122,8 @@ std::string CellMapSvg(const LinearSystem& system, const ControllerTable& table,
         const double cx = table.offset[xa] + (kx * block - 0.5) * table.step[xa];
         const double cy = n > 1 ? table.offset[ya] + (ky * block - 0.5) * table.step[ya] : -hy;
         const double wy = n > 1 ? block * table.step[ya] : 2 * hy;
-        const std::optional<std::uint32_t> steps =
-            w == kUnbounded ? std::nullopt : std::optional<std::uint32_t>(static_cast<std::uint32_t>(w));
+        std::optional<std::uint32_t> steps;
+        if (w != kUnbounded) steps = static_cast<std::uint32_t>(w);
         svg << "<rect x=\"" << px(cx) << "\" y=\"" << py(cy + wy) << "\" width=\"" << block * table.step[xa] * scale
             << "\" height=\"" << wy * scale << "\" fill=\"" << colour_of(steps) << "\"/>\n";
       }

@@ -4,6 +4,7 @@
 #include <charconv>
 #include <cmath>
 #include <fstream>
+#include <functional>
 #include <sstream>
 
 #include <nlohmann/json.hpp>
@@ -52,8 +53,12 @@ std::string Number(double value) {
 template <class T, class F>
 std::string JoinArray(const std::vector<T>& values, F format) {
   std::string text = "[";
-  for (std::size_t i = 0; i < values.size(); ++i) text += (i ? ", " : "") + format(values[i]);
-  return text + "]";
+  for (std::size_t i = 0; i < values.size(); ++i) {
+    if (i) text += ", ";
+    text += format(values[i]);
+  }
+  text += ']';
+  return text;
 }
 
 std::string Quoted(const std::string& s) { return json(s).dump(); }
@@ -180,7 +185,7 @@ ControllerTable ParseControllerJson(const std::string& text) {
       throw TableError("$.inputs: expected non-empty arrays inputs and inputs_exact of equal length");
     const std::size_t m = inputs[0].is_array() ? inputs[0].size() : 0;
     for (std::size_t i = 0; i < inputs.size(); ++i) {
-      const std::string at = "[" + std::to_string(i) + "]";
+      const std::string at = '[' + std::to_string(i) + ']';  // not "[" + …: GCC 12 -Wrestrict false positive
       table.inputs.push_back(Doubles(inputs[i], "$.inputs" + at, m));
       table.inputs_exact.push_back(Strings(inputs_exact[i], "$.inputs_exact" + at, m));
     }
@@ -216,21 +221,26 @@ ControllerTable ParseControllerJson(const std::string& text) {
   return table;
 }
 
-std::string ControllerJson(const ControllerTable& table) {
+void WriteControllerJson(const ControllerTable& table, const std::function<void(std::string_view)>& write) {
   auto number = [](double x) { return Number(x); };
   std::string text = "{\n  \"qsc_controller\": 1,\n  \"spec\": " + Quoted(table.spec_name) +
                      ",\n  \"objective\": " + Quoted(table.objective) + ",\n  \"grid\": {\"step\": " +
                      JoinArray(table.step, number) + ", \"offset\": " + JoinArray(table.offset, number) +
                      ", \"step_exact\": " + JoinArray(table.step_exact, Quoted) +
                      ", \"offset_exact\": " + JoinArray(table.offset_exact, Quoted) + "},\n  \"inputs\": [";
-  for (std::size_t i = 0; i < table.inputs.size(); ++i)
-    text += (i ? ", " : "") + JoinArray(table.inputs[i], number);
+  for (std::size_t i = 0; i < table.inputs.size(); ++i) {
+    if (i) text += ", ";
+    text += JoinArray(table.inputs[i], number);
+  }
   text += "],\n  \"inputs_exact\": [";
-  for (std::size_t i = 0; i < table.inputs_exact.size(); ++i)
-    text += (i ? ", " : "") + JoinArray(table.inputs_exact[i], Quoted);
+  for (std::size_t i = 0; i < table.inputs_exact.size(); ++i) {
+    if (i) text += ", ";
+    text += JoinArray(table.inputs_exact[i], Quoted);
+  }
   text += "],\n  \"cells\": [";
-  // Tables reach millions of lines: append in place, no temporaries per entry.
-  text.reserve(text.size() + table.size() * (40 + 8 * table.step.size()));
+  // Tables reach millions of lines: appended in place, handed on a megabyte at a time.
+  constexpr std::size_t kPiece = 1 << 20;
+  text.reserve(kPiece + 4096);
   char digits[24];
   auto integer = [&](auto value) {
     text.append(digits, static_cast<std::size_t>(std::to_chars(digits, digits + sizeof digits, value).ptr - digits));
@@ -250,8 +260,18 @@ std::string ControllerJson(const ControllerTable& table) {
     else
       text += "null";
     text += '}';
+    if (text.size() >= kPiece) {
+      write(text);
+      text.clear();
+    }
   }
   text += "\n  ]\n}\n";
+  write(text);
+}
+
+std::string ControllerJson(const ControllerTable& table) {
+  std::string text;
+  WriteControllerJson(table, [&](std::string_view piece) { text += piece; });
   return text;
 }
 

@@ -88,14 +88,20 @@ int WriteSynthesis(const synth::Spec& spec, const synth::SynthesisResult& result
                    std::ostream& status) {
   // A controller the checker rejects is not handed out: only the report, which says why.
   const bool rejected = result.certificate_checked && !result.certificate.ok;
-  std::vector<std::pair<std::string, std::string>> files;
+  // Each file is produced while it is written: only one (or a megabyte of controller.json) is
+  // held at a time.
+  using qsc::runtime::ByteSink;
+  std::vector<qsc::runtime::OutputFile> files;
+  auto whole = [](std::string name, std::function<std::string()> text) {
+    return qsc::runtime::OutputFile{std::move(name), [text = std::move(text)](const ByteSink& write) { write(text()); }};
+  };
   if (!rejected) {
-    files.emplace_back("controller.json", qsc::runtime::ControllerJson(result.table));
-    files.emplace_back("controller.qsct", qsc::runtime::ControllerBinary(result.table));
-    files.emplace_back("controller.h", synth::ControllerHeader(result.table, "controller.qsct"));
+    files.push_back({"controller.json", [&](const ByteSink& write) { qsc::runtime::WriteControllerJson(result.table, write); }});
+    files.push_back(whole("controller.qsct", [&] { return qsc::runtime::ControllerBinary(result.table); }));
+    files.push_back(whole("controller.h", [&] { return synth::ControllerHeader(result.table, "controller.qsct"); }));
   }
-  files.emplace_back("report.json", synth::ReportJson(spec, result));
-  files.emplace_back("report.html", synth::ReportHtml(spec, result));
+  files.push_back(whole("report.json", [&] { return synth::ReportJson(spec, result); }));
+  files.push_back(whole("report.html", [&] { return synth::ReportHtml(spec, result); }));
   qsc::runtime::WriteFilesAtomically(out_dir, files);
   status << synth::Status(result) << ": basin " << result.table.size() << " of " << result.sets.k_cells
          << " K cells, " << result.sets.j_cells_outside_basin << " J cells outside; certificate "

@@ -11,6 +11,7 @@
 
 #include <array>
 #include <chrono>
+#include <iterator>
 #include <limits>
 #include <map>
 #include <optional>
@@ -442,6 +443,33 @@ Int FloorDivide(Int a, Int b) {  // b > 0
   return q * b > a ? q - 1 : q;
 }
 
+// An input iterator over generated (source, target) pairs: next(edge) produces the following one
+// or returns false. Lets Boost.Graph build its CSR without an edge list stored beside it.
+template <class Next>
+class GeneratedEdges {
+ public:
+  using iterator_category = std::input_iterator_tag;
+  using value_type = std::pair<std::uint32_t, std::uint32_t>;
+  using difference_type = std::ptrdiff_t;
+  using pointer = const value_type*;
+  using reference = const value_type&;
+
+  GeneratedEdges() = default;  // the end
+  explicit GeneratedEdges(Next& next) : next_(&next) { ++*this; }
+  reference operator*() const { return edge_; }
+  pointer operator->() const { return &edge_; }
+  GeneratedEdges& operator++() {
+    if (next_ != nullptr && !(*next_)(edge_)) next_ = nullptr;
+    return *this;
+  }
+  bool operator==(const GeneratedEdges& other) const { return next_ == other.next_; }
+  bool operator!=(const GeneratedEdges& other) const { return next_ != other.next_; }
+
+ private:
+  Next* next_ = nullptr;
+  value_type edge_{};
+};
+
 }  // namespace
 
 std::optional<bool> ProjectedMeets(const Spec& spec, const std::vector<std::int64_t>& cell, std::size_t input,
@@ -556,8 +584,10 @@ Certificate Certify(const Spec& spec, const runtime::ControllerTable& table) {
       rho[i] = z - q[i] * d;
     }
   };
-  // Pass 1: validate the entries, decide each residue once, count the closed-loop edges.
-  std::uint64_t edges = 0;
+  // Pass 1: validate the entries, decide each residue once, check that every successor is a
+  // table entry inside K, count the closed-loop edges. For reach, the run is over once in H:
+  // edges out of H cells are checked but not part of the closed loop.
+  std::uint64_t graph_edges = 0;
   Residue rho{};
   for (std::size_t e = 0; e < count; ++e) {
     const Entry entry = entry_at(e);
@@ -582,44 +612,50 @@ Certificate Certify(const Spec& spec, const runtime::ControllerTable& table) {
       decided.push_back(answer);
     }
     decision[e] = known->second;
-    result.candidates += decided[known->second].candidates;
-    edges += decided[known->second].end - decided[known->second].begin;
-  }
-  residue_index = {};
-  // Pass 2: the successors must be table entries inside K. For reach, the run is over once in H:
-  // edges out of H cells are checked but not part of the closed loop.
-  std::vector<std::uint32_t> sources, sinks;
-  sources.reserve(edges);
-  sinks.reserve(edges);
-  for (std::size_t e = 0; e < count; ++e) {
-    if (decision[e] == kNone) continue;
-    const Entry entry = entry_at(e);
-    translate(entry, rho);
-    const Decided& answer = decided[decision[e]];
+    const Decided& answer = decided[known->second];
+    result.candidates += answer.candidates;
     for (std::uint32_t m = answer.begin; m < answer.end; ++m) {
       for (std::size_t i = 0; i < n; ++i) target[i] = q[i] + met[m * n + i];
       if (!InRange(target.data(), k_lo, k_hi))
         return finish("cell " + CellText(entry.cell) + " with input " + std::to_string(entry.input) +
                           " can leave K (reaches cell " + CellText(target) + ")",
                       copy(entry.cell));
-      const std::uint32_t t = find(target.data());
-      if (t == kNone)
+      if (find(target.data()) == kNone)
         return finish("cell " + CellText(entry.cell) + " with input " + std::to_string(entry.input) + " reaches cell " +
                           CellText(target) + ", which has no entry",
                       copy(entry.cell));
-      ++result.transitions;
-      if (reach && in_h[e]) continue;
-      sources.push_back(static_cast<std::uint32_t>(e));
-      sinks.push_back(t);
     }
+    result.transitions += answer.end - answer.begin;
+    if (!(reach && in_h[e])) graph_edges += answer.end - answer.begin;
   }
-  decision = {};
+  residue_index = {};
+  if (graph_edges >= std::numeric_limits<std::uint32_t>::max())
+    return finish("not certified: the closed loop has more than 2^32 - 1 transitions", std::nullopt);
 
+  // Pass 2, inside the graph's construction: the same successors, in entry order.
+  std::size_t next_entry = 0;
+  std::uint32_t source = 0, next_met = 0, end_met = 0;
+  auto next_edge = [&](std::pair<std::uint32_t, std::uint32_t>& edge) {
+    while (next_met == end_met) {
+      if (next_entry == count) return false;
+      const std::size_t e = next_entry++;
+      if (decision[e] == kNone || (reach && in_h[e])) continue;
+      translate(entry_at(e), rho);
+      source = static_cast<std::uint32_t>(e);
+      next_met = decided[decision[e]].begin;
+      end_met = decided[decision[e]].end;
+    }
+    for (std::size_t i = 0; i < n; ++i) target[i] = q[i] + met[next_met * n + i];
+    ++next_met;
+    edge = {source, find(target.data())};
+    return true;
+  };
   using Graph = boost::compressed_sparse_row_graph<boost::directedS, boost::no_property, boost::no_property,
                                                    boost::no_property, std::uint32_t, std::uint32_t>;
-  const Graph graph(boost::construct_inplace_from_sources_and_targets, sources, sinks, static_cast<std::uint32_t>(count));
-  sources = {};
-  sinks = {};
+  const Graph graph(boost::edges_are_sorted, GeneratedEdges<decltype(next_edge)>(next_edge),
+                    GeneratedEdges<decltype(next_edge)>(), static_cast<std::uint32_t>(count),
+                    static_cast<std::uint32_t>(graph_edges));
+  decision = {};
   std::vector<std::uint32_t> component(count);
   const std::uint32_t components =
       count ? boost::strong_components(

@@ -5,10 +5,12 @@
 #include <algorithm>
 #include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <optional>
 #include <span>
 #include <stdexcept>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace qsc::runtime {
@@ -103,5 +105,7 @@ class TableUnreadable : public TableError {
 ControllerTable ParseControllerJson(const std::string& text);
 /// The controller.json text: one line per cell.
 std::string ControllerJson(const ControllerTable& table);
+/// The same text handed to `write` in pieces of about a megabyte.
+void WriteControllerJson(const ControllerTable& table, const std::function<void(std::string_view)>& write);
 
 }  // namespace qsc::runtime

@@ -70,8 +70,12 @@ class SuccessorPatterns {
   SuccessorPatterns() = default;
   template <std::size_t N, class F>
   void Predecessors(std::uint32_t target, F& f) const;
-  std::int64_t DivideByDeterminant(std::int64_t x) const {  // x is a multiple of det M
-    return sign_ * static_cast<std::int64_t>(static_cast<std::uint64_t>(x >> det_twos_) * det_odd_inverse_);
+  // x / det M when x is a multiple of it (exact division: shift, then the odd part's inverse
+  // modulo 2^64); otherwise some value that the callers' range tests reject. Unsigned throughout,
+  // so that no operand overflows.
+  std::uint64_t DivideByDeterminant(std::int64_t x) const {
+    const std::uint64_t q = static_cast<std::uint64_t>(x >> det_twos_) * det_odd_inverse_;
+    return sign_ < 0 ? 0 - q : q;
   }
   void Decode(std::uint32_t cell, std::array<std::int64_t, kMaxDimension>& index) const {
     for (std::size_t i = 0; i < n_; ++i) {
@@ -142,13 +146,13 @@ void SuccessorPatterns::Predecessors(std::uint32_t target, F& f) const {
     // and the largest multiple m keeping the source representative + d∘m in K, m = M⁻¹(j − s).
     // Branch-free per axis: acceptance is data-dependent and mispredicts otherwise.
     std::uint64_t outside = 0;
-    std::int64_t id = entry_base_[e];
+    std::uint64_t id = static_cast<std::uint64_t>(entry_base_[e]);
     for (std::size_t i = 0; i < N; ++i) {
-      const std::int64_t m = DivideByDeterminant(aj[i] - entry[4 * i]);
+      const std::uint64_t m = DivideByDeterminant(aj[i] - entry[4 * i]);  // >= 0 when inside
       outside |= static_cast<std::uint64_t>(static_cast<std::uint64_t>(j[i] - entry[4 * i + 1]) >
                                             static_cast<std::uint64_t>(entry[4 * i + 2]));
-      outside |= static_cast<std::uint64_t>(static_cast<std::uint64_t>(m) > static_cast<std::uint64_t>(entry[4 * i + 3]));
-      id += m * period_stride_[i];
+      outside |= static_cast<std::uint64_t>(m > static_cast<std::uint64_t>(entry[4 * i + 3]));
+      id += m * static_cast<std::uint64_t>(period_stride_[i]);
     }
     if (!outside) f(static_cast<std::uint32_t>(id), entry_input_[e]);
   }
