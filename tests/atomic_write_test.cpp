@@ -44,6 +44,27 @@ TEST(WriteFilesAtomically, AFailureLeavesThePreviousFilesInPlace) {
   fs::remove_all(dir);
 }
 
+// A producer writes in pieces; one that throws half-way (after a file was fully written) leaves
+// the previous outputs and no temporaries, and its exception comes through.
+TEST(WriteFilesAtomically, ProducersWriteInPiecesAndAThrowingOneChangesNothing) {
+  const fs::path dir = Fresh("produce");
+  WriteFilesAtomically(dir, std::vector<OutputFile>{{"a.txt", [](const ByteSink& write) {
+                                                       for (int i = 0; i < 3; ++i) write("piece" + std::to_string(i) + ";");
+                                                     }}});
+  EXPECT_EQ(Slurp(dir / "a.txt"), "piece0;piece1;piece2;");
+  const std::vector<OutputFile> failing{
+      {"a.txt", [](const ByteSink& write) { write("new a"); }},
+      {"b.txt", [](const ByteSink& write) {
+         write("half of b");
+         throw std::runtime_error("producer failed");
+       }}};
+  EXPECT_THROW(WriteFilesAtomically(dir, failing), std::runtime_error);
+  EXPECT_EQ(Slurp(dir / "a.txt"), "piece0;piece1;piece2;");
+  EXPECT_FALSE(fs::exists(dir / "b.txt"));
+  EXPECT_EQ(std::distance(fs::directory_iterator(dir), fs::directory_iterator()), 1);
+  fs::remove_all(dir);
+}
+
 TEST(WriteFilesAtomically, RefusesADirectoryBelowAFile) {
   const fs::path file = Fresh("file");
   std::ofstream(file) << "x";
