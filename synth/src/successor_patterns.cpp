@@ -8,9 +8,10 @@
 namespace qsc::synth {
 namespace {
 
-// Beyond these the tables would outgrow what the stored abstraction needs, or setup would dominate.
+// Beyond these setup would dominate, or the predecessor entries (4n + 2 words per pattern cell,
+// under 1 GB at this cap) would stop being small beside what the explicit lists need.
 constexpr std::uint64_t kMaxPatterns = 1u << 21;
-constexpr std::uint64_t kMaxPatternCells = 1u << 25;
+constexpr std::uint64_t kMaxPatternCells = 1u << 22;
 const Integer kSafe = Integer(1) << 60;  // every int64 value below, with headroom for sums
 
 std::int64_t Small(const Integer& value) { return value.get_si(); }
