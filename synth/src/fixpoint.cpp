@@ -35,10 +35,14 @@ std::vector<std::uint32_t> Ranks(const Abstraction& abstraction, const CellSet& 
         missing[std::uint64_t{c} * inputs + u] = static_cast<Counter>(view.successor_count(u));
     }
   });
+  // Ranked cells also as bits: the first test of every predecessor stays in cache.
+  std::vector<std::uint64_t> ranked((std::uint64_t{cells} + 63) / 64, 0);
+  auto is_ranked = [&](std::uint32_t c) { return (ranked[c >> 6] >> (c & 63)) & 1; };
   std::vector<std::uint32_t> frontier, next;
   for (std::uint32_t c = 0; c < cells; ++c)
     if (target[c]) {
       rank[c] = 0;
+      ranked[c >> 6] |= std::uint64_t{1} << (c & 63);
       frontier.push_back(c);
     }
   // Level by level; a large level is split over the threads, which share the counters through
@@ -49,8 +53,9 @@ std::vector<std::uint32_t> Ranks(const Abstraction& abstraction, const CellSet& 
     if (threads == 1 || frontier.size() < kParallelLevelCells) {
       for (std::uint32_t reached : frontier)
         abstraction.ForEachPredecessor(reached, [&](std::uint32_t c, std::uint32_t u) {
-          if (rank[c] != kUnreached || --missing[std::uint64_t{c} * inputs + u] != 0) return;
+          if (is_ranked(c) || --missing[std::uint64_t{c} * inputs + u] != 0) return;
           rank[c] = level + 1;
+          ranked[c >> 6] |= std::uint64_t{1} << (c & 63);
           next.push_back(c);
         });
     } else {
@@ -59,13 +64,15 @@ std::vector<std::uint32_t> Ranks(const Abstraction& abstraction, const CellSet& 
                        std::vector<std::uint32_t>& mine = next_of[t];
                        for (std::uint32_t i = begin; i < end; ++i)
                          abstraction.ForEachPredecessor(frontier[i], [&](std::uint32_t c, std::uint32_t u) {
-                           std::atomic_ref<std::uint32_t> cell_rank(rank[c]);
-                           if (cell_rank.load(std::memory_order_relaxed) != kUnreached) return;
+                           std::atomic_ref<std::uint64_t> word(ranked[c >> 6]);
+                           const std::uint64_t bit = std::uint64_t{1} << (c & 63);
+                           if (word.load(std::memory_order_relaxed) & bit) return;
                            std::atomic_ref<Counter> count(missing[std::uint64_t{c} * inputs + u]);
                            if (count.fetch_sub(1, std::memory_order_relaxed) != 1) return;
-                           std::uint32_t unreached = kUnreached;
-                           if (cell_rank.compare_exchange_strong(unreached, level + 1, std::memory_order_relaxed))
-                             mine.push_back(c);
+                           // The thread that sets the bit owns the cell's rank.
+                           if (word.fetch_or(bit, std::memory_order_relaxed) & bit) return;
+                           rank[c] = level + 1;
+                           mine.push_back(c);
                          });
                      });
       for (std::vector<std::uint32_t>& mine : next_of) {
