@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <limits>
 #include <random>
 
 #include "qsc/synth/synthesis.hpp"
@@ -93,6 +94,18 @@ TEST(Certify, ReportsUncoveredJCells) {
   EXPECT_FALSE(c.j_covered);
   EXPECT_EQ(c.j_cells_uncovered, 169u - 49u);
   EXPECT_FALSE(c.solves_spec());
+}
+
+// Cells spread so far apart that their bounding box would wrap 64 bits: rejected by name, no
+// dense lookup array is sized from the box.
+TEST(Certify, RejectsCellsFarOutsideKWithoutSizingTheirBox) {
+  runtime::ControllerTable table = CanonTable();
+  table.Add(std::vector<std::int64_t>{274176, 67280421310720}, 0, 1);
+  table.Add(std::vector<std::int64_t>{std::numeric_limits<std::int64_t>::max(), 0}, 0, 1);
+  const Certificate c = Certify(Canon(), table);
+  EXPECT_FALSE(c.ok);
+  EXPECT_NE(c.failure.find("is not a cell of K"), std::string::npos) << c.failure;
+  EXPECT_EQ(table.Bounds().cells, std::numeric_limits<std::uint64_t>::max());  // saturated
 }
 
 TEST(Certify, RejectsATableForAnotherGrid) {

@@ -46,52 +46,83 @@ std::vector<std::uint64_t> PredecessorPairs(const Abstraction& a, std::uint32_t 
   return pairs;
 }
 
+// Compares everything the two storages answer; returns whether the patterns applied (else
+// expects the reason to be a singular A) and whether they have several residue classes.
+std::pair<bool, bool> ExpectAgreement(const Spec& spec, const std::string& trial) {
+  AbstractionOptions fast_options, exact_options;
+  fast_options.storage = Storage::kAuto;
+  exact_options.storage = Storage::kExplicit;
+  const Abstraction fast = BuildAbstraction(spec, fast_options);
+  const Abstraction exact = BuildAbstraction(spec, exact_options);
+  const std::string what = trial + " (" + fast.storage_note() + ")";
+  EXPECT_FALSE(exact.patterned());
+  if (!fast.patterned()) {
+    EXPECT_NE(fast.storage_note().find("singular"), std::string::npos) << what;
+    return {false, false};
+  }
+  EXPECT_EQ(fast.transition_count(), exact.transition_count()) << what;
+  EXPECT_EQ(fast.out_pair_count(), exact.out_pair_count()) << what;
+  for (std::uint64_t p = 0; p < exact.pair_count(); ++p) {
+    EXPECT_EQ(fast.out(p), exact.out(p)) << what << " pair " << p;
+    EXPECT_EQ(fast.successors(p), exact.successors(p)) << what << " pair " << p;
+    if (::testing::Test::HasFailure()) return {true, false};
+  }
+  for (std::uint32_t c = 0; c < exact.cell_count(); ++c)
+    EXPECT_EQ(PredecessorPairs(fast, c), PredecessorPairs(exact, c)) << what << " cell " << c;
+
+  const CellSet h = CellsOf(exact.grid(), InnerCells(spec.H, spec.step, spec.offset));
+  const std::vector<std::uint32_t> preference = InputPreference(spec);
+  for (Objective objective : {Objective::kPracticalStability, Objective::kInvariance, Objective::kReach}) {
+    const FixpointResult f = Solve(fast, h, objective), e = Solve(exact, h, objective);
+    EXPECT_EQ(f.invariant, e.invariant) << what;
+    EXPECT_EQ(f.basin, e.basin) << what;
+    EXPECT_EQ(f.rank, e.rank) << what;
+    EXPECT_EQ(f.layer, e.layer) << what;
+    const ControllerChoice cf = ChooseController(fast, f, h, objective, preference);
+    const ControllerChoice ce = ChooseController(exact, e, h, objective, preference);
+    EXPECT_EQ(cf.input, ce.input) << what;
+    EXPECT_EQ(cf.steps, ce.steps) << what;
+  }
+  return {true, fast.patterns()->pattern_count() > spec.inputs.size()};
+}
+
 TEST(SuccessorPatterns, AgreeWithTheExplicitExactPathOnRandomProblems) {
   std::mt19937 rng(2026);
   int patterned = 0, with_classes = 0;
-  for (int trial = 0; trial < 36; ++trial) {
-    const std::size_t n = 1 + trial % 3;
-    const Spec spec = VariedSpec(rng, n);
-    AbstractionOptions fast_options, exact_options;
-    fast_options.storage = Storage::kAuto;
-    exact_options.storage = Storage::kExplicit;
-    const Abstraction fast = BuildAbstraction(spec, fast_options);
-    const Abstraction exact = BuildAbstraction(spec, exact_options);
-    const std::string what = "trial " + std::to_string(trial) + " (" + fast.storage_note() + ")";
-    ASSERT_FALSE(exact.patterned());
-    if (!fast.patterned()) {
-      EXPECT_NE(fast.storage_note().find("singular"), std::string::npos) << what;
-      continue;
-    }
-    ++patterned;
-    with_classes += fast.patterns()->pattern_count() > spec.inputs.size();
-
-    ASSERT_EQ(fast.transition_count(), exact.transition_count()) << what;
-    ASSERT_EQ(fast.out_pair_count(), exact.out_pair_count()) << what;
-    for (std::uint64_t p = 0; p < exact.pair_count(); ++p) {
-      ASSERT_EQ(fast.out(p), exact.out(p)) << what << " pair " << p;
-      ASSERT_EQ(fast.successors(p), exact.successors(p)) << what << " pair " << p;
-    }
-    for (std::uint32_t c = 0; c < exact.cell_count(); ++c)
-      ASSERT_EQ(PredecessorPairs(fast, c), PredecessorPairs(exact, c)) << what << " cell " << c;
-
-    const CellSet h = CellsOf(exact.grid(), InnerCells(spec.H, spec.step, spec.offset));
-    const std::vector<std::uint32_t> preference = InputPreference(spec);
-    for (Objective objective : {Objective::kPracticalStability, Objective::kInvariance, Objective::kReach}) {
-      const FixpointResult f = Solve(fast, h, objective), e = Solve(exact, h, objective);
-      ASSERT_EQ(f.invariant, e.invariant) << what;
-      ASSERT_EQ(f.basin, e.basin) << what;
-      ASSERT_EQ(f.rank, e.rank) << what;
-      ASSERT_EQ(f.layer, e.layer) << what;
-      const ControllerChoice cf = ChooseController(fast, f, h, objective, preference);
-      const ControllerChoice ce = ChooseController(exact, e, h, objective, preference);
-      ASSERT_EQ(cf.input, ce.input) << what;
-      ASSERT_EQ(cf.steps, ce.steps) << what;
-    }
+  for (int trial = 0; trial < 36 && !HasFailure(); ++trial) {
+    const auto [applied, classes] = ExpectAgreement(VariedSpec(rng, 1 + trial % 3), "trial " + std::to_string(trial));
+    patterned += applied;
+    with_classes += classes;
   }
   // The comparison must have exercised the patterns, including many residue classes.
   EXPECT_GE(patterned, 24);
   EXPECT_GE(with_classes, 12);
+}
+
+// Steps above 1 with expanding dynamics: images reach far beyond K in cells (the range the exact
+// test is bounded for must still hold them).
+TEST(SuccessorPatterns, AgreeWithTheExplicitPathForCoarseStepsAndExpandingDynamics) {
+  std::mt19937 rng(77);
+  int patterned = 0;
+  for (int trial = 0; trial < 12 && !HasFailure(); ++trial) {
+    const std::size_t n = 1 + trial % 3;
+    Spec spec = VariedSpec(rng, n);
+    const Rational scale = trial % 2 ? Rational(5) : Rational(12, 5);
+    for (std::size_t i = 0; i < n; ++i) {
+      spec.step[i] *= scale;
+      spec.offset[i] *= scale;
+      spec.K.lower[i] *= scale, spec.K.upper[i] *= scale;
+      spec.H.lower[i] *= scale, spec.H.upper[i] *= scale;
+      spec.A[i][i] += 2;  // expanding
+    }
+    for (auto& u : spec.inputs)
+      for (auto& v : u) v *= scale;
+    if (spec.disturbance)
+      for (std::size_t i = 0; i < n; ++i) spec.disturbance->lower[i] *= scale, spec.disturbance->upper[i] *= scale;
+    spec.J = spec.H;
+    patterned += ExpectAgreement(spec, "coarse trial " + std::to_string(trial)).first;
+  }
+  EXPECT_GE(patterned, 8);
 }
 
 TEST(SuccessorPatterns, PredecessorsInvertSuccessors) {

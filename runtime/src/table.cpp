@@ -5,6 +5,7 @@
 #include <cmath>
 #include <fstream>
 #include <functional>
+#include <limits>
 #include <sstream>
 
 #include <nlohmann/json.hpp>
@@ -136,8 +137,15 @@ CellBox ControllerTable::Bounds() const {
       box.upper[i] = std::max(box.upper[i], c[i]);
     }
   }
-  box.cells = 1;
-  for (std::size_t i = 0; i < n; ++i) box.cells *= static_cast<std::uint64_t>(box.upper[i] - box.lower[i] + 1);
+  // Saturating: cells spread over the whole int64 range must not wrap the count.
+  unsigned __int128 cells = 1;
+  constexpr unsigned __int128 kMax = std::numeric_limits<std::uint64_t>::max();
+  for (std::size_t i = 0; i < n; ++i) {
+    const unsigned __int128 extent =
+        static_cast<unsigned __int128>(static_cast<std::uint64_t>(box.upper[i]) - static_cast<std::uint64_t>(box.lower[i])) + 1;
+    cells = std::min(cells * extent, kMax);
+  }
+  box.cells = static_cast<std::uint64_t>(cells);
   return box;
 }
 

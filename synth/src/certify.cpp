@@ -536,8 +536,13 @@ Certificate Certify(const Spec& spec, const runtime::ControllerTable& table) {
   const std::int64_t d = denominator.get_si();
   result.projection_rows = translation.projection_rows();
 
-  // Entry of a cell: a dense slot per cell of the table's bounding box when that is affordable.
+  // Every cell inside K first: then the bounding box below has at most K's cells.
   const std::size_t count = table.size();
+  for (std::size_t e = 0; e < count; ++e)
+    if (!InRange(table.cell(e).data(), k_lo, k_hi))
+      return finish("cell " + CellText(table.cell(e)) + " is not a cell of K",
+                    std::vector<std::int64_t>(table.cell(e).begin(), table.cell(e).end()));
+  // Entry of a cell: a dense slot per cell of the table's bounding box when that is affordable.
   const runtime::CellBox box = table.Bounds();
   std::vector<std::uint32_t> slot;
   if (box.cells <= (std::uint64_t{1} << 28) && box.cells <= 16 * std::uint64_t{count} + 1024) {
@@ -559,7 +564,7 @@ Certificate Certify(const Spec& spec, const runtime::ControllerTable& table) {
   const bool reach = spec.objective == Objective::kReach;
   std::vector<std::uint8_t> in_h(count, 0);
   struct Decided {
-    std::uint32_t begin = 0, end = 0;  // into `met`
+    std::uint64_t begin = 0, end = 0;  // into `met`, in cells
     std::size_t candidates = 0;
   };
   std::unordered_map<Residue, std::uint32_t, ResidueHash> residue_index;
@@ -591,7 +596,6 @@ Certificate Certify(const Spec& spec, const runtime::ControllerTable& table) {
   Residue rho{};
   for (std::size_t e = 0; e < count; ++e) {
     const Entry entry = entry_at(e);
-    if (!InRange(entry.cell.data(), k_lo, k_hi)) return finish("cell " + CellText(entry.cell) + " is not a cell of K", copy(entry.cell));
     in_h[e] = InRange(entry.cell.data(), h_lo, h_hi);
     if (entry.input < 0 || static_cast<std::size_t>(entry.input) >= spec.inputs.size()) {
       if (entry.input < 0 && reach && in_h[e]) continue;
@@ -602,10 +606,10 @@ Certificate Certify(const Spec& spec, const runtime::ControllerTable& table) {
     auto [known, inserted] = residue_index.try_emplace(rho, static_cast<std::uint32_t>(decided.size()));
     if (inserted) {
       Decided answer;
-      answer.begin = static_cast<std::uint32_t>(met.size() / n);
+      answer.begin = met.size() / n;
       std::size_t projected = 0, programs = 0;
       translation.Decide(rho, met, projected, programs);
-      answer.end = static_cast<std::uint32_t>(met.size() / n);
+      answer.end = met.size() / n;
       answer.candidates = projected + programs;
       result.projected_decisions += projected;
       result.linear_programs += programs;
@@ -614,7 +618,7 @@ Certificate Certify(const Spec& spec, const runtime::ControllerTable& table) {
     decision[e] = known->second;
     const Decided& answer = decided[known->second];
     result.candidates += answer.candidates;
-    for (std::uint32_t m = answer.begin; m < answer.end; ++m) {
+    for (std::uint64_t m = answer.begin; m < answer.end; ++m) {
       for (std::size_t i = 0; i < n; ++i) target[i] = q[i] + met[m * n + i];
       if (!InRange(target.data(), k_lo, k_hi))
         return finish("cell " + CellText(entry.cell) + " with input " + std::to_string(entry.input) +
@@ -634,7 +638,8 @@ Certificate Certify(const Spec& spec, const runtime::ControllerTable& table) {
 
   // Pass 2, inside the graph's construction: the same successors, in entry order.
   std::size_t next_entry = 0;
-  std::uint32_t source = 0, next_met = 0, end_met = 0;
+  std::uint32_t source = 0;
+  std::uint64_t next_met = 0, end_met = 0;
   auto next_edge = [&](std::pair<std::uint32_t, std::uint32_t>& edge) {
     while (next_met == end_met) {
       if (next_entry == count) return false;

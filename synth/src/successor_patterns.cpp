@@ -4,14 +4,15 @@
 #include <bit>
 #include <limits>
 #include <numeric>
+#include <stdexcept>
 
 namespace qsc::synth {
 namespace {
 
 // Beyond these setup would dominate, or the predecessor entries (4n + 2 words per pattern cell,
-// under 1 GB at this cap) would stop being small beside what the explicit lists need.
+// with set-up temporaries under 700 MB at this cap) would stop being small.
 constexpr std::uint64_t kMaxPatterns = 1u << 21;
-constexpr std::uint64_t kMaxPatternCells = 1u << 22;
+constexpr std::uint64_t kMaxPatternCells = 1u << 21;
 const Integer kSafe = Integer(1) << 60;  // every int64 value below, with headroom for sums
 
 std::int64_t Small(const Integer& value) { return value.get_si(); }
@@ -98,7 +99,8 @@ std::unique_ptr<SuccessorPatterns> SuccessorPatterns::Make(const Spec& spec, con
     }
 
   // A range holding K and every image of a K cell, so that the exact test's integer bound covers
-  // the representatives' whole images: |image coordinate| <= Σ|Ã_ij|(|k_j| + 1/2) + |b_i| + w_i.
+  // the representatives' whole images. In grid units (cells): |image coordinate| <=
+  // Σ|Ã_ij|(|k_j| + 1/2) + (|b_i| + w_i)/Δ_i, where b and w are state-space quantities.
   CellRange image_range = k;
   for (std::size_t i = 0; i < n; ++i) {
     Rational reach = 2;
@@ -117,7 +119,7 @@ std::unique_ptr<SuccessorPatterns> SuccessorPatterns::Make(const Spec& spec, con
       for (std::size_t l = 0; l < u.size(); ++l) bu += spec.B[i][l] * u[l];
       largest_bu = std::max(largest_bu, Rational(abs(bu)));
     }
-    const Integer bound = Ceil((reach + largest_bu + half_w) / spec.step[i]);
+    const Integer bound = Ceil(reach + (largest_bu + half_w) / spec.step[i]);
     if (bound > kSafe / Integer(1 << 8)) {
       why = "images reach beyond 2^52 cells";
       return nullptr;
@@ -160,8 +162,17 @@ std::unique_ptr<SuccessorPatterns> SuccessorPatterns::Make(const Spec& spec, con
     p->representative_.insert(p->representative_.end(), rep.begin(), rep.end());
     for (std::uint32_t u = 0; u < p->inputs_; ++u) {
       cells.clear();
-      shape.LatticeSuccessors(rep, u, cells);
+      try {
+        shape.LatticeSuccessors(rep, u, cells);
+      } catch (const std::logic_error& e) {  // a bound that does not hold: never decide beyond it
+        why = e.what();
+        return nullptr;
+      }
       const std::size_t count = cells.size() / n;
+      if (count == 0) {  // an image always meets some cell
+        why = "empty image pattern";
+        return nullptr;
+      }
       if (p->ids_.size() + count > kMaxPatternCells) {
         why = "more than " + std::to_string(kMaxPatternCells) + " pattern cells";
         return nullptr;

@@ -25,7 +25,7 @@ struct TableEntry {
 /// The bounding box of a table's cells, numbered row-major (last axis fastest).
 struct CellBox {
   std::vector<std::int64_t> lower, upper;  // upper < lower on some axis when empty
-  std::uint64_t cells = 0;
+  std::uint64_t cells = 0;                 // saturates at 2^64 - 1
   std::uint64_t extent(std::size_t axis) const { return cells ? static_cast<std::uint64_t>(upper[axis] - lower[axis] + 1) : 0; }
   std::uint64_t Id(std::span<const std::int64_t> cell) const;
   bool Contains(std::span<const std::int64_t> cell) const;
