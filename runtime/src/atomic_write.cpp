@@ -6,11 +6,12 @@
 namespace qsc::runtime {
 namespace {
 
-// Writes and flushes one file to disk; false on a write error. Exceptions of the producer pass
-// through (the file is closed first).
-bool WriteDurably(const std::filesystem::path& path, const OutputFile& file) {
+// Writes one file and starts its writeback (the fsync comes after all files, so the disk works
+// while the next file is produced); the open descriptor, or -1 on an error. Exceptions of the
+// producer pass through (the file is closed first).
+int WriteStartingWriteback(const std::filesystem::path& path, const OutputFile& file) {
   const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-  if (fd < 0) return false;
+  if (fd < 0) return -1;
   bool written = true;
   const ByteSink sink = [&](std::string_view piece) {
     while (written && !piece.empty()) {
@@ -28,8 +29,12 @@ bool WriteDurably(const std::filesystem::path& path, const OutputFile& file) {
     ::close(fd);
     throw;
   }
-  const bool synced = written && ::fsync(fd) == 0;
-  return ::close(fd) == 0 && synced;
+  if (!written) {
+    ::close(fd);
+    return -1;
+  }
+  ::sync_file_range(fd, 0, 0, SYNC_FILE_RANGE_WRITE);  // only a hint: the fsync decides
+  return fd;
 }
 
 }  // namespace
@@ -62,20 +67,41 @@ void WriteFilesAtomically(const std::filesystem::path& dir, const std::vector<Ou
       if (!backups[i].empty()) fs::rename(backups[i], dir / files[i].name, error);
     for (const fs::path& t : temporaries) fs::remove(t, error);
   };
+  std::vector<int> open_files;
+  auto close_all = [&] {
+    for (int fd : open_files) ::close(fd);
+    open_files.clear();
+  };
   for (const OutputFile& file : files) {
     temporaries.push_back(dir / ("." + file.name + ".tmp" + suffix));
-    bool written = false;
+    int fd = -1;
     try {
-      written = WriteDurably(temporaries.back(), file);
+      fd = WriteStartingWriteback(temporaries.back(), file);
     } catch (...) {
+      close_all();
       roll_back();
       throw;
     }
-    if (!written) {
+    if (fd < 0) {
+      close_all();
       roll_back();
       throw OutputError("cannot write " + (dir / file.name).string());
     }
+    open_files.push_back(fd);
   }
+  for (std::size_t i = 0; i < open_files.size(); ++i) {
+    const bool synced = ::fsync(open_files[i]) == 0;
+    const bool closed = ::close(open_files[i]) == 0;
+    open_files[i] = -1;
+    if (!synced || !closed) {
+      for (int fd : open_files)
+        if (fd >= 0) ::close(fd);
+      open_files.clear();
+      roll_back();
+      throw OutputError("cannot write " + (dir / files[i].name).string());
+    }
+  }
+  open_files.clear();
   // Existing outputs step aside first, so a failure part-way can put every one of them back.
   for (std::size_t i = 0; i < files.size(); ++i) {
     const fs::path target = dir / files[i].name;

@@ -1,6 +1,7 @@
 #include "qsc/synth/c_header.hpp"
 
 #include <algorithm>
+#include <charconv>
 #include <sstream>
 
 namespace qsc::synth {
@@ -67,7 +68,16 @@ std::string ControllerHeader(const runtime::ControllerTable& table, const std::s
     h << "static const " << (table.inputs.size() <= 32767 ? "short" : "int") << " qsc_table[" << box << "] = {";
     std::vector<int> values(box, -1);
     for (std::size_t e = 0; e < table.size(); ++e) values[bounds.Id(table.cell(e))] = table.input(e) < 0 ? -2 : table.input(e);
-    for (std::uint64_t id = 0; id < box; ++id) h << (id % 32 == 0 ? "\n  " : "") << values[id] << (id + 1 < box ? "," : "");
+    // Millions of values: formatted with to_chars into one buffer, not through the stream.
+    std::string text;
+    text.reserve(box * 4);
+    char digits[16];
+    for (std::uint64_t id = 0; id < box; ++id) {
+      if (id % 32 == 0) text += "\n  ";
+      text.append(digits, static_cast<std::size_t>(std::to_chars(digits, digits + sizeof digits, values[id]).ptr - digits));
+      if (id + 1 < box) text += ',';
+    }
+    h << text;
     h << "\n};\n\nstatic inline int qsc_lookup(const double x[]) {\n"
       << "  const long long id = qsc_box_index(x);\n  return id < 0 ? -1 : qsc_table[id];\n}\n";
   } else {
