@@ -341,6 +341,7 @@ int main(int argc, char** argv) {
     options.abstraction.threads = threads;
     options.abstraction.storage = storage_name == "explicit" ? synth::Storage::kExplicit : synth::Storage::kAuto;
     options.certify = !no_certify;
+    options.keep_engine_arrays = false;  // the commands only need the table and the summaries
     if (synth_cmd->parsed()) return RunSynth(spec_path, out_dir, std::move(options));
     if (bench->parsed()) return RunBench(bench_specs, out_dir, options);
     if (analyze->parsed()) return RunAnalyze(spec_path);

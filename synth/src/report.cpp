@@ -15,25 +15,6 @@ namespace {
 
 using nlohmann::ordered_json;
 
-struct BasinSummary {
-  std::uint64_t cells = 0, unbounded = 0;
-  std::uint32_t max_steps = 0;
-};
-
-BasinSummary Summarize(const CellSet& basin, const ControllerChoice& choice) {
-  BasinSummary s;
-  for (std::size_t c = 0; c < basin.size(); ++c) {
-    if (!basin[c]) continue;
-    ++s.cells;
-    if (choice.steps[c] == kUnreached) {
-      ++s.unbounded;
-    } else {
-      s.max_steps = std::max(s.max_steps, choice.steps[c]);
-    }
-  }
-  return s;
-}
-
 ordered_json Exact(const Rational& x) { return ordered_json{{"value", ToDouble(x)}, {"exact", ToString(x)}}; }
 
 ordered_json ExactVector(const RationalVector& v) {
@@ -88,9 +69,8 @@ std::string TheoryJson(const Theory& t) {
 
 std::string ReportJson(const Spec& spec, const SynthesisResult& result) {
   const Abstraction& a = result.abstraction;
-  std::uint64_t invariant = 0;
-  for (std::uint8_t f : result.fixpoint.invariant) invariant += f;
-  const BasinSummary maximal = Summarize(result.fixpoint.basin, result.choice);
+  const std::uint64_t invariant = result.invariant_cells;
+  const BasinSummary& maximal = result.maximal_summary;
   ordered_json report;
   report["qsc_report"] = 1;
   report["spec"] = spec.name;
@@ -129,7 +109,7 @@ std::string ReportJson(const Spec& spec, const SynthesisResult& result) {
                              {"cells", result.table.size()},
                              {"covers_J", result.table_covers_j}};
   if (result.rounding) {
-    const BasinSummary r = Summarize(result.rounding->fixpoint.basin, result.rounding->choice);
+    const BasinSummary& r = result.rounding_summary;
     controller["max_steps"] = r.max_steps;
     controller["unbounded_steps_cells"] = r.unbounded;
     controller["basin_fraction_of_maximal"] = maximal.cells ? static_cast<double>(r.cells) / maximal.cells : 0.0;

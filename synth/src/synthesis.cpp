@@ -1,6 +1,8 @@
 #include "qsc/synth/synthesis.hpp"
 
+#include <algorithm>
 #include <chrono>
+#include <type_traits>
 
 namespace qsc::synth {
 namespace {
@@ -10,6 +12,20 @@ double SecondsSince(std::chrono::steady_clock::time_point start) {
 }
 
 }  // namespace
+
+BasinSummary Summarize(const CellSet& basin, const ControllerChoice& choice) {
+  BasinSummary s;
+  for (std::size_t c = 0; c < basin.size(); ++c) {
+    if (!basin[c]) continue;
+    ++s.cells;
+    if (choice.steps[c] == kUnreached) {
+      ++s.unbounded;
+    } else {
+      s.max_steps = std::max(s.max_steps, choice.steps[c]);
+    }
+  }
+  return s;
+}
 
 runtime::LinearSystem ToRuntimeSystem(const Spec& spec) {
   auto vector = [](const RationalVector& v) {
@@ -92,6 +108,22 @@ SynthesisResult Synthesize(const Spec& spec, const SynthesisOptions& options) {
     ++cell[i - 1];
   }
   result.realizable = sets.j_cells_outside_basin == 0;
+  result.invariant_cells = static_cast<std::uint64_t>(std::count(result.fixpoint.invariant.begin(), result.fixpoint.invariant.end(), 1));
+  result.maximal_summary = Summarize(result.fixpoint.basin, result.choice);
+  if (result.rounding) result.rounding_summary = Summarize(result.rounding->fixpoint.basin, result.rounding->choice);
+  if (!options.keep_engine_arrays) {
+    auto release = [](auto& v) { std::decay_t<decltype(v)>().swap(v); };
+    release(result.fixpoint.rank);
+    release(result.fixpoint.layer);
+    release(result.choice.input);
+    release(result.choice.steps);
+    if (result.rounding) {
+      release(result.rounding->fixpoint.rank);
+      release(result.rounding->fixpoint.layer);
+      release(result.rounding->choice.input);
+      release(result.rounding->choice.steps);
+    }
+  }
 
   if (options.certify) {
     start = std::chrono::steady_clock::now();

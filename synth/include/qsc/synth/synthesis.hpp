@@ -24,6 +24,9 @@ struct SynthesisOptions {
   AbstractionOptions abstraction;
   Method method = Method::kMaximal;
   bool certify = true;
+  /// false: once the table is built (it holds the chosen inputs and steps), release the per-cell
+  /// ranks, layers and choices before the certificate runs, to lower the peak memory.
+  bool keep_engine_arrays = true;
   /// Phase names ("abstraction", ...) as they start, for a progress line.
   std::function<void(const std::string&)> phase;
 };
@@ -33,6 +36,14 @@ struct SetCounts {
   std::uint64_t j_cells_outside_k = 0;  // J cells that are not K cells (never in the basin)
   std::uint64_t j_cells_outside_basin = 0;
 };
+
+/// A basin in numbers: its cells, those without a step bound, the largest bound.
+struct BasinSummary {
+  std::uint64_t cells = 0, unbounded = 0;
+  std::uint32_t max_steps = 0;
+};
+
+BasinSummary Summarize(const CellSet& basin, const ControllerChoice& choice);
 
 struct SynthesisResult {
   Abstraction abstraction;
@@ -47,6 +58,9 @@ struct SynthesisResult {
   Certificate certificate;
   bool certificate_checked = false;
   SetCounts sets;
+  std::uint64_t invariant_cells = 0;
+  BasinSummary maximal_summary;   // of fixpoint.basin under choice
+  BasinSummary rounding_summary;  // with Method::kRounding
   bool realizable = false;  // every J cell is in the basin
   double abstraction_seconds = 0, fixpoint_seconds = 0, controller_seconds = 0, certify_seconds = 0;
 };
