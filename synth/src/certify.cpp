@@ -636,6 +636,26 @@ Certificate Certify(const Spec& spec, const runtime::ControllerTable& table) {
   if (graph_edges >= std::numeric_limits<std::uint32_t>::max())
     return finish("not certified: the closed loop has more than 2^32 - 1 transitions", std::nullopt);
 
+  // Coverage of J (outer cells: every initial state in J), counted now while the lookup exists.
+  std::vector<std::int64_t> lo(n), hi(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    lo[i] = Floor((spec.J.lower[i] - spec.offset[i]) / spec.step[i] - Rational(1, 2)).get_si() + 1;
+    hi[i] = Floor((spec.J.upper[i] - spec.offset[i]) / spec.step[i] + Rational(1, 2)).get_si();
+  }
+  std::uint64_t j_cells = 0, j_uncovered = 0;
+  std::optional<std::vector<std::int64_t>> first_uncovered;
+  for (std::vector<std::int64_t> j = lo;;) {
+    ++j_cells;
+    if (find(j.data()) == kNone) {
+      ++j_uncovered;
+      if (!first_uncovered) first_uncovered = j;
+    }
+    std::size_t i = n;
+    while (i > 0 && j[i - 1] == hi[i - 1]) j[i - 1] = lo[i - 1], --i;
+    if (i == 0) break;
+    ++j[i - 1];
+  }
+
   // Pass 2, inside the graph's construction: the same successors, in entry order.
   std::size_t next_entry = 0;
   std::uint32_t source = 0;
@@ -661,6 +681,7 @@ Certificate Certify(const Spec& spec, const runtime::ControllerTable& table) {
                     GeneratedEdges<decltype(next_edge)>(), static_cast<std::uint32_t>(count),
                     static_cast<std::uint32_t>(graph_edges));
   decision = {};
+  slot = {};
   std::vector<std::uint32_t> component(count);
   const std::uint32_t components =
       count ? boost::strong_components(
@@ -668,10 +689,8 @@ Certificate Certify(const Spec& spec, const runtime::ControllerTable& table) {
             : 0;
   // Tarjan's algorithm completes a component after every component it reaches, so the numbering is
   // a reverse topological order of the condensation; checked here rather than assumed.
-  std::vector<std::uint32_t> size(components, 0);
   std::vector<std::uint8_t> self_loop(count, 0);
   for (std::uint32_t e = 0; e < count; ++e) {
-    ++size[component[e]];
     for (auto [t, end] = boost::adjacent_vertices(e, graph); t != end; ++t) {
       if (component[*t] > component[e])
         return finish("internal: strong components not in reverse topological order", std::nullopt);
@@ -679,10 +698,19 @@ Certificate Certify(const Spec& spec, const runtime::ControllerTable& table) {
     }
   }
 
+  // The entries grouped by component, in component order.
+  std::vector<std::uint32_t> order(count), first(components + 1, 0);
+  for (std::uint32_t e = 0; e < count; ++e) ++first[component[e] + 1];
+  for (std::uint32_t c = 0; c < components; ++c) first[c + 1] += first[c];
+  {
+    std::vector<std::uint32_t> fill(first.begin(), first.end() - 1);
+    for (std::uint32_t e = 0; e < count; ++e) order[fill[component[e]]++] = e;
+  }
+
   // Cycles: for practical stability / invariance each must lie in H; for reach there may be none
   // before H is reached.
   for (std::uint32_t e = 0; e < count; ++e) {
-    if (size[component[e]] == 1 && !self_loop[e]) continue;
+    if (first[component[e] + 1] - first[component[e]] == 1 && !self_loop[e]) continue;
     if (reach || !in_h[e])
       return finish("cell " + CellText(table.cell(e)) + " lies on a closed-loop cycle " +
                         (reach ? "that never visits H" : "that leaves H"),
@@ -692,13 +720,6 @@ Certificate Certify(const Spec& spec, const runtime::ControllerTable& table) {
   // Worst-case steps: the longest closed-loop path into the region F the loop never leaves again
   // (H itself for reach; else the largest successor-closed set of H cells). Cells that can reach a
   // cycle outside F have no bound. Components in increasing number come successors first.
-  std::vector<std::uint32_t> order(count), first(components + 1, 0);
-  for (std::uint32_t e = 0; e < count; ++e) ++first[component[e] + 1];
-  for (std::uint32_t c = 0; c < components; ++c) first[c + 1] += first[c];
-  {
-    std::vector<std::uint32_t> fill(first.begin(), first.end() - 1);
-    for (std::uint32_t e = 0; e < count; ++e) order[fill[component[e]]++] = e;
-  }
   constexpr std::uint32_t kUnbounded = std::numeric_limits<std::uint32_t>::max();
   std::vector<std::uint8_t> in_f(count, 0);
   std::vector<std::uint32_t> steps(count, kUnbounded);
@@ -742,29 +763,13 @@ Certificate Certify(const Spec& spec, const runtime::ControllerTable& table) {
                     copy(entry.cell));
   }
 
-  // Coverage of J (outer cells: every initial state in J).
-  std::vector<std::int64_t> lo(n), hi(n);
-  for (std::size_t i = 0; i < n; ++i) {
-    lo[i] = Floor((spec.J.lower[i] - spec.offset[i]) / spec.step[i] - Rational(1, 2)).get_si() + 1;
-    hi[i] = Floor((spec.J.upper[i] - spec.offset[i]) / spec.step[i] + Rational(1, 2)).get_si();
-  }
   result.ok = true;
-  result.j_covered = true;
-  std::vector<std::int64_t> j = lo;
-  for (;;) {
-    ++result.j_cells;
-    if (find(j.data()) == kNone) {
-      ++result.j_cells_uncovered;
-      if (result.j_covered) {
-        result.j_covered = false;
-        result.failure = "J cell " + CellText(j) + " has no entry";
-        result.failing_cell = j;
-      }
-    }
-    std::size_t i = n;
-    while (i > 0 && j[i - 1] == hi[i - 1]) j[i - 1] = lo[i - 1], --i;
-    if (i == 0) break;
-    ++j[i - 1];
+  result.j_cells = j_cells;
+  result.j_cells_uncovered = j_uncovered;
+  result.j_covered = !first_uncovered;
+  if (first_uncovered) {
+    result.failure = "J cell " + CellText(*first_uncovered) + " has no entry";
+    result.failing_cell = *first_uncovered;
   }
   result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return result;
