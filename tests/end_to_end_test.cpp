@@ -115,6 +115,21 @@ TEST(EndToEnd, RefusesAnExplicitAbstractionThatCannotFit) {
   fs::remove_all(dir);
 }
 
+// The benchmark command: one row per spec with the abstraction's figures, outputs written per
+// spec, a broken spec reported in its row and in the exit code (65).
+TEST(EndToEnd, BenchPrintsARowPerSpecAndReportsBrokenOnes) {
+  const fs::path out = fs::temp_directory_path() / ("qsc_bench_" + std::to_string(::getpid()));
+  const CommandResult run = Execute("bench " + (kSpecs / "canon_unstable.json").string() + " " +
+                                    (kSpecs / "broken" / "nan_text.json").string() + " -o " + out.string());
+  EXPECT_EQ(run.status, 65) << run.output;
+  EXPECT_NE(run.output.find("| problem | cells | inputs | transitions |"), std::string::npos) << run.output;
+  EXPECT_NE(run.output.find("| canon_unstable | 289 | 25 | 7685 | 5688 | patterns |"), std::string::npos) << run.output;
+  EXPECT_NE(run.output.find("nan_text.json | invalid spec: $.system.A"), std::string::npos) << run.output;
+  EXPECT_TRUE(fs::exists(out / "canon_unstable" / "controller.json"));
+  EXPECT_TRUE(fs::exists(out / "canon_unstable" / "report.json"));
+  fs::remove_all(out);
+}
+
 TEST(EndToEnd, CanonicalExampleFigures) {
   const fs::path out = TempDir("canon");
   ASSERT_EQ(Execute("synth " + (kSpecs / "canon_unstable.json").string() + " -o " + out.string()).status, 0);

@@ -171,6 +171,15 @@ int RunBench(const std::vector<std::string>& spec_paths, const std::string& out_
         std::ostringstream tail;
         tail << a.threads() << " | " << r.table.size() << " | " << synth::Status(r);
         row << "\t" << tail.str();
+      } catch (const synth::SpecError& e) {
+        row << path << " | invalid spec: " << e.what();
+        code = kInvalidInput;
+      } catch (const synth::UnreadableInput& e) {
+        row << path << " | " << e.what();
+        code = kUnreadable;
+      } catch (const qsc::runtime::OutputError& e) {
+        row << path << " | " << e.what();
+        code = kCannotWrite;
       } catch (const std::exception& e) {
         row << path << " | failed: " << e.what();
       }
