@@ -6,6 +6,7 @@
 
 #include "qsc/runtime/atomic_write.hpp"
 #include "qsc/runtime/closed_loop.hpp"
+#include "qsc/runtime/command_line.hpp"
 #include "qsc/runtime/exit_codes.hpp"
 #include "qsc/runtime/friction/testbed.hpp"
 #include "qsc/runtime/simulation_report.hpp"
@@ -124,17 +125,10 @@ int main(int argc, char** argv) {
   friction->add_option("--experiment", experiment, "1..4, 0 = all")->check(CLI::Range(0, 4));
   friction->add_option("-o,--output", out_dir, "Output directory (results.json, CSV, report.html)");
   friction->add_flag("--bench", bench, "Time one controller update and one simulated second");
-  try {
-    app.parse(argc, argv);
-    if (friction->parsed() && !bench && out_dir.empty()) throw CLI::RequiredError("--output");
-  } catch (const CLI::CallForHelp& e) {
-    return app.exit(e);
-  } catch (const CLI::CallForAllHelp& e) {
-    return app.exit(e);
-  } catch (const CLI::ParseError& e) {
-    app.exit(e);
-    return kUsage;
-  }
+  if (const auto code = runtime::ParseCommandLine(app, argc, argv, [&] {
+        if (friction->parsed() && !bench && out_dir.empty()) throw CLI::RequiredError("--output");
+      }))
+    return *code;
   try {
     if (simulate->parsed()) return RunSimulate(spec_path, controller_path, options, out_dir);
     if (friction->parsed()) return RunFriction(friction_config, experiment, out_dir, bench);

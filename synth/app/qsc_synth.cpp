@@ -14,6 +14,7 @@
 #include <iostream>
 #include <sstream>
 
+#include "qsc/runtime/command_line.hpp"
 #include "qsc/runtime/exit_codes.hpp"
 #include "qsc/runtime/table_binary.hpp"
 #include "qsc/synth/c_header.hpp"
@@ -332,16 +333,7 @@ int main(int argc, char** argv) {
   certify->add_option("SPEC", spec_path, "Spec file (qsc: 1)")->required();
   certify->add_option("CONTROLLER", controller_path, "controller.json")->required();
 
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::CallForHelp& e) {
-    return app.exit(e);
-  } catch (const CLI::CallForAllHelp& e) {
-    return app.exit(e);
-  } catch (const CLI::ParseError& e) {
-    app.exit(e);
-    return kUsage;
-  }
+  if (const auto code = qsc::runtime::ParseCommandLine(app, argc, argv)) return *code;
 
   try {
     if (check->parsed()) return RunCheck(spec_path);

@@ -312,7 +312,6 @@ class ProjectedCondition {
     if (never_) {
       Row r;
       r.a.assign(rows.front().a.size(), Rational(0));
-      r.a[rows.front().a.size() - 1] = 0;
       r.b = 0;
       r.strict = true;
       out.push_back(r);  // 0 < 0
@@ -549,14 +548,9 @@ Certificate Certify(const Spec& spec, const runtime::ControllerTable& table) {
     slot.assign(box.cells, kNone);
     for (std::size_t e = 0; e < count; ++e) slot[box.Id(table.cell(e))] = static_cast<std::uint32_t>(e);
   }
-  std::vector<std::int64_t> probe(n);
   auto find = [&](const std::int64_t* cell) -> std::uint32_t {
-    probe.assign(cell, cell + n);
-    if (!slot.empty()) {
-      for (std::size_t i = 0; i < n; ++i)
-        if (cell[i] < box.lower[i] || cell[i] > box.upper[i]) return kNone;
-      return slot[box.Id(probe)];
-    }
+    const std::span<const std::int64_t> probe(cell, n);
+    if (!slot.empty()) return box.Contains(probe) ? slot[box.Id(probe)] : kNone;
     const std::size_t entry = table.Find(probe);
     return entry == runtime::ControllerTable::kNotFound ? kNone : static_cast<std::uint32_t>(entry);
   };

@@ -7,6 +7,7 @@
 /// k = representative + d∘m and M = Ã·diag(d) is an integer matrix. Pre(j) inverts this: the
 /// pattern cells s with j − s ∈ M·Zⁿ (same residue adj(M)·s mod det M as j) give m = M⁻¹(j − s).
 
+#include <algorithm>
 #include <array>
 #include <cstdint>
 #include <memory>
@@ -77,8 +78,9 @@ class SuccessorPatterns {
     const std::uint64_t q = static_cast<std::uint64_t>(x >> det_twos_) * det_odd_inverse_;
     return sign_ < 0 ? 0 - q : q;
   }
-  void Decode(std::uint32_t cell, std::array<std::int64_t, kMaxDimension>& index) const {
-    for (std::size_t i = 0; i < n_; ++i) {
+  template <std::size_t N>
+  void Decode(std::uint32_t cell, std::array<std::int64_t, N>& index) const {
+    for (std::size_t i = 0; i < std::min(n_, N); ++i) {
       index[i] = k_lower_[i] + static_cast<std::int64_t>(cell / stride_[i]);
       cell %= stride_[i];
     }
@@ -125,10 +127,7 @@ void SuccessorPatterns::ForEachPredecessor(std::uint32_t target, F&& f) const {
 template <std::size_t N, class F>
 void SuccessorPatterns::Predecessors(std::uint32_t target, F& f) const {
   std::array<std::int64_t, N> j, aj;
-  for (std::size_t i = 0; i < N; ++i) {
-    j[i] = k_lower_[i] + static_cast<std::int64_t>(target / stride_[i]);
-    target %= stride_[i];
-  }
+  Decode(target, j);
   std::uint64_t key = 0;
   const auto index = static_cast<std::int64_t>(lattice_index_);
   for (std::size_t i = 0; i < N; ++i) {
