@@ -25,63 +25,54 @@ std::vector<std::uint32_t> Ranks(const Abstraction& abstraction, const CellSet& 
   const std::uint32_t cells = abstraction.cell_count();
   const std::uint32_t inputs = abstraction.input_count();
   std::vector<std::uint32_t> rank(cells, kUnreached);
-  // missing[pair]: successors not ranked yet; a pair fires when its last successor is ranked.
+  // missing[input · cells + cell]: successors of the pair not ranked yet; the pair fires when its
+  // last successor is ranked. Input-major, so that threads owning different inputs never share
+  // a cache line of counters.
   std::vector<Counter> missing(abstraction.pair_count(), 0);
   ParallelBlocks(cells, abstraction.threads(), [&](unsigned, std::uint32_t begin, std::uint32_t end) {
     for (std::uint32_t c = begin; c < end; ++c) {
       if (target[c]) continue;
       const Abstraction::CellView view = abstraction.cell(c);
       for (std::uint32_t u = 0; u < inputs; ++u)
-        missing[std::uint64_t{c} * inputs + u] = static_cast<Counter>(view.successor_count(u));
+        missing[std::uint64_t{u} * cells + c] = static_cast<Counter>(view.successor_count(u));
     }
   });
-  // Ranked cells also as bits: the first test of every predecessor stays in cache.
   std::vector<std::uint64_t> ranked((std::uint64_t{cells} + 63) / 64, 0);
-  auto is_ranked = [&](std::uint32_t c) { return (ranked[c >> 6] >> (c & 63)) & 1; };
-  std::vector<std::uint32_t> frontier, next;
+  std::vector<std::uint32_t> frontier;
   for (std::uint32_t c = 0; c < cells; ++c)
     if (target[c]) {
       rank[c] = 0;
       ranked[c >> 6] |= std::uint64_t{1} << (c & 63);
       frontier.push_back(c);
     }
-  // Level by level; a large level is split over the threads, which share the counters through
-  // relaxed atomics (the join ends each level). Ranks do not depend on the order of processing.
-  const unsigned threads = abstraction.threads();
+  // Level by level. A large level is split over the threads by input: each owns the counters of
+  // its inputs, so only the ranked bits are shared (set by an atomic or; the thread that sets a
+  // bit owns the cell's rank; the join ends each level). Ranks do not depend on the order.
+  // Counters of ranked cells are decremented too (they are never read again, and cannot wrap to
+  // zero: a pair is decremented at most once per successor): a test before every decrement
+  // mispredicts and costs more than the write.
+  const unsigned threads = std::max(1u, std::min(abstraction.threads(), inputs));
   std::vector<std::vector<std::uint32_t>> next_of(threads);
   for (std::uint32_t level = 0; !frontier.empty(); ++level) {
-    if (threads == 1 || frontier.size() < kParallelLevelCells) {
+    const unsigned workers = frontier.size() < kParallelLevelCells ? 1 : threads;
+    ParallelBlocks(workers, workers, [&](unsigned t, std::uint32_t, std::uint32_t) {
+      const std::uint32_t first_input = inputs * t / workers, end_input = inputs * (t + 1) / workers;
+      std::vector<std::uint32_t>& mine = next_of[t];
       for (std::uint32_t reached : frontier)
-        abstraction.ForEachPredecessor(reached, [&](std::uint32_t c, std::uint32_t u) {
-          if (is_ranked(c) || --missing[std::uint64_t{c} * inputs + u] != 0) return;
+        abstraction.ForEachPredecessor(reached, first_input, end_input, [&](std::uint32_t c, std::uint32_t u) {
+          if (--missing[std::uint64_t{u} * cells + c] != 0) return;
+          std::atomic_ref<std::uint64_t> word(ranked[c >> 6]);
+          const std::uint64_t bit = std::uint64_t{1} << (c & 63);
+          if ((word.load(std::memory_order_relaxed) & bit) || (word.fetch_or(bit, std::memory_order_relaxed) & bit)) return;
           rank[c] = level + 1;
-          ranked[c >> 6] |= std::uint64_t{1} << (c & 63);
-          next.push_back(c);
+          mine.push_back(c);
         });
-    } else {
-      ParallelBlocks(static_cast<std::uint32_t>(frontier.size()), threads,
-                     [&](unsigned t, std::uint32_t begin, std::uint32_t end) {
-                       std::vector<std::uint32_t>& mine = next_of[t];
-                       for (std::uint32_t i = begin; i < end; ++i)
-                         abstraction.ForEachPredecessor(frontier[i], [&](std::uint32_t c, std::uint32_t u) {
-                           std::atomic_ref<std::uint64_t> word(ranked[c >> 6]);
-                           const std::uint64_t bit = std::uint64_t{1} << (c & 63);
-                           if (word.load(std::memory_order_relaxed) & bit) return;
-                           std::atomic_ref<Counter> count(missing[std::uint64_t{c} * inputs + u]);
-                           if (count.fetch_sub(1, std::memory_order_relaxed) != 1) return;
-                           // The thread that sets the bit owns the cell's rank.
-                           if (word.fetch_or(bit, std::memory_order_relaxed) & bit) return;
-                           rank[c] = level + 1;
-                           mine.push_back(c);
-                         });
-                     });
-      for (std::vector<std::uint32_t>& mine : next_of) {
-        next.insert(next.end(), mine.begin(), mine.end());
-        mine.clear();
-      }
+    });
+    frontier.clear();
+    for (std::vector<std::uint32_t>& mine : next_of) {
+      frontier.insert(frontier.end(), mine.begin(), mine.end());
+      mine.clear();
     }
-    frontier.swap(next);
-    next.clear();
   }
   return rank;
 }

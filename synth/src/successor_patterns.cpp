@@ -17,13 +17,6 @@ const Integer kSafe = Integer(1) << 60;  // every int64 value below, with headro
 
 std::int64_t Small(const Integer& value) { return value.get_si(); }
 
-// Inverse of an odd number modulo 2^64 (Newton: each step doubles the correct low bits).
-std::uint64_t OddInverse(std::uint64_t odd) {
-  std::uint64_t inverse = odd;
-  for (int i = 0; i < 6; ++i) inverse *= 2 - odd * inverse;
-  return inverse;
-}
-
 }  // namespace
 
 std::unique_ptr<SuccessorPatterns> SuccessorPatterns::Make(const Spec& spec, const Grid& k_grid, std::string& why) {
@@ -78,8 +71,6 @@ std::unique_ptr<SuccessorPatterns> SuccessorPatterns::Make(const Spec& spec, con
   }
   p->lattice_index_ = index.get_ui();
   p->sign_ = det < 0 ? -1 : 1;
-  p->det_twos_ = static_cast<unsigned>(std::countr_zero(p->lattice_index_));
-  p->det_odd_inverse_ = OddInverse(p->lattice_index_ >> p->det_twos_);
   Integer largest_matrix_entry = 0;
   for (std::size_t i = 0; i < n; ++i)
     for (std::size_t j = 0; j < n; ++j) {
@@ -226,33 +217,57 @@ std::unique_ptr<SuccessorPatterns> SuccessorPatterns::Make(const Spec& spec, con
   order.clear();
   for (std::uint32_t e = 0; e < entries; ++e)
     if (fits_k(pattern_of[e])) order.push_back(e);
-  std::stable_sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) { return key[a] < key[b]; });
+  std::stable_sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) {
+    return key[a] != key[b] ? key[a] < key[b] : pattern_of[a] % p->inputs_ < pattern_of[b] % p->inputs_;
+  });
   const auto kept = static_cast<std::uint32_t>(order.size());
   p->entry_data_.reserve(std::size_t{kept} * 4 * n);
-  p->entry_base_.reserve(kept);
+  p->entry_offset_.reserve(kept);
   p->entry_input_.reserve(kept);
   for (std::size_t i = 0; i < n; ++i) p->period_stride_[i] = p->period_[i] * static_cast<std::int64_t>(p->stride_[i]);
+  // adj(M)·s = |det M|·p + r with r the group's residue. For a target j of the group with
+  // adj(M)·j = |det M|·q + r, the multiple is m = sign(det M)·(q − p): range tests on q and an id
+  // offset, no division per entry.
+  auto floor_quotient = [&](std::int64_t x) {
+    const std::int64_t residue = ((x % lattice_index) + lattice_index) % lattice_index;
+    return (x - residue) / lattice_index;
+  };
+  std::vector<std::int64_t> interior;  // of the current group: 4 per axis
   for (std::uint32_t at = 0; at < kept; ++at) {
     const std::uint32_t e = order[at];
     if (at == 0 || key[e] != key[order[at - 1]]) {
       p->residue_group_.emplace(key[e], static_cast<std::uint32_t>(p->group_begin_.size()));
       p->group_begin_.push_back(at);
+      for (std::size_t i = 0; i < n; ++i)
+        p->group_interior_.insert(p->group_interior_.end(), {std::numeric_limits<std::int64_t>::min(),
+                                                             std::numeric_limits<std::int64_t>::max(),
+                                                             std::numeric_limits<std::int64_t>::min(),
+                                                             std::numeric_limits<std::int64_t>::max()});
     }
+    std::int64_t* box_of_group = &p->group_interior_[p->group_interior_.size() - 4 * n];
     const std::uint32_t pattern = pattern_of[e];
     const std::int64_t* rep_cell = &p->representative_[(pattern / p->inputs_) * n];
     const std::int64_t* box = &p->box_[std::size_t{pattern} * 2 * n];
-    std::int64_t base = 0;
+    std::uint64_t offset = 0;
     for (std::size_t i = 0; i < n; ++i) {
       const std::int64_t s = all_cells[e * n + i];
       // Target j = s + shift; the pair stays in K iff box + shift lies in K, i.e. j lies in
       // [K.lower − box.lower + s, K.upper − box.upper + s] (a range of non-negative width).
-      p->entry_data_.push_back(adjugate_cell[e * n + i]);
-      p->entry_data_.push_back(k.lower[i] - box[i] + s);
-      p->entry_data_.push_back((k.upper[i] - k.lower[i]) - (box[n + i] - box[i]));
-      p->entry_data_.push_back((k.upper[i] - rep_cell[i]) / p->period_[i]);
-      base += (rep_cell[i] - k.lower[i]) * static_cast<std::int64_t>(p->stride_[i]);
+      const std::int64_t lowest_target = k.lower[i] - box[i] + s;
+      const std::int64_t target_range = (k.upper[i] - k.lower[i]) - (box[n + i] - box[i]);
+      // The source representative + d∘m stays in K iff 0 <= m <= largest_multiple.
+      const std::int64_t largest_multiple = (k.upper[i] - rep_cell[i]) / p->period_[i];
+      const std::int64_t quotient = floor_quotient(adjugate_cell[e * n + i]);
+      const std::int64_t lowest_q = p->sign_ > 0 ? quotient : quotient - largest_multiple;
+      p->entry_data_.insert(p->entry_data_.end(), {lowest_target, target_range, lowest_q, largest_multiple});
+      box_of_group[4 * i] = std::max(box_of_group[4 * i], lowest_target);
+      box_of_group[4 * i + 1] = std::min(box_of_group[4 * i + 1], lowest_target + target_range);
+      box_of_group[4 * i + 2] = std::max(box_of_group[4 * i + 2], lowest_q);
+      box_of_group[4 * i + 3] = std::min(box_of_group[4 * i + 3], lowest_q + largest_multiple);
+      offset += static_cast<std::uint64_t>(rep_cell[i] - k.lower[i]) * p->stride_[i] -
+                static_cast<std::uint64_t>(p->sign_ * quotient) * static_cast<std::uint64_t>(p->period_stride_[i]);
     }
-    p->entry_base_.push_back(base);
+    p->entry_offset_.push_back(offset);
     p->entry_input_.push_back(pattern % p->inputs_);
   }
   p->group_begin_.push_back(kept);

@@ -99,9 +99,16 @@ class Abstraction {
   /// f(cell, input) for every pair that is not out and has `target` among its successors.
   template <class F>
   void ForEachPredecessor(std::uint32_t target, F&& f) const {
-    if (patterns_) return patterns_->ForEachPredecessor(target, f);
-    for (std::uint64_t i = predecessor_offsets_[target]; i < predecessor_offsets_[target + 1]; ++i)
-      f(predecessors_[i] / input_count_, predecessors_[i] % input_count_);
+    ForEachPredecessor(target, 0, input_count_, f);
+  }
+  /// The same, for the inputs in [first_input, end_input) only.
+  template <class F>
+  void ForEachPredecessor(std::uint32_t target, std::uint32_t first_input, std::uint32_t end_input, F&& f) const {
+    if (patterns_) return patterns_->ForEachPredecessor(target, first_input, end_input, f);
+    for (std::uint64_t i = predecessor_offsets_[target]; i < predecessor_offsets_[target + 1]; ++i) {
+      const std::uint32_t input = predecessors_[i] % input_count_;
+      if (input >= first_input && input < end_input) f(predecessors_[i] / input_count_, input);
+    }
   }
 
   const Grid& grid() const { return grid_; }

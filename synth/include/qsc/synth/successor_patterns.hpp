@@ -55,9 +55,10 @@ class SuccessorPatterns {
     for (std::uint32_t i = begin_[pattern]; i < begin_[pattern + 1]; ++i)
       f(static_cast<std::uint32_t>(ids_[i] + context.id_shift));
   }
-  /// f(cell, input) for every pair that is not out and has `target` among its successors.
+  /// f(cell, input) for every pair with an input in [first_input, end_input) that is not out and
+  /// has `target` among its successors.
   template <class F>
-  void ForEachPredecessor(std::uint32_t target, F&& f) const;
+  void ForEachPredecessor(std::uint32_t target, std::uint32_t first_input, std::uint32_t end_input, F&& f) const;
 
   std::uint32_t max_successors() const { return max_successors_; }
   std::size_t pattern_count() const { return begin_.size() - 1; }
@@ -70,14 +71,7 @@ class SuccessorPatterns {
  private:
   SuccessorPatterns() = default;
   template <std::size_t N, class F>
-  void Predecessors(std::uint32_t target, F& f) const;
-  // x / det M when x is a multiple of it (exact division: shift, then the odd part's inverse
-  // modulo 2^64); otherwise some value that the callers' range tests reject. Unsigned throughout,
-  // so that no operand overflows.
-  std::uint64_t DivideByDeterminant(std::int64_t x) const {
-    const std::uint64_t q = static_cast<std::uint64_t>(x >> det_twos_) * det_odd_inverse_;
-    return sign_ < 0 ? 0 - q : q;
-  }
+  void Predecessors(std::uint32_t target, std::uint32_t first_input, std::uint32_t end_input, F& f) const;
   template <std::size_t N>
   void Decode(std::uint32_t cell, std::array<std::int64_t, N>& index) const {
     for (std::size_t i = 0; i < std::min(n_, N); ++i) {
@@ -96,64 +90,87 @@ class SuccessorPatterns {
   std::array<std::int64_t, kMaxDimension * kMaxDimension> translation_{};  // M, row-major
   std::array<std::int64_t, kMaxDimension * kMaxDimension> adjugate_{};     // adj(M)
   std::int64_t sign_ = 1;  // of det M
-  unsigned det_twos_ = 0;
-  std::uint64_t det_odd_inverse_ = 1, lattice_index_ = 1;  // |det M| = 2^twos · odd
+  std::uint64_t lattice_index_ = 1;  // |det M|
   std::vector<std::int64_t> representative_;  // n per class
   std::vector<std::uint32_t> begin_;           // per pattern (class · inputs + input), + 1
   std::vector<std::int64_t> ids_;              // K-grid id formula of the representative's successors
   std::vector<std::int64_t> box_;              // per pattern: n lower then n upper cell indices
   std::uint32_t max_successors_ = 0;
-  // Predecessor entries (one per pattern cell s), grouped by residue of s modulo M·Zⁿ.
+  // Predecessor entries (one per pattern cell s), grouped by residue of s modulo M·Zⁿ, by input
+  // within a group.
   std::unordered_map<std::uint64_t, std::uint32_t> residue_group_;
   std::vector<std::uint32_t> group_begin_;
-  std::vector<std::int64_t> entry_data_;  // 4 per axis: adj(M)·s, lowest target, target range, largest m
-  std::vector<std::int64_t> entry_base_;  // K-grid id of the class representative
+  std::vector<std::int64_t> entry_data_;    // 4 per axis: lowest target, target range, lowest q, largest m
+  std::vector<std::uint64_t> entry_offset_;  // source id minus sign(det M)·Σ q_i·d_i·stride_i, mod 2^64
+  // Per group, 4 per axis: the targets j and quotients q for which every entry's tests pass.
+  std::vector<std::int64_t> group_interior_;
   std::vector<std::uint32_t> entry_input_;
   std::array<std::int64_t, kMaxDimension> period_stride_{};  // d_i · stride_i
 };
 
 template <class F>
-void SuccessorPatterns::ForEachPredecessor(std::uint32_t target, F&& f) const {
+void SuccessorPatterns::ForEachPredecessor(std::uint32_t target, std::uint32_t first_input, std::uint32_t end_input,
+                                           F&& f) const {
   switch (n_) {
-    case 1: return Predecessors<1>(target, f);
-    case 2: return Predecessors<2>(target, f);
-    case 3: return Predecessors<3>(target, f);
-    case 4: return Predecessors<4>(target, f);
-    case 5: return Predecessors<5>(target, f);
-    default: return Predecessors<6>(target, f);
+    case 1: return Predecessors<1>(target, first_input, end_input, f);
+    case 2: return Predecessors<2>(target, first_input, end_input, f);
+    case 3: return Predecessors<3>(target, first_input, end_input, f);
+    case 4: return Predecessors<4>(target, first_input, end_input, f);
+    case 5: return Predecessors<5>(target, first_input, end_input, f);
+    default: return Predecessors<6>(target, first_input, end_input, f);
   }
 }
 
 template <std::size_t N, class F>
-void SuccessorPatterns::Predecessors(std::uint32_t target, F& f) const {
-  std::array<std::int64_t, N> j, aj;
+void SuccessorPatterns::Predecessors(std::uint32_t target, std::uint32_t first_input, std::uint32_t end_input,
+                                     F& f) const {
+  std::array<std::int64_t, N> j, q;
   Decode(target, j);
   std::uint64_t key = 0;
   const auto index = static_cast<std::int64_t>(lattice_index_);
+  std::uint64_t id_of_q = 0;  // ids wrap modulo 2^64 like their offsets; accepted sums are exact
   for (std::size_t i = 0; i < N; ++i) {
     std::int64_t sum = 0;
     for (std::size_t l = 0; l < N; ++l) sum += adjugate_[i * N + l] * j[l];
-    aj[i] = sum;
-    const std::int64_t residue = sum % index;
-    key = key * lattice_index_ + static_cast<std::uint64_t>(residue < 0 ? residue + index : residue);
+    std::int64_t residue = sum % index;
+    q[i] = sum / index;
+    if (residue < 0) {
+      residue += index;
+      --q[i];
+    }
+    key = key * lattice_index_ + static_cast<std::uint64_t>(residue);
+    id_of_q += static_cast<std::uint64_t>(sign_ * q[i]) * static_cast<std::uint64_t>(period_stride_[i]);
   }
   const auto group = residue_group_.find(key);
   if (group == residue_group_.end()) return;
-  const std::int64_t* entry = &entry_data_[std::size_t{group_begin_[group->second]} * 4 * N];
-  for (std::uint32_t e = group_begin_[group->second]; e < group_begin_[group->second + 1]; ++e, entry += 4 * N) {
-    // Per axis: adj(M)·s, the lowest target and the range width for which the pair stays in K,
-    // and the largest multiple m keeping the source representative + d∘m in K, m = M⁻¹(j − s).
-    // Branch-free per axis: acceptance is data-dependent and mispredicts otherwise.
+  const auto inputs_begin = entry_input_.begin() + group_begin_[group->second];
+  const auto inputs_end = entry_input_.begin() + group_begin_[group->second + 1];
+  const auto first = static_cast<std::uint32_t>(std::lower_bound(inputs_begin, inputs_end, first_input) - entry_input_.begin());
+  const auto last = end_input >= inputs_
+                        ? static_cast<std::uint32_t>(inputs_end - entry_input_.begin())
+                        : static_cast<std::uint32_t>(std::lower_bound(inputs_begin, inputs_end, end_input) - entry_input_.begin());
+  const std::int64_t* interior = &group_interior_[std::size_t{group->second} * 4 * N];
+  bool inside = true;
+  for (std::size_t i = 0; i < N; ++i)
+    inside = inside && j[i] >= interior[4 * i] && j[i] <= interior[4 * i + 1] && q[i] >= interior[4 * i + 2] &&
+             q[i] <= interior[4 * i + 3];
+  if (inside) {  // every entry of the group passes: the common case away from K's boundary
+    for (std::uint32_t e = first; e < last; ++e)
+      f(static_cast<std::uint32_t>(entry_offset_[e] + id_of_q), entry_input_[e]);
+    return;
+  }
+  const std::int64_t* entry = &entry_data_[std::size_t{first} * 4 * N];
+  for (std::uint32_t e = first; e < last; ++e, entry += 4 * N) {
+    // Per axis: the target range for which the pair stays in K, and the quotient range for which
+    // the source representative + d∘m lies in K. Branch-free: acceptance mispredicts otherwise.
     std::uint64_t outside = 0;
-    std::uint64_t id = static_cast<std::uint64_t>(entry_base_[e]);
     for (std::size_t i = 0; i < N; ++i) {
-      const std::uint64_t m = DivideByDeterminant(aj[i] - entry[4 * i]);  // >= 0 when inside
-      outside |= static_cast<std::uint64_t>(static_cast<std::uint64_t>(j[i] - entry[4 * i + 1]) >
-                                            static_cast<std::uint64_t>(entry[4 * i + 2]));
-      outside |= static_cast<std::uint64_t>(m > static_cast<std::uint64_t>(entry[4 * i + 3]));
-      id += m * static_cast<std::uint64_t>(period_stride_[i]);
+      outside |= static_cast<std::uint64_t>(static_cast<std::uint64_t>(j[i] - entry[4 * i]) >
+                                            static_cast<std::uint64_t>(entry[4 * i + 1]));
+      outside |= static_cast<std::uint64_t>(static_cast<std::uint64_t>(q[i] - entry[4 * i + 2]) >
+                                            static_cast<std::uint64_t>(entry[4 * i + 3]));
     }
-    if (!outside) f(static_cast<std::uint32_t>(id), entry_input_[e]);
+    if (!outside) f(static_cast<std::uint32_t>(entry_offset_[e] + id_of_q), entry_input_[e]);
   }
 }
 
