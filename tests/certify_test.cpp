@@ -60,7 +60,8 @@ TEST(Certify, RejectsAnInputThatLeadsOutOfTheBasin) {
   EXPECT_FALSE(c.ok);
   ASSERT_TRUE(c.failing_cell.has_value());
   EXPECT_EQ(*c.failing_cell, (std::vector<std::int64_t>{3, 3}));
-  EXPECT_NE(c.failure.find("[3, 3]"), std::string::npos) << c.failure;
+  EXPECT_NE(c.failure.find("[3, 3] with input"), std::string::npos) << c.failure;
+  EXPECT_NE(c.failure.find("can leave K"), std::string::npos) << c.failure;
 }
 
 TEST(Certify, RejectsAClaimedStepCountThatIsWrong) {

@@ -583,9 +583,9 @@ Certificate Certify(const Spec& spec, const runtime::ControllerTable& table) {
       rho[i] = z - q[i] * d;
     }
   };
-  // Pass 1: validate the entries, decide each residue once, check that every successor is a
-  // table entry inside K, count the closed-loop edges. For reach, the run is over once in H:
-  // edges out of H cells are checked but not part of the closed loop.
+  // Pass 1: validate the entries' inputs, decide each residue once, count the closed-loop edges.
+  // For reach, the run is over once in H: edges out of H cells are checked but not part of the
+  // closed loop.
   std::uint64_t graph_edges = 0;
   Residue rho{};
   for (std::size_t e = 0; e < count; ++e) {
@@ -612,17 +612,6 @@ Certificate Certify(const Spec& spec, const runtime::ControllerTable& table) {
     decision[e] = known->second;
     const Decided& answer = decided[known->second];
     result.candidates += answer.candidates;
-    for (std::uint64_t m = answer.begin; m < answer.end; ++m) {
-      for (std::size_t i = 0; i < n; ++i) target[i] = q[i] + met[m * n + i];
-      if (!InRange(target.data(), k_lo, k_hi))
-        return finish("cell " + CellText(entry.cell) + " with input " + std::to_string(entry.input) +
-                          " can leave K (reaches cell " + CellText(target) + ")",
-                      copy(entry.cell));
-      if (find(target.data()) == kNone)
-        return finish("cell " + CellText(entry.cell) + " with input " + std::to_string(entry.input) + " reaches cell " +
-                          CellText(target) + ", which has no entry",
-                      copy(entry.cell));
-    }
     result.transitions += answer.end - answer.begin;
     if (!(reach && in_h[e])) graph_edges += answer.end - answer.begin;
   }
@@ -650,30 +639,52 @@ Certificate Certify(const Spec& spec, const runtime::ControllerTable& table) {
     ++j[i - 1];
   }
 
-  // Pass 2, inside the graph's construction: the same successors, in entry order.
+  // Pass 2, inside the graph's construction: every successor of every entry, in entry order, is
+  // checked to be a table entry inside K; the first that is not stops the construction.
   std::size_t next_entry = 0;
   std::uint32_t source = 0;
+  bool in_graph = false;
   std::uint64_t next_met = 0, end_met = 0;
+  std::optional<Certificate> failed;
   auto next_edge = [&](std::pair<std::uint32_t, std::uint32_t>& edge) {
-    while (next_met == end_met) {
-      if (next_entry == count) return false;
-      const std::size_t e = next_entry++;
-      if (decision[e] == kNone || (reach && in_h[e])) continue;
-      translate(entry_at(e), rho);
-      source = static_cast<std::uint32_t>(e);
-      next_met = decided[decision[e]].begin;
-      end_met = decided[decision[e]].end;
+    for (;;) {
+      while (next_met == end_met) {
+        if (next_entry == count) return false;
+        const std::size_t e = next_entry++;
+        if (decision[e] == kNone) continue;
+        translate(entry_at(e), rho);
+        source = static_cast<std::uint32_t>(e);
+        in_graph = !(reach && in_h[e]);
+        next_met = decided[decision[e]].begin;
+        end_met = decided[decision[e]].end;
+      }
+      for (std::size_t i = 0; i < n; ++i) target[i] = q[i] + met[next_met * n + i];
+      ++next_met;
+      const Entry entry = entry_at(source);
+      if (!InRange(target.data(), k_lo, k_hi)) {
+        failed = finish("cell " + CellText(entry.cell) + " with input " + std::to_string(entry.input) +
+                            " can leave K (reaches cell " + CellText(target) + ")",
+                        copy(entry.cell));
+        return false;
+      }
+      const std::uint32_t reached = find(target.data());
+      if (reached == kNone) {
+        failed = finish("cell " + CellText(entry.cell) + " with input " + std::to_string(entry.input) +
+                            " reaches cell " + CellText(target) + ", which has no entry",
+                        copy(entry.cell));
+        return false;
+      }
+      if (!in_graph) continue;
+      edge = {source, reached};
+      return true;
     }
-    for (std::size_t i = 0; i < n; ++i) target[i] = q[i] + met[next_met * n + i];
-    ++next_met;
-    edge = {source, find(target.data())};
-    return true;
   };
   using Graph = boost::compressed_sparse_row_graph<boost::directedS, boost::no_property, boost::no_property,
                                                    boost::no_property, std::uint32_t, std::uint32_t>;
   const Graph graph(boost::edges_are_sorted, GeneratedEdges<decltype(next_edge)>(next_edge),
                     GeneratedEdges<decltype(next_edge)>(), static_cast<std::uint32_t>(count),
                     static_cast<std::uint32_t>(graph_edges));
+  if (failed) return *failed;
   decision = {};
   slot = {};
   std::vector<std::uint32_t> component(count);
