@@ -46,6 +46,18 @@ std::vector<std::uint64_t> PredecessorPairs(const Abstraction& a, std::uint32_t 
   return pairs;
 }
 
+// The same pairs, enumerated as two input ranges split at `split`; each pair must be in its range.
+std::vector<std::uint64_t> SplitPredecessorPairs(const Abstraction& a, std::uint32_t cell, std::uint32_t split) {
+  std::vector<std::uint64_t> pairs;
+  for (const auto [first, end] : {std::pair{0u, split}, std::pair{split, a.input_count()}})
+    a.ForEachPredecessor(cell, first, end, [&](std::uint32_t c, std::uint32_t u) {
+      EXPECT_TRUE(u >= first && u < end) << "input " << u << " outside [" << first << ", " << end << ")";
+      pairs.push_back(a.Pair(c, u));
+    });
+  std::sort(pairs.begin(), pairs.end());
+  return pairs;
+}
+
 // Compares everything the two storages answer; returns whether the patterns applied (else
 // expects the reason to be a singular A) and whether they have several residue classes.
 std::pair<bool, bool> ExpectAgreement(const Spec& spec, const std::string& trial) {
@@ -67,8 +79,13 @@ std::pair<bool, bool> ExpectAgreement(const Spec& spec, const std::string& trial
     EXPECT_EQ(fast.successors(p), exact.successors(p)) << what << " pair " << p;
     if (::testing::Test::HasFailure()) return {true, false};
   }
-  for (std::uint32_t c = 0; c < exact.cell_count(); ++c)
-    EXPECT_EQ(PredecessorPairs(fast, c), PredecessorPairs(exact, c)) << what << " cell " << c;
+  for (std::uint32_t c = 0; c < exact.cell_count(); ++c) {
+    const std::vector<std::uint64_t> expected = PredecessorPairs(exact, c);
+    EXPECT_EQ(PredecessorPairs(fast, c), expected) << what << " cell " << c;
+    const std::uint32_t split = c % (exact.input_count() + 1);
+    EXPECT_EQ(SplitPredecessorPairs(fast, c, split), expected) << what << " cell " << c << " split " << split;
+    EXPECT_EQ(SplitPredecessorPairs(exact, c, split), expected) << what << " cell " << c << " split " << split;
+  }
 
   const CellSet h = CellsOf(exact.grid(), InnerCells(spec.H, spec.step, spec.offset));
   const std::vector<std::uint32_t> preference = InputPreference(spec);
@@ -97,6 +114,29 @@ TEST(SuccessorPatterns, AgreeWithTheExplicitExactPathOnRandomProblems) {
   // The comparison must have exercised the patterns, including many residue classes.
   EXPECT_GE(patterned, 24);
   EXPECT_GE(with_classes, 12);
+}
+
+// On a wider K most targets lie away from its boundary, where the predecessors skip every
+// per-entry test: both kinds of target must agree with the explicit lists.
+TEST(SuccessorPatterns, AgreeWithTheExplicitPathAwayFromTheBoundaryOfK) {
+  std::mt19937 rng(5150);
+  std::uint64_t interior = 0, boundary = 0;
+  for (int trial = 0; trial < 8 && !HasFailure(); ++trial) {
+    const std::size_t n = 1 + trial % 2;
+    Spec spec = VariedSpec(rng, n);
+    for (auto& row : spec.A)
+      for (auto& a : row) a /= 3;
+    for (std::size_t i = 0; i < n; ++i) {
+      const Rational cells = n == 1 ? 40 : 14;
+      spec.K.lower[i] = spec.offset[i] - (cells + Rational(1, 2)) * spec.step[i];
+      spec.K.upper[i] = spec.offset[i] + (cells + Rational(1, 2)) * spec.step[i];
+    }
+    if (!ExpectAgreement(spec, "wide trial " + std::to_string(trial)).first) continue;
+    const Abstraction a = BuildAbstraction(spec);
+    for (std::uint32_t c = 0; c < a.cell_count(); ++c) ++(a.patterns()->AllEntriesPass(c) ? interior : boundary);
+  }
+  EXPECT_GT(interior, 300u);  // of 3 688 cells
+  EXPECT_GT(boundary, 300u);
 }
 
 // Steps above 1 with expanding dynamics: images reach far beyond K in cells (the range the exact

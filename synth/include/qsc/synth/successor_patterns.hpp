@@ -12,6 +12,7 @@
 #include <cstdint>
 #include <memory>
 #include <string>
+#include <type_traits>
 #include <unordered_map>
 #include <vector>
 
@@ -60,6 +61,13 @@ class SuccessorPatterns {
   template <class F>
   void ForEachPredecessor(std::uint32_t target, std::uint32_t first_input, std::uint32_t end_input, F&& f) const;
 
+  /// Every predecessor entry of the target's residue group passes for it (no per-entry tests).
+  bool AllEntriesPass(std::uint32_t target) const {
+    bool all = false;
+    WithDimension([&](auto n) { all = Locate<decltype(n)::value>(target).interior; });
+    return all;
+  }
+
   std::uint32_t max_successors() const { return max_successors_; }
   std::size_t pattern_count() const { return begin_.size() - 1; }
   std::size_t pattern_cells() const { return ids_.size(); }
@@ -70,6 +78,20 @@ class SuccessorPatterns {
 
  private:
   SuccessorPatterns() = default;
+  static constexpr std::uint32_t kNoGroup = 0xFFFFFFFF;
+  // A target's coordinates j, quotients q (adj(M)·j = |det M|·q + residue), residue group, and
+  // whether every entry of the group passes its tests for it.
+  template <std::size_t N>
+  struct Located {
+    std::array<std::int64_t, N> j, q;
+    std::uint64_t id_of_q = 0;  // Σ sign·q_i·d_i·stride_i; ids wrap modulo 2^64 like the offsets
+    std::uint32_t group = kNoGroup;
+    bool interior = false;
+  };
+  template <class F>
+  void WithDimension(F&& f) const;  // f(std::integral_constant<n>)
+  template <std::size_t N>
+  Located<N> Locate(std::uint32_t target) const;
   template <std::size_t N, class F>
   void Predecessors(std::uint32_t target, std::uint32_t first_input, std::uint32_t end_input, F& f) const;
   template <std::size_t N>
@@ -109,54 +131,66 @@ class SuccessorPatterns {
 };
 
 template <class F>
+void SuccessorPatterns::WithDimension(F&& f) const {
+  switch (n_) {
+    case 1: return f(std::integral_constant<std::size_t, 1>{});
+    case 2: return f(std::integral_constant<std::size_t, 2>{});
+    case 3: return f(std::integral_constant<std::size_t, 3>{});
+    case 4: return f(std::integral_constant<std::size_t, 4>{});
+    case 5: return f(std::integral_constant<std::size_t, 5>{});
+    default: return f(std::integral_constant<std::size_t, 6>{});
+  }
+}
+
+template <class F>
 void SuccessorPatterns::ForEachPredecessor(std::uint32_t target, std::uint32_t first_input, std::uint32_t end_input,
                                            F&& f) const {
-  switch (n_) {
-    case 1: return Predecessors<1>(target, first_input, end_input, f);
-    case 2: return Predecessors<2>(target, first_input, end_input, f);
-    case 3: return Predecessors<3>(target, first_input, end_input, f);
-    case 4: return Predecessors<4>(target, first_input, end_input, f);
-    case 5: return Predecessors<5>(target, first_input, end_input, f);
-    default: return Predecessors<6>(target, first_input, end_input, f);
+  WithDimension([&](auto n) { Predecessors<decltype(n)::value>(target, first_input, end_input, f); });
+}
+
+template <std::size_t N>
+SuccessorPatterns::Located<N> SuccessorPatterns::Locate(std::uint32_t target) const {
+  Located<N> at;
+  Decode(target, at.j);
+  std::uint64_t key = 0;
+  const auto index = static_cast<std::int64_t>(lattice_index_);
+  for (std::size_t i = 0; i < N; ++i) {
+    std::int64_t sum = 0;
+    for (std::size_t l = 0; l < N; ++l) sum += adjugate_[i * N + l] * at.j[l];
+    std::int64_t residue = sum % index;
+    at.q[i] = sum / index;
+    if (residue < 0) {
+      residue += index;
+      --at.q[i];
+    }
+    key = key * lattice_index_ + static_cast<std::uint64_t>(residue);
+    at.id_of_q += static_cast<std::uint64_t>(sign_ * at.q[i]) * static_cast<std::uint64_t>(period_stride_[i]);
   }
+  const auto group = residue_group_.find(key);
+  if (group == residue_group_.end()) return at;
+  at.group = group->second;
+  const std::int64_t* interior = &group_interior_[std::size_t{at.group} * 4 * N];
+  at.interior = true;
+  for (std::size_t i = 0; i < N; ++i)
+    at.interior = at.interior && at.j[i] >= interior[4 * i] && at.j[i] <= interior[4 * i + 1] &&
+                  at.q[i] >= interior[4 * i + 2] && at.q[i] <= interior[4 * i + 3];
+  return at;
 }
 
 template <std::size_t N, class F>
 void SuccessorPatterns::Predecessors(std::uint32_t target, std::uint32_t first_input, std::uint32_t end_input,
                                      F& f) const {
-  std::array<std::int64_t, N> j, q;
-  Decode(target, j);
-  std::uint64_t key = 0;
-  const auto index = static_cast<std::int64_t>(lattice_index_);
-  std::uint64_t id_of_q = 0;  // ids wrap modulo 2^64 like their offsets; accepted sums are exact
-  for (std::size_t i = 0; i < N; ++i) {
-    std::int64_t sum = 0;
-    for (std::size_t l = 0; l < N; ++l) sum += adjugate_[i * N + l] * j[l];
-    std::int64_t residue = sum % index;
-    q[i] = sum / index;
-    if (residue < 0) {
-      residue += index;
-      --q[i];
-    }
-    key = key * lattice_index_ + static_cast<std::uint64_t>(residue);
-    id_of_q += static_cast<std::uint64_t>(sign_ * q[i]) * static_cast<std::uint64_t>(period_stride_[i]);
-  }
-  const auto group = residue_group_.find(key);
-  if (group == residue_group_.end()) return;
-  const auto inputs_begin = entry_input_.begin() + group_begin_[group->second];
-  const auto inputs_end = entry_input_.begin() + group_begin_[group->second + 1];
+  const Located<N> at = Locate<N>(target);
+  if (at.group == kNoGroup) return;
+  const auto inputs_begin = entry_input_.begin() + group_begin_[at.group];
+  const auto inputs_end = entry_input_.begin() + group_begin_[at.group + 1];
   const auto first = static_cast<std::uint32_t>(std::lower_bound(inputs_begin, inputs_end, first_input) - entry_input_.begin());
   const auto last = end_input >= inputs_
                         ? static_cast<std::uint32_t>(inputs_end - entry_input_.begin())
                         : static_cast<std::uint32_t>(std::lower_bound(inputs_begin, inputs_end, end_input) - entry_input_.begin());
-  const std::int64_t* interior = &group_interior_[std::size_t{group->second} * 4 * N];
-  bool inside = true;
-  for (std::size_t i = 0; i < N; ++i)
-    inside = inside && j[i] >= interior[4 * i] && j[i] <= interior[4 * i + 1] && q[i] >= interior[4 * i + 2] &&
-             q[i] <= interior[4 * i + 3];
-  if (inside) {  // every entry of the group passes: the common case away from K's boundary
+  if (at.interior) {
     for (std::uint32_t e = first; e < last; ++e)
-      f(static_cast<std::uint32_t>(entry_offset_[e] + id_of_q), entry_input_[e]);
+      f(static_cast<std::uint32_t>(entry_offset_[e] + at.id_of_q), entry_input_[e]);
     return;
   }
   const std::int64_t* entry = &entry_data_[std::size_t{first} * 4 * N];
@@ -165,12 +199,12 @@ void SuccessorPatterns::Predecessors(std::uint32_t target, std::uint32_t first_i
     // the source representative + d∘m lies in K. Branch-free: acceptance mispredicts otherwise.
     std::uint64_t outside = 0;
     for (std::size_t i = 0; i < N; ++i) {
-      outside |= static_cast<std::uint64_t>(static_cast<std::uint64_t>(j[i] - entry[4 * i]) >
+      outside |= static_cast<std::uint64_t>(static_cast<std::uint64_t>(at.j[i] - entry[4 * i]) >
                                             static_cast<std::uint64_t>(entry[4 * i + 1]));
-      outside |= static_cast<std::uint64_t>(static_cast<std::uint64_t>(q[i] - entry[4 * i + 2]) >
+      outside |= static_cast<std::uint64_t>(static_cast<std::uint64_t>(at.q[i] - entry[4 * i + 2]) >
                                             static_cast<std::uint64_t>(entry[4 * i + 3]));
     }
-    if (!outside) f(static_cast<std::uint32_t>(entry_offset_[e] + id_of_q), entry_input_[e]);
+    if (!outside) f(static_cast<std::uint32_t>(entry_offset_[e] + at.id_of_q), entry_input_[e]);
   }
 }
 
