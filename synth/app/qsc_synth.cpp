@@ -10,6 +10,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
+#include <future>
 #include <iomanip>
 #include <iostream>
 #include <sstream>
@@ -89,20 +90,34 @@ int WriteSynthesis(const synth::Spec& spec, const synth::SynthesisResult& result
                    std::ostream& status) {
   // A controller the checker rejects is not handed out: only the report, which says why.
   const bool rejected = result.certificate_checked && !result.certificate.ok;
-  // Each file is produced while it is written: only one (or a megabyte of controller.json) is
-  // held at a time.
+  // controller.json is streamed a megabyte at a time while the other files are formatted, in
+  // order, on a second thread; the writer waits for each in turn.
   using qsc::runtime::ByteSink;
-  std::vector<qsc::runtime::OutputFile> files;
-  auto whole = [](std::string name, std::function<std::string()> text) {
-    return qsc::runtime::OutputFile{std::move(name), [text = std::move(text)](const ByteSink& write) { write(text()); }};
-  };
+  std::vector<std::function<std::string()>> formatters;
+  std::vector<std::string> names;
   if (!rejected) {
-    files.push_back({"controller.json", [&](const ByteSink& write) { qsc::runtime::WriteControllerJson(result.table, write); }});
-    files.push_back(whole("controller.qsct", [&] { return qsc::runtime::ControllerBinary(result.table); }));
-    files.push_back(whole("controller.h", [&] { return synth::ControllerHeader(result.table, "controller.qsct"); }));
+    names = {"controller.qsct", "controller.h"};
+    formatters.push_back([&] { return qsc::runtime::ControllerBinary(result.table); });
+    formatters.push_back([&] { return synth::ControllerHeader(result.table, "controller.qsct"); });
   }
-  files.push_back(whole("report.json", [&] { return synth::ReportJson(spec, result); }));
-  files.push_back(whole("report.html", [&] { return synth::ReportHtml(spec, result); }));
+  names.insert(names.end(), {"report.json", "report.html"});
+  formatters.push_back([&] { return synth::ReportJson(spec, result); });
+  formatters.push_back([&] { return synth::ReportHtml(spec, result); });
+  std::vector<std::promise<std::string>> texts(formatters.size());
+  const std::future<void> formatting = std::async(std::launch::async, [&] {
+    for (std::size_t i = 0; i < formatters.size(); ++i) {
+      try {
+        texts[i].set_value(formatters[i]());
+      } catch (...) {
+        texts[i].set_exception(std::current_exception());
+      }
+    }
+  });
+  std::vector<qsc::runtime::OutputFile> files;
+  if (!rejected)
+    files.push_back({"controller.json", [&](const ByteSink& write) { qsc::runtime::WriteControllerJson(result.table, write); }});
+  for (std::size_t i = 0; i < names.size(); ++i)
+    files.push_back({names[i], [&texts, i](const ByteSink& write) { write(texts[i].get_future().get()); }});
   qsc::runtime::WriteFilesAtomically(out_dir, files);
   status << synth::Status(result) << ": basin " << result.table.size() << " of " << result.sets.k_cells
          << " K cells, " << result.sets.j_cells_outside_basin << " J cells outside; certificate "
