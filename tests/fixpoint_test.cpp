@@ -131,7 +131,8 @@ TEST(Fixpoint, MatchesReferenceOnRandomSystems) {
 }
 
 // P1's dynamics on a coarser grid (45 369 cells): attractor levels of thousands of cells take
-// the two-thread path. One thread, two threads and the explicit lists must agree exactly.
+// the two-thread path. One thread, two threads and the explicit lists must agree exactly, and so
+// must the controllers chosen from them.
 TEST(Fixpoint, ThreadsAndStoragesGiveTheSameFixedPoints) {
   Spec spec = ReadSpec(QSC_SOURCE_DIR "/specs/bench/P1.json");
   spec.step = {Rational(1, 50), Rational(1, 50)};
@@ -160,6 +161,13 @@ TEST(Fixpoint, ThreadsAndStoragesGiveTheSameFixedPoints) {
   EXPECT_EQ(r1.layer, r2.layer);
   EXPECT_EQ(r1.rank, re.rank);
   EXPECT_EQ(r1.basin, re.basin);
+  const std::vector<std::uint32_t> preference = InputPreference(spec);
+  const ControllerChoice c1 = ChooseController(a1, r1, h, spec.objective, preference),
+                         c2 = ChooseController(a2, r2, h, spec.objective, preference),
+                         ce = ChooseController(ae, re, h, spec.objective, preference);
+  EXPECT_EQ(c1.input, c2.input);
+  EXPECT_EQ(c1.steps, c2.steps);
+  EXPECT_EQ(c1.input, ce.input);
 }
 
 TEST(Fixpoint, PredecessorsInvertSuccessors) {

@@ -33,8 +33,8 @@ ControllerChoice ChooseController(const Abstraction& abstraction, const Fixpoint
   };
   auto in_basin = [&](std::uint32_t t) { return fixpoint.basin[t] != 0; };
 
-  for (std::uint32_t c = 0; c < cells; ++c) {
-    if (!fixpoint.basin[c]) continue;
+  auto choose = [&](std::uint32_t c) {
+    if (!fixpoint.basin[c]) return;
     if (rank[c] != kUnreached) {
       choice.steps[c] = rank[c];
       if (rank[c] > 0) {
@@ -46,14 +46,17 @@ ControllerChoice ChooseController(const Abstraction& abstraction, const Fixpoint
       } else {
         choice.input[c] = first_pair(c, [&](std::uint32_t t) { return fixpoint.invariant[t] != 0; });
       }
-      continue;
+      return;
     }
     // Joined the basin only through the persistence fixpoint at outer round layer[c]: go to an
     // earlier round if possible, else (c is in H) stay within the round's set.
     choice.input[c] = first_pair(c, [&](std::uint32_t t) { return in_basin(t) && layer[t] < layer[c]; });
     if (choice.input[c] == kNoInput && h[c])
       choice.input[c] = first_pair(c, [&](std::uint32_t t) { return in_basin(t) && layer[t] <= layer[c]; });
-  }
+  };
+  ParallelBlocks(cells, abstraction.threads(), [&](unsigned, std::uint32_t begin, std::uint32_t end) {
+    for (std::uint32_t c = begin; c < end; ++c) choose(c);
+  });
   return choice;
 }
 
