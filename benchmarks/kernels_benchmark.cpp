@@ -82,6 +82,17 @@ void PatternPredecessors(benchmark::State& state) {
 }
 BENCHMARK(PatternPredecessors)->DenseRange(0, 2);
 
+// The attractor of the invariant set (the largest part of the fixed-point stage).
+void AttractorOfTheInvariantSet(benchmark::State& state) {
+  const int index = static_cast<int>(state.range(0));
+  const Abstraction& a = Patterned(index);
+  const Spec& spec = Problem(index);
+  const CellSet invariant = GreatestControlledInvariant(
+      a, CellsOf(a.grid(), InnerCells(spec.H, spec.step, spec.offset)), CellSet(a.cell_count(), 0));
+  for (auto _ : state) benchmark::DoNotOptimize(AttractorRanks(a, invariant).data());
+}
+BENCHMARK(AttractorOfTheInvariantSet)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
+
 // The whole fixed-point stage (invariant set, attractor, persistence rounds).
 void SolvePracticalStability(benchmark::State& state) {
   const int index = static_cast<int>(state.range(0));
