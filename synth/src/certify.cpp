@@ -548,6 +548,10 @@ Certificate Certify(const Spec& spec, const runtime::ControllerTable& table) {
     slot.assign(box.cells, kNone);
     for (std::size_t e = 0; e < count; ++e) slot[box.Id(table.cell(e))] = static_cast<std::uint32_t>(e);
   }
+  // Row-major strides of the box: an offset δ moves a slot id by Σ δ_i·stride_i while q + δ
+  // stays inside the box.
+  std::vector<std::int64_t> box_stride(n, 1);
+  for (std::size_t i = n; i-- > 1;) box_stride[i - 1] = box_stride[i] * static_cast<std::int64_t>(box.extent(i));
   auto find = [&](const std::int64_t* cell) -> std::uint32_t {
     const std::span<const std::int64_t> probe(cell, n);
     if (!slot.empty()) return box.Contains(probe) ? slot[box.Id(probe)] : kNone;
@@ -558,9 +562,11 @@ Certificate Certify(const Spec& spec, const runtime::ControllerTable& table) {
   const bool reach = spec.objective == Objective::kReach;
   std::vector<std::uint8_t> in_h(count, 0);
   struct Decided {
-    std::uint64_t begin = 0, end = 0;  // into `met`, in cells
+    std::uint64_t begin = 0, end = 0;  // into `met` (n per cell) and `met_shift`
     std::size_t candidates = 0;
+    std::vector<std::int64_t> low, high;  // bounds of the δ's per axis
   };
+  std::vector<std::int64_t> met_shift;  // per met cell: Σ δ_i·stride_i (with the slot lookup)
   std::unordered_map<Residue, std::uint32_t, ResidueHash> residue_index;
   std::vector<Decided> decided;
   std::vector<std::int64_t> met;  // the δ lists of all residues, n per cell
@@ -605,6 +611,17 @@ Certificate Certify(const Spec& spec, const runtime::ControllerTable& table) {
       translation.Decide(rho, met, projected, programs);
       answer.end = met.size() / n;
       answer.candidates = projected + programs;
+      answer.low.assign(n, std::numeric_limits<std::int64_t>::max());
+      answer.high.assign(n, std::numeric_limits<std::int64_t>::min());
+      for (std::uint64_t m = answer.begin; m < answer.end; ++m) {
+        std::int64_t shift = 0;
+        for (std::size_t i = 0; i < n; ++i) {
+          answer.low[i] = std::min(answer.low[i], met[m * n + i]);
+          answer.high[i] = std::max(answer.high[i], met[m * n + i]);
+          shift += met[m * n + i] * box_stride[i];
+        }
+        met_shift.push_back(shift);
+      }
       result.projected_decisions += projected;
       result.linear_programs += programs;
       decided.push_back(answer);
@@ -641,9 +658,12 @@ Certificate Certify(const Spec& spec, const runtime::ControllerTable& table) {
 
   // Pass 2, inside the graph's construction: every successor of every entry, in entry order, is
   // checked to be a table entry inside K; the first that is not stops the construction.
+  // When all of an entry's successors q + δ lie in the box (so in K), each one's slot is the
+  // slot of q moved by the δ's shift: no per-successor range test or id computation.
   std::size_t next_entry = 0;
   std::uint32_t source = 0;
-  bool in_graph = false;
+  bool in_graph = false, inside_box = false;
+  std::int64_t q_id = 0;
   std::uint64_t next_met = 0, end_met = 0;
   std::optional<Certificate> failed;
   auto next_edge = [&](std::pair<std::uint32_t, std::uint32_t>& edge) {
@@ -655,11 +675,26 @@ Certificate Certify(const Spec& spec, const runtime::ControllerTable& table) {
         translate(entry_at(e), rho);
         source = static_cast<std::uint32_t>(e);
         in_graph = !(reach && in_h[e]);
-        next_met = decided[decision[e]].begin;
-        end_met = decided[decision[e]].end;
+        const Decided& answer = decided[decision[e]];
+        next_met = answer.begin;
+        end_met = answer.end;
+        inside_box = !slot.empty();
+        q_id = 0;
+        for (std::size_t i = 0; i < n && inside_box; ++i) {
+          inside_box = q[i] + answer.low[i] >= box.lower[i] && q[i] + answer.high[i] <= box.upper[i];
+          q_id += (q[i] - box.lower[i]) * box_stride[i];
+        }
       }
-      for (std::size_t i = 0; i < n; ++i) target[i] = q[i] + met[next_met * n + i];
-      ++next_met;
+      const std::uint64_t m = next_met++;
+      if (inside_box) {
+        const std::uint32_t reached = slot[static_cast<std::uint64_t>(q_id + met_shift[m])];
+        if (reached != kNone) {
+          if (!in_graph) continue;
+          edge = {source, reached};
+          return true;
+        }
+      }
+      for (std::size_t i = 0; i < n; ++i) target[i] = q[i] + met[m * n + i];
       const Entry entry = entry_at(source);
       if (!InRange(target.data(), k_lo, k_hi)) {
         failed = finish("cell " + CellText(entry.cell) + " with input " + std::to_string(entry.input) +
