@@ -275,14 +275,17 @@ std::unique_ptr<SuccessorPatterns> SuccessorPatterns::Make(const Spec& spec, con
 }
 
 SuccessorPatterns::Context SuccessorPatterns::ContextOf(std::uint32_t cell) const {
-  std::array<std::int64_t, kMaxDimension> index, multiple;
-  Decode(cell, index);
+  // 32-bit divisions only (this runs for every cell view): dividing by min(period, extent) gives
+  // the same class and multiple as dividing by the period, as coordinates stay below the extent.
+  std::array<std::int64_t, kMaxDimension> multiple;
   Context context;
-  std::uint32_t cls = 0;
+  std::uint32_t cls = 0, rest = cell;
   for (std::size_t i = 0; i < n_; ++i) {
-    const std::int64_t from_lower = index[i] - k_lower_[i];
-    cls = cls * static_cast<std::uint32_t>(classes_per_axis_[i]) + static_cast<std::uint32_t>(from_lower % period_[i]);
-    multiple[i] = from_lower / period_[i];
+    const std::uint32_t from_lower = rest / stride_[i];
+    rest %= stride_[i];
+    const auto classes = static_cast<std::uint32_t>(classes_per_axis_[i]);
+    cls = cls * classes + from_lower % classes;
+    multiple[i] = from_lower / classes;
   }
   context.pattern_row = cls * inputs_;
   for (std::size_t i = 0; i < n_; ++i) {
