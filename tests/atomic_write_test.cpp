@@ -65,6 +65,52 @@ TEST(WriteFilesAtomically, ProducersWriteInPiecesAndAThrowingOneChangesNothing) 
   fs::remove_all(dir);
 }
 
+std::vector<OutputFile> Files(const std::vector<std::pair<std::string, std::string>>& contents) {
+  std::vector<OutputFile> files;
+  for (const auto& [name, text] : contents)
+    files.push_back({name, [text = text](const ByteSink& write) { write(text); }});
+  return files;
+}
+
+std::ptrdiff_t Entries(const fs::path& dir) { return std::distance(fs::directory_iterator(dir), fs::directory_iterator()); }
+
+// Stages written one after the other go in place together at the commit, and only then.
+TEST(AtomicOutputs, StagesGoInPlaceTogetherAtTheCommit) {
+  const fs::path dir = Fresh("stages");
+  WriteFilesAtomically(dir, {{"a.txt", "old a"}});
+  {
+    AtomicOutputs outputs(dir);
+    outputs.Stage(Files({{"a.txt", "new a"}}));
+    outputs.Stage(Files({{"b.txt", "new b"}}));
+    EXPECT_EQ(Slurp(dir / "a.txt"), "old a");  // nothing in place before the commit
+    EXPECT_FALSE(fs::exists(dir / "b.txt"));
+    outputs.Commit();
+  }
+  EXPECT_EQ(Slurp(dir / "a.txt"), "new a");
+  EXPECT_EQ(Slurp(dir / "b.txt"), "new b");
+  EXPECT_EQ(Entries(dir), 2);
+  fs::remove_all(dir);
+}
+
+// Without a commit (a later stage failed, or the caller gave up) the directory is as it was.
+TEST(AtomicOutputs, WithoutACommitNothingChanges) {
+  const fs::path dir = Fresh("uncommitted");
+  WriteFilesAtomically(dir, {{"a.txt", "old a"}});
+  {
+    AtomicOutputs outputs(dir);
+    outputs.Stage(Files({{"a.txt", "new a"}, {"c.txt", "new c"}}));
+    std::vector<OutputFile> failing{{"b.txt", [](const ByteSink& write) {
+                                       write("half of b");
+                                       throw std::runtime_error("producer failed");
+                                     }}};
+    EXPECT_THROW(outputs.Stage(failing), std::runtime_error);
+    EXPECT_EQ(Entries(dir), 3);  // the first stage's temporaries wait for the destructor
+  }
+  EXPECT_EQ(Slurp(dir / "a.txt"), "old a");
+  EXPECT_EQ(Entries(dir), 1);
+  fs::remove_all(dir);
+}
+
 TEST(WriteFilesAtomically, RefusesADirectoryBelowAFile) {
   const fs::path file = Fresh("file");
   std::ofstream(file) << "x";

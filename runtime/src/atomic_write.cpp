@@ -37,6 +37,16 @@ int WriteStartingWriteback(const std::filesystem::path& path, const OutputFile& 
   return fd;
 }
 
+// ".name.kind.pid": hidden beside its target. (Appended piecewise: GCC 12 warns falsely about
+// "." + name.)
+std::string SideName(const std::string& name, const char* kind) {
+  std::string side = ".";
+  side += name;
+  side += kind;
+  side += std::to_string(::getpid());
+  return side;
+}
+
 }  // namespace
 
 void WriteFilesAtomically(const std::filesystem::path& dir,
@@ -47,45 +57,51 @@ void WriteFilesAtomically(const std::filesystem::path& dir,
   WriteFilesAtomically(dir, outputs);
 }
 
-void WriteFilesAtomically(const std::filesystem::path& dir, const std::vector<OutputFile>& files) {
+AtomicOutputs::AtomicOutputs(std::filesystem::path dir) : dir_(std::move(dir)) {
   namespace fs = std::filesystem;
   std::error_code error;
-  fs::create_directories(dir, error);
-  if (error || !fs::is_directory(dir))
-    throw OutputError("cannot create output directory " + dir.string() +
+  fs::create_directories(dir_, error);
+  if (error || !fs::is_directory(dir_))
+    throw OutputError("cannot create output directory " + dir_.string() +
                       (error ? ": " + error.message() : std::string()));
+}
+
+AtomicOutputs::~AtomicOutputs() {
+  std::error_code error;
+  for (const std::filesystem::path& t : temporaries_) std::filesystem::remove(t, error);
+}
+
+void AtomicOutputs::Stage(const std::vector<OutputFile>& files) {
+  namespace fs = std::filesystem;
   for (const OutputFile& file : files) {
-    const fs::path target = dir / file.name;
+    const fs::path target = dir_ / file.name;
     if (fs::exists(fs::symlink_status(target)) && !fs::is_regular_file(fs::symlink_status(target)))
       throw OutputError("cannot write " + target.string() + ": exists and is not a regular file");
   }
-  const std::string suffix = "." + std::to_string(::getpid());
-  std::vector<fs::path> temporaries, backups(files.size()), placed;
-  auto roll_back = [&] {
-    for (const fs::path& p : placed) fs::remove(p, error);
-    for (std::size_t i = 0; i < files.size(); ++i)
-      if (!backups[i].empty()) fs::rename(backups[i], dir / files[i].name, error);
-    for (const fs::path& t : temporaries) fs::remove(t, error);
-  };
+  const std::size_t first = temporaries_.size();
   std::vector<int> open_files;
-  auto close_all = [&] {
-    for (int fd : open_files) ::close(fd);
-    open_files.clear();
+  // On a failure this stage's temporaries go at once; earlier stages' at destruction.
+  auto fail = [&] {
+    for (int fd : open_files)
+      if (fd >= 0) ::close(fd);
+    std::error_code error;
+    for (std::size_t i = first; i < temporaries_.size(); ++i) fs::remove(temporaries_[i], error);
+    temporaries_.resize(first);
+    names_.resize(first);
   };
   for (const OutputFile& file : files) {
-    temporaries.push_back(dir / ("." + file.name + ".tmp" + suffix));
+    temporaries_.push_back(dir_ / SideName(file.name, ".tmp."));
+    names_.push_back(file.name);
     int fd = -1;
     try {
-      fd = WriteStartingWriteback(temporaries.back(), file);
+      fd = WriteStartingWriteback(temporaries_.back(), file);
     } catch (...) {
-      close_all();
-      roll_back();
+      fail();
       throw;
     }
     if (fd < 0) {
-      close_all();
-      roll_back();
-      throw OutputError("cannot write " + (dir / file.name).string());
+      fail();
+      throw OutputError("cannot write " + (dir_ / file.name).string());
     }
     open_files.push_back(fd);
   }
@@ -94,19 +110,27 @@ void WriteFilesAtomically(const std::filesystem::path& dir, const std::vector<Ou
     const bool closed = ::close(open_files[i]) == 0;
     open_files[i] = -1;
     if (!synced || !closed) {
-      for (int fd : open_files)
-        if (fd >= 0) ::close(fd);
-      open_files.clear();
-      roll_back();
-      throw OutputError("cannot write " + (dir / files[i].name).string());
+      const std::string name = files[i].name;
+      fail();
+      throw OutputError("cannot write " + (dir_ / name).string());
     }
   }
-  open_files.clear();
+}
+
+void AtomicOutputs::Commit() {
+  namespace fs = std::filesystem;
+  std::error_code error;
+  std::vector<fs::path> backups(names_.size()), placed;
+  auto roll_back = [&] {
+    for (const fs::path& p : placed) fs::remove(p, error);
+    for (std::size_t i = 0; i < names_.size(); ++i)
+      if (!backups[i].empty()) fs::rename(backups[i], dir_ / names_[i], error);
+  };
   // Existing outputs step aside first, so a failure part-way can put every one of them back.
-  for (std::size_t i = 0; i < files.size(); ++i) {
-    const fs::path target = dir / files[i].name;
+  for (std::size_t i = 0; i < names_.size(); ++i) {
+    const fs::path target = dir_ / names_[i];
     if (!fs::exists(target)) continue;
-    const fs::path backup = dir / ("." + files[i].name + ".old" + suffix);
+    const fs::path backup = dir_ / SideName(names_[i], ".old.");
     fs::rename(target, backup, error);
     if (error) {
       roll_back();
@@ -114,22 +138,30 @@ void WriteFilesAtomically(const std::filesystem::path& dir, const std::vector<Ou
     }
     backups[i] = backup;
   }
-  for (std::size_t i = 0; i < files.size(); ++i) {
-    const fs::path target = dir / files[i].name;
-    fs::rename(temporaries[i], target, error);
+  for (std::size_t i = 0; i < names_.size(); ++i) {
+    const fs::path target = dir_ / names_[i];
+    fs::rename(temporaries_[i], target, error);
     if (error) {
       roll_back();
       throw OutputError("cannot write " + target.string() + ": " + error.message());
     }
     placed.push_back(target);
   }
+  temporaries_.clear();
+  names_.clear();
   for (const fs::path& b : backups)
     if (!b.empty()) fs::remove(b, error);
-  const int dir_fd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+  const int dir_fd = ::open(dir_.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
   if (dir_fd >= 0) {
     ::fsync(dir_fd);
     ::close(dir_fd);
   }
+}
+
+void WriteFilesAtomically(const std::filesystem::path& dir, const std::vector<OutputFile>& files) {
+  AtomicOutputs outputs(dir);
+  outputs.Stage(files);
+  outputs.Commit();
 }
 
 }  // namespace qsc::runtime

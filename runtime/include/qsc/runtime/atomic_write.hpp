@@ -26,9 +26,29 @@ struct OutputFile {
   std::function<void(const ByteSink&)> produce;
 };
 
-/// Creates `dir` if needed, writes (and fsyncs) every file under a temporary name beside its
-/// target, then renames them all into place; on any failure (including an exception from a
-/// producer, rethrown) puts back what was there, removes the temporaries and throws OutputError.
+/// Output files of one directory written in stages and put in place together. Stage() writes
+/// (and fsyncs) files under temporary names beside their targets; Commit() renames every staged
+/// file into place, all or nothing. Destroying the set without a commit removes the temporaries,
+/// so the previous files stay as they were. Stage() and Commit() throw OutputError (or rethrow
+/// a producer's exception, after removing that stage's temporaries). One thread at a time.
+class AtomicOutputs {
+ public:
+  /// Creates `dir` if needed.
+  explicit AtomicOutputs(std::filesystem::path dir);
+  ~AtomicOutputs();
+  AtomicOutputs(const AtomicOutputs&) = delete;
+  AtomicOutputs& operator=(const AtomicOutputs&) = delete;
+
+  void Stage(const std::vector<OutputFile>& files);
+  void Commit();
+
+ private:
+  std::filesystem::path dir_;
+  std::vector<std::string> names_;
+  std::vector<std::filesystem::path> temporaries_;
+};
+
+/// Stages and commits `files` at once.
 void WriteFilesAtomically(const std::filesystem::path& dir, const std::vector<OutputFile>& files);
 /// The same for contents already at hand.
 void WriteFilesAtomically(const std::filesystem::path& dir,
