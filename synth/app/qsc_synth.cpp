@@ -1,5 +1,6 @@
 // qsc-synth: argument parsing and exit codes only; the work is in qsc::synth.
 
+#include <malloc.h>
 #include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -85,40 +86,51 @@ int RunAnalyze(const std::string& spec_path) {
   return kOk;
 }
 
-// Writes the outputs of one synthesis (all or nothing); the exit code of `synth`.
-int WriteSynthesis(const synth::Spec& spec, const synth::SynthesisResult& result, const std::string& out_dir,
-                   std::ostream& status) {
-  // A controller the checker rejects is not handed out: only the report, which says why.
-  const bool rejected = result.certificate_checked && !result.certificate.ok;
-  // controller.json is streamed a megabyte at a time while the other files are formatted, in
-  // order, on a second thread; the writer waits for each in turn.
+synth::SynthesisResult SynthesizeSpec(const synth::Spec& spec, const synth::SynthesisOptions& options) {
+  if (options.method == synth::Method::kRounding)
+    if (auto reason = synth::RoundingUnavailable(synth::Analyze(spec)))
+      throw synth::SpecError("$.system", *reason + " (--method rounding)");
+  return synth::Synthesize(spec, options);
+}
+
+// Synthesizes, certifies and writes the outputs of one spec (all or nothing) into `result`; the
+// exit code of `synth`. The controller files are written under temporary names on a second
+// thread while the certificate runs; they go in place with the reports only if it passes (a
+// controller the checker rejects is not handed out: only the reports, which say why).
+int SynthesizeAndWrite(const synth::Spec& spec, synth::SynthesisOptions options, const std::string& out_dir,
+                       std::ostream& status, synth::SynthesisResult& result) {
+  const bool certify = options.certify;
+  options.certify = false;
+  result = SynthesizeSpec(spec, options);
+  // The engine's arrays are gone (keep_engine_arrays is false): hand their pages back before the
+  // certificate and the controller files need new ones, so that the two do not stack up.
+  ::malloc_trim(0);
   using qsc::runtime::ByteSink;
-  std::vector<std::function<std::string()>> formatters;
-  std::vector<std::string> names;
-  if (!rejected) {
-    names = {"controller.qsct", "controller.h"};
-    formatters.push_back([&] { return qsc::runtime::ControllerBinary(result.table); });
-    formatters.push_back([&] { return synth::ControllerHeader(result.table, "controller.qsct"); });
-  }
-  names.insert(names.end(), {"report.json", "report.html"});
-  formatters.push_back([&] { return synth::ReportJson(spec, result); });
-  formatters.push_back([&] { return synth::ReportHtml(spec, result); });
-  std::vector<std::promise<std::string>> texts(formatters.size());
-  const std::future<void> formatting = std::async(std::launch::async, [&] {
-    for (std::size_t i = 0; i < formatters.size(); ++i) {
-      try {
-        texts[i].set_value(formatters[i]());
-      } catch (...) {
-        texts[i].set_exception(std::current_exception());
-      }
-    }
+  using qsc::runtime::OutputFile;
+  auto whole = [](std::string name, std::function<std::string()> text) {
+    return OutputFile{std::move(name), [text = std::move(text)](const ByteSink& write) { write(text()); }};
+  };
+  qsc::runtime::AtomicOutputs outputs(out_dir);
+  std::future<void> staged = std::async(std::launch::async, [&] {
+    // controller.json is streamed a megabyte at a time; each file exists only while written.
+    outputs.Stage({{"controller.json", [&](const ByteSink& write) { qsc::runtime::WriteControllerJson(result.table, write); }},
+                   whole("controller.qsct", [&] { return qsc::runtime::ControllerBinary(result.table); }),
+                   whole("controller.h", [&] { return synth::ControllerHeader(result.table, "controller.qsct"); })});
   });
-  std::vector<qsc::runtime::OutputFile> files;
-  if (!rejected)
-    files.push_back({"controller.json", [&](const ByteSink& write) { qsc::runtime::WriteControllerJson(result.table, write); }});
-  for (std::size_t i = 0; i < names.size(); ++i)
-    files.push_back({names[i], [&texts, i](const ByteSink& write) { write(texts[i].get_future().get()); }});
-  qsc::runtime::WriteFilesAtomically(out_dir, files);
+  if (certify) {
+    if (options.phase) options.phase("certificate");
+    synth::CertifyTable(spec, result);
+  }
+  staged.get();
+  const std::vector<OutputFile> reports{whole("report.json", [&] { return synth::ReportJson(spec, result); }),
+                                        whole("report.html", [&] { return synth::ReportHtml(spec, result); })};
+  const bool rejected = result.certificate_checked && !result.certificate.ok;
+  if (rejected) {
+    qsc::runtime::WriteFilesAtomically(out_dir, reports);
+  } else {
+    outputs.Stage(reports);
+    outputs.Commit();
+  }
   status << synth::Status(result) << ": basin " << result.table.size() << " of " << result.sets.k_cells
          << " K cells, " << result.sets.j_cells_outside_basin << " J cells outside; certificate "
          << (result.certificate_checked ? (result.certificate.ok ? "ok" : "FAILED: " + result.certificate.failure)
@@ -132,13 +144,6 @@ int WriteSynthesis(const synth::Spec& spec, const synth::SynthesisResult& result
   return result.table_covers_j ? kOk : kNotSatisfied;
 }
 
-synth::SynthesisResult SynthesizeSpec(const synth::Spec& spec, const synth::SynthesisOptions& options) {
-  if (options.method == synth::Method::kRounding)
-    if (auto reason = synth::RoundingUnavailable(synth::Analyze(spec)))
-      throw synth::SpecError("$.system", *reason + " (--method rounding)");
-  return synth::Synthesize(spec, options);
-}
-
 int RunSynth(const std::string& spec_path, const std::string& out_dir, synth::SynthesisOptions options) {
   const synth::Spec spec = synth::ReadSpec(spec_path);
   const bool terminal = ::isatty(STDERR_FILENO) != 0;
@@ -149,9 +154,10 @@ int RunSynth(const std::string& spec_path, const std::string& out_dir, synth::Sy
                 << total << " cells)" << std::flush;
     };
   }
-  const synth::SynthesisResult result = SynthesizeSpec(spec, options);
+  synth::SynthesisResult result;
+  const int code = SynthesizeAndWrite(spec, options, out_dir, std::cout, result);
   if (terminal) std::cerr << "\r\033[K";
-  return WriteSynthesis(spec, result, out_dir, std::cout);
+  return code;
 }
 
 // One benchmark row per spec, each run end to end (read, synthesize, certify, write) in a child
@@ -175,17 +181,17 @@ int RunBench(const std::vector<std::string>& spec_paths, const std::string& out_
       std::ostringstream row;
       try {
         const synth::Spec spec = synth::ReadSpec(path);
-        const synth::SynthesisResult r = SynthesizeSpec(spec, options);
         const std::string name = spec.name.empty() ? std::filesystem::path(path).stem().string() : spec.name;
         std::ostringstream ignored;
-        code = WriteSynthesis(spec, r, (std::filesystem::path(out_dir) / name).string(), ignored);
-        const synth::Abstraction& a = r.abstraction;
-        row << std::fixed << std::setprecision(2) << name << " | " << a.cell_count() << " | " << a.input_count()
-            << " | " << a.transition_count() << " | " << a.out_pair_count() << " | "
-            << (a.patterned() ? "patterns" : "explicit") << " | " << r.abstraction_seconds << " | "
+        synth::SynthesisResult r;
+        code = SynthesizeAndWrite(spec, options, (std::filesystem::path(out_dir) / name).string(), ignored, r);
+        const synth::AbstractionSummary& a = r.abstraction_summary;
+        row << std::fixed << std::setprecision(2) << name << " | " << a.cells << " | " << a.inputs << " | "
+            << a.transitions << " | " << a.out_pairs << " | " << (a.patterned ? "patterns" : "explicit") << " | "
+            << r.abstraction_seconds << " | "
             << r.fixpoint_seconds << " | " << r.controller_seconds << " | " << r.certify_seconds << " | ";
         std::ostringstream tail;
-        tail << a.threads() << " | " << r.table.size() << " | " << synth::Status(r);
+        tail << a.threads << " | " << r.table.size() << " | " << synth::Status(r);
         row << "\t" << tail.str();
       } catch (const synth::SpecError& e) {
         row << path << " | invalid spec: " << e.what();
@@ -297,6 +303,9 @@ void PreferHugePages(char** argv) {
 
 int main(int argc, char** argv) {
   PreferHugePages(argv);
+  // One malloc arena for every thread: memory freed by one phase is reused by the next, whichever
+  // thread runs it (the threads allocate little, so they hardly contend).
+  ::mallopt(M_ARENA_MAX, 1);
   CLI::App app{"qsc-synth: exact symbolic controller synthesis under assigned I/O quantization"};
   app.require_subcommand(1);
   std::string spec_path, out_dir, controller_path;

@@ -26,6 +26,23 @@ void ParallelBlocks(std::uint32_t count, unsigned threads,
   for (std::thread& t : pool) t.join();
 }
 
+AbstractionSummary Abstraction::summary() const {
+  AbstractionSummary summary;
+  summary.cells = cell_count();
+  summary.inputs = input_count_;
+  summary.transitions = transition_count_;
+  summary.out_pairs = out_pair_count_;
+  summary.normals = normal_count_;
+  summary.arithmetic = arithmetic_;
+  summary.patterned = patterned();
+  summary.storage_note = storage_note_;
+  summary.exact_tests = patterns_ ? patterns_->pattern_count() : pair_count();
+  summary.pattern_cells = patterns_ ? patterns_->pattern_cells() : 0;
+  summary.lattice_index = patterns_ ? patterns_->lattice_index() : 0;
+  summary.threads = threads_;
+  return summary;
+}
+
 void Abstraction::IndexPredecessors() {
   const std::uint32_t cells = grid_.size();
   predecessor_offsets_.assign(std::uint64_t{cells} + 1, 0);

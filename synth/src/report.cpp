@@ -68,7 +68,7 @@ std::string TheoryJson(const Theory& t) {
 }
 
 std::string ReportJson(const Spec& spec, const SynthesisResult& result) {
-  const Abstraction& a = result.abstraction;
+  const AbstractionSummary& a = result.abstraction_summary;
   const std::uint64_t invariant = result.invariant_cells;
   const BasinSummary& maximal = result.maximal_summary;
   ordered_json report;
@@ -76,24 +76,23 @@ std::string ReportJson(const Spec& spec, const SynthesisResult& result) {
   report["spec"] = spec.name;
   report["status"] = Status(result);
   report["objective"] = ObjectiveName(spec.objective);
-  report["abstraction"] = {{"cells", a.cell_count()},
-                           {"inputs", a.input_count()},
-                           {"transitions", a.transition_count()},
-                           {"out_pairs", a.out_pair_count()},
+  report["abstraction"] = {{"cells", a.cells},
+                           {"inputs", a.inputs},
+                           {"transitions", a.transitions},
+                           {"out_pairs", a.out_pairs},
                            {"seconds", result.abstraction_seconds},
-                           {"normals", a.normal_count()},
-                           {"arithmetic", ArithmeticName(a.arithmetic())},
+                           {"normals", a.normals},
+                           {"arithmetic", ArithmeticName(a.arithmetic)},
                            // No floating-point filter: every decision is exact integer arithmetic.
                            {"exact_fallbacks", 0},
-                           {"storage", a.patterned() ? "patterns" : "explicit"},
-                           {"storage_note", a.storage_note()},
+                           {"storage", a.patterned ? "patterns" : "explicit"},
+                           {"storage_note", a.storage_note},
                            // (cell, input) pairs decided by the exact test itself; with patterns
                            // one per residue class and input, every other pair is a translate.
-                           {"exact_tests", a.patterned() ? a.patterns()->pattern_count() : a.pair_count()},
-                           {"threads", a.threads()}};
-  if (a.patterned())
-    report["abstraction"]["patterns"] = {{"pattern_cells", a.patterns()->pattern_cells()},
-                                         {"lattice_index", a.patterns()->lattice_index()}};
+                           {"exact_tests", a.exact_tests},
+                           {"threads", a.threads}};
+  if (a.patterned)
+    report["abstraction"]["patterns"] = {{"pattern_cells", a.pattern_cells}, {"lattice_index", a.lattice_index}};
   report["sets"] = {{"K_cells", result.sets.k_cells},
                     {"H_cells", result.sets.h_cells},
                     {"J_cells", result.sets.j_cells},

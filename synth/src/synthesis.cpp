@@ -62,6 +62,7 @@ SynthesisResult Synthesize(const Spec& spec, const SynthesisOptions& options) {
   phase("abstraction");
   result.abstraction = BuildAbstraction(spec, options.abstraction);
   result.abstraction_seconds = SecondsSince(start);
+  result.abstraction_summary = result.abstraction.summary();
   const Grid& grid = result.abstraction.grid();
 
   start = std::chrono::steady_clock::now();
@@ -112,7 +113,8 @@ SynthesisResult Synthesize(const Spec& spec, const SynthesisOptions& options) {
   result.maximal_summary = Summarize(result.fixpoint.basin, result.choice);
   if (result.rounding) result.rounding_summary = Summarize(result.rounding->fixpoint.basin, result.rounding->choice);
   if (!options.keep_engine_arrays) {
-    auto release = [](auto& v) { std::decay_t<decltype(v)>().swap(v); };
+    auto release = [](auto& v) { v = std::decay_t<decltype(v)>(); };
+    release(result.abstraction);
     release(result.fixpoint.rank);
     release(result.fixpoint.layer);
     release(result.choice.input);
@@ -126,13 +128,17 @@ SynthesisResult Synthesize(const Spec& spec, const SynthesisOptions& options) {
   }
 
   if (options.certify) {
-    start = std::chrono::steady_clock::now();
     phase("certificate");
-    result.certificate = Certify(spec, result.table);
-    result.certificate_checked = true;
-    result.certify_seconds = SecondsSince(start);
+    CertifyTable(spec, result);
   }
   return result;
+}
+
+void CertifyTable(const Spec& spec, SynthesisResult& result) {
+  const auto start = std::chrono::steady_clock::now();
+  result.certificate = Certify(spec, result.table);
+  result.certificate_checked = true;
+  result.certify_seconds = SecondsSince(start);
 }
 
 }  // namespace qsc::synth

@@ -32,6 +32,20 @@ struct AbstractionOptions {
   std::function<void(std::uint64_t, std::uint64_t)> progress;
 };
 
+/// What reports quote of an abstraction; it outlives the abstraction's storage.
+struct AbstractionSummary {
+  std::uint32_t cells = 0, inputs = 0;
+  std::uint64_t transitions = 0, out_pairs = 0;
+  std::size_t normals = 0;
+  Arithmetic arithmetic = Arithmetic::kInt64;
+  bool patterned = false;
+  std::string storage_note;
+  std::uint64_t exact_tests = 0;  // pairs the exact test decided itself (the rest are translates)
+  std::size_t pattern_cells = 0;
+  std::uint64_t lattice_index = 0;
+  unsigned threads = 1;
+};
+
 class Abstraction {
  public:
   Abstraction();
@@ -127,6 +141,7 @@ class Abstraction {
   Arithmetic arithmetic() const { return arithmetic_; }
   std::size_t normal_count() const { return normal_count_; }
   unsigned threads() const { return threads_; }
+  AbstractionSummary summary() const;
 
   /// An abstraction given explicitly (tests, restricted games): successors[pair] for every pair
   /// `cell * inputs + input`, ascending ids; out pairs must have no successors.

@@ -24,8 +24,9 @@ struct SynthesisOptions {
   AbstractionOptions abstraction;
   Method method = Method::kMaximal;
   bool certify = true;
-  /// false: once the table is built (it holds the chosen inputs and steps), release the per-cell
-  /// ranks, layers and choices before the certificate runs, to lower the peak memory.
+  /// false: once the table is built (it holds the chosen inputs and steps), release the
+  /// abstraction (its summary stays) and the per-cell ranks, layers and choices before the
+  /// certificate runs, to lower the peak memory.
   bool keep_engine_arrays = true;
   /// Phase names ("abstraction", ...) as they start, for a progress line.
   std::function<void(const std::string&)> phase;
@@ -47,6 +48,7 @@ BasinSummary Summarize(const CellSet& basin, const ControllerChoice& choice);
 
 struct SynthesisResult {
   Abstraction abstraction;
+  AbstractionSummary abstraction_summary;
   CellSet h;
   FixpointResult fixpoint;
   ControllerChoice choice;
@@ -66,6 +68,9 @@ struct SynthesisResult {
 };
 
 SynthesisResult Synthesize(const Spec& spec, const SynthesisOptions& options = {});
+
+/// Runs the independent certificate on the result's table (what `certify` does in Synthesize).
+void CertifyTable(const Spec& spec, SynthesisResult& result);
 
 /// The spec's system in double precision, as the runtime simulates it.
 runtime::LinearSystem ToRuntimeSystem(const Spec& spec);
