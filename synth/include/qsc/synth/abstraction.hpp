@@ -75,13 +75,16 @@ class Abstraction {
       const std::uint64_t p = first_pair_ + input;
       for (std::uint64_t i = a_->offsets_[p]; i < a_->offsets_[p + 1]; ++i) f(a_->targets_[i]);
     }
-    /// The pair is not out and every successor satisfies `accept`.
+    /// The pair is not out and every successor satisfies `accept` (tested up to the first that
+    /// does not).
     template <class P>
     bool AllSuccessors(std::uint32_t input, P&& accept) const {
       if (out(input)) return false;
-      bool all = true;
-      ForEachSuccessor(input, [&](std::uint32_t t) { all = all && accept(t); });
-      return all;
+      if (a_->patterns_) return a_->patterns_->All(context_, input, accept);
+      const std::uint64_t p = first_pair_ + input;
+      for (std::uint64_t i = a_->offsets_[p]; i < a_->offsets_[p + 1]; ++i)
+        if (!accept(a_->targets_[i])) return false;
+      return true;
     }
     std::vector<std::uint32_t> SuccessorList(std::uint32_t input) const {
       std::vector<std::uint32_t> list;

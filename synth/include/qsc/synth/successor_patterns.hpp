@@ -56,6 +56,15 @@ class SuccessorPatterns {
     for (std::uint32_t i = begin_[pattern]; i < begin_[pattern + 1]; ++i)
       f(static_cast<std::uint32_t>(ids_[i] + context.id_shift));
   }
+  /// Every successor satisfies `accept`, tested up to the first that does not; only for a pair
+  /// that is not Out().
+  template <class P>
+  bool All(const Context& context, std::uint32_t input, P&& accept) const {
+    const std::size_t pattern = context.pattern_row + input;
+    for (std::uint32_t i = begin_[pattern]; i < begin_[pattern + 1]; ++i)
+      if (!accept(static_cast<std::uint32_t>(ids_[i] + context.id_shift))) return false;
+    return true;
+  }
   /// f(cell, input) for every pair with an input in [first_input, end_input) that is not out and
   /// has `target` among its successors.
   template <class F>
