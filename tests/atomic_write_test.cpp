@@ -111,6 +111,23 @@ TEST(AtomicOutputs, WithoutACommitNothingChanges) {
   fs::remove_all(dir);
 }
 
+// A target that turned into a directory after its stage fails the commit part-way: the files
+// already moved aside come back.
+TEST(AtomicOutputs, AFailedCommitPutsThePreviousFilesBack) {
+  const fs::path dir = Fresh("commit");
+  WriteFilesAtomically(dir, {{"a.txt", "old a"}});
+  {
+    AtomicOutputs outputs(dir);
+    outputs.Stage(Files({{"a.txt", "new a"}, {"b.txt", "new b"}}));
+    fs::create_directories(dir / "b.txt");
+    EXPECT_THROW(outputs.Commit(), OutputError);
+  }
+  EXPECT_EQ(Slurp(dir / "a.txt"), "old a");
+  EXPECT_TRUE(fs::is_directory(dir / "b.txt"));
+  EXPECT_EQ(Entries(dir), 2);
+  fs::remove_all(dir);
+}
+
 TEST(WriteFilesAtomically, RefusesADirectoryBelowAFile) {
   const fs::path file = Fresh("file");
   std::ofstream(file) << "x";

@@ -96,6 +96,26 @@ TEST(EndToEnd, EveryShippedSpecSynthesizesAndCertifies) {
   }
 }
 
+// The controller files are written during the certificate and put in place with the reports:
+// a run over earlier outputs replaces all five and leaves no temporary or set-aside file.
+TEST(EndToEnd, SynthReplacesItsOutputsAndLeavesNothingElse) {
+  const fs::path out = TempDir("replace");
+  const std::string spec = (kSpecs / "canon_unstable.json").string();
+  ASSERT_EQ(Execute("synth " + spec + " -o " + out.string() + " --no-certify").status, 0);
+  const nlohmann::json uncertified = nlohmann::json::parse(Slurp(out / "report.json"));
+  ASSERT_EQ(Execute("synth " + spec + " -o " + out.string()).status, 0);
+  std::vector<std::string> names;
+  for (const auto& entry : fs::directory_iterator(out)) names.push_back(entry.path().filename().string());
+  std::sort(names.begin(), names.end());
+  EXPECT_EQ(names, (std::vector<std::string>{"controller.h", "controller.json", "controller.qsct", "report.html",
+                                             "report.json"}));
+  const nlohmann::json report = nlohmann::json::parse(Slurp(out / "report.json"));
+  EXPECT_FALSE(uncertified["certificate"]["checked"].get<bool>());
+  EXPECT_TRUE(report["certificate"]["checked"].get<bool>());  // the new report, not the old one
+  EXPECT_TRUE(report["certificate"]["ok"].get<bool>());
+  fs::remove_all(out);
+}
+
 // A singular A has no successor patterns; stored explicitly, 4.19e9 pairs would need about
 // 42 GB: refused up front with the reason (exit 65), nothing written.
 TEST(EndToEnd, RefusesAnExplicitAbstractionThatCannotFit) {

@@ -141,7 +141,7 @@ TEST(Fixpoint, ThreadsAndStoragesGiveTheSameFixedPoints) {
   AbstractionOptions one, two, explicit_lists;
   one.threads = 1;
   two.threads = 2;
-  explicit_lists.threads = 1;
+  explicit_lists.threads = 2;  // the explicit lists filtered by input range
   explicit_lists.storage = Storage::kExplicit;
   const Abstraction a1 = BuildAbstraction(spec, one), a2 = BuildAbstraction(spec, two),
                     ae = BuildAbstraction(spec, explicit_lists);

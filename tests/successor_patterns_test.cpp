@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <random>
 
 #include "qsc/synth/abstraction.hpp"
@@ -116,27 +117,45 @@ TEST(SuccessorPatterns, AgreeWithTheExplicitExactPathOnRandomProblems) {
   EXPECT_GE(with_classes, 12);
 }
 
+Rational Determinant(const std::vector<RationalVector>& a) {
+  if (a.size() == 1) return a[0][0];
+  if (a.size() == 2) return a[0][0] * a[1][1] - a[0][1] * a[1][0];
+  Rational det = 0;
+  for (std::size_t j = 0; j < 3; ++j) {
+    const std::size_t k = (j + 1) % 3, l = (j + 2) % 3;
+    det += a[0][j] * (a[1][k] * a[2][l] - a[1][l] * a[2][k]);
+  }
+  return det;
+}
+
 // On a wider K most targets lie away from its boundary, where the predecessors skip every
-// per-entry test: both kinds of target must agree with the explicit lists.
+// per-entry test: both kinds of target must agree with the explicit lists, in 1 to 3 dimensions
+// and for both signs of det M (that of det A: M = diag(Δ)⁻¹·A·diag(Δ)·diag(d) with Δ, d > 0).
 TEST(SuccessorPatterns, AgreeWithTheExplicitPathAwayFromTheBoundaryOfK) {
   std::mt19937 rng(5150);
-  std::uint64_t interior = 0, boundary = 0;
-  for (int trial = 0; trial < 8 && !HasFailure(); ++trial) {
-    const std::size_t n = 1 + trial % 2;
+  std::array<std::uint64_t, 4> interior{}, boundary{};  // per dimension
+  int positive = 0, negative = 0;
+  for (int trial = 0; trial < 15 && !HasFailure(); ++trial) {
+    const std::size_t n = 1 + trial % 3;
     Spec spec = VariedSpec(rng, n);
     for (auto& row : spec.A)
       for (auto& a : row) a /= 3;
     for (std::size_t i = 0; i < n; ++i) {
-      const Rational cells = n == 1 ? 40 : 14;
+      const Rational cells = n == 1 ? 40 : n == 2 ? 14 : 6;
       spec.K.lower[i] = spec.offset[i] - (cells + Rational(1, 2)) * spec.step[i];
       spec.K.upper[i] = spec.offset[i] + (cells + Rational(1, 2)) * spec.step[i];
     }
     if (!ExpectAgreement(spec, "wide trial " + std::to_string(trial)).first) continue;
+    ++(Determinant(spec.A) > 0 ? positive : negative);
     const Abstraction a = BuildAbstraction(spec);
-    for (std::uint32_t c = 0; c < a.cell_count(); ++c) ++(a.patterns()->AllEntriesPass(c) ? interior : boundary);
+    for (std::uint32_t c = 0; c < a.cell_count(); ++c) ++(a.patterns()->AllEntriesPass(c) ? interior[n] : boundary[n]);
   }
-  EXPECT_GT(interior, 300u);  // of 3 688 cells
-  EXPECT_GT(boundary, 300u);
+  for (std::size_t n = 1; n <= 3; ++n) {
+    EXPECT_GT(interior[n], 100u) << "n = " << n;
+    EXPECT_GT(boundary[n], 100u) << "n = " << n;
+  }
+  EXPECT_GE(positive, 3);
+  EXPECT_GE(negative, 3);
 }
 
 // Steps above 1 with expanding dynamics: images reach far beyond K in cells (the range the exact

@@ -47,6 +47,18 @@ std::string SideName(const std::string& name, const char* kind) {
   return side;
 }
 
+// Throws unless `target` is absent or a regular file (which a rename may replace); whether it
+// exists.
+bool ExistsReplaceable(const std::filesystem::path& target) {
+  namespace fs = std::filesystem;
+  std::error_code error;
+  const fs::file_status status = fs::symlink_status(target, error);
+  if (status.type() == fs::file_type::not_found) return false;
+  if (error) throw OutputError("cannot write " + target.string() + ": " + error.message());
+  if (!fs::is_regular_file(status)) throw OutputError("cannot write " + target.string() + ": exists and is not a regular file");
+  return true;
+}
+
 }  // namespace
 
 void WriteFilesAtomically(const std::filesystem::path& dir,
@@ -73,11 +85,7 @@ AtomicOutputs::~AtomicOutputs() {
 
 void AtomicOutputs::Stage(const std::vector<OutputFile>& files) {
   namespace fs = std::filesystem;
-  for (const OutputFile& file : files) {
-    const fs::path target = dir_ / file.name;
-    if (fs::exists(fs::symlink_status(target)) && !fs::is_regular_file(fs::symlink_status(target)))
-      throw OutputError("cannot write " + target.string() + ": exists and is not a regular file");
-  }
+  for (const OutputFile& file : files) ExistsReplaceable(dir_ / file.name);
   const std::size_t first = temporaries_.size();
   std::vector<int> open_files;
   // On a failure this stage's temporaries go at once; earlier stages' at destruction.
@@ -129,7 +137,14 @@ void AtomicOutputs::Commit() {
   // Existing outputs step aside first, so a failure part-way can put every one of them back.
   for (std::size_t i = 0; i < names_.size(); ++i) {
     const fs::path target = dir_ / names_[i];
-    if (!fs::exists(target)) continue;
+    bool exists = false;
+    try {
+      exists = ExistsReplaceable(target);  // again: the stage may have been long ago
+    } catch (...) {
+      roll_back();
+      throw;
+    }
+    if (!exists) continue;
     const fs::path backup = dir_ / SideName(names_[i], ".old.");
     fs::rename(target, backup, error);
     if (error) {

@@ -10,6 +10,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <exception>
 #include <filesystem>
 #include <future>
 #include <iomanip>
@@ -121,13 +122,19 @@ int SynthesizeAndWrite(const synth::Spec& spec, synth::SynthesisOptions options,
     if (options.phase) options.phase("certificate");
     synth::CertifyTable(spec, result);
   }
-  staged.get();
+  std::exception_ptr staging_failed;
+  try {
+    staged.get();
+  } catch (...) {
+    staging_failed = std::current_exception();
+  }
   const std::vector<OutputFile> reports{whole("report.json", [&] { return synth::ReportJson(spec, result); }),
                                         whole("report.html", [&] { return synth::ReportHtml(spec, result); })};
   const bool rejected = result.certificate_checked && !result.certificate.ok;
-  if (rejected) {
+  if (rejected) {  // the staged controller files are dropped either way
     qsc::runtime::WriteFilesAtomically(out_dir, reports);
   } else {
+    if (staging_failed) std::rethrow_exception(staging_failed);
     outputs.Stage(reports);
     outputs.Commit();
   }

@@ -678,11 +678,11 @@ Certificate Certify(const Spec& spec, const runtime::ControllerTable& table) {
         const Decided& answer = decided[decision[e]];
         next_met = answer.begin;
         end_met = answer.end;
-        inside_box = !slot.empty();
+        inside_box = !slot.empty() && answer.end > answer.begin;
         q_id = 0;
         for (std::size_t i = 0; i < n && inside_box; ++i) {
           inside_box = q[i] + answer.low[i] >= box.lower[i] && q[i] + answer.high[i] <= box.upper[i];
-          q_id += (q[i] - box.lower[i]) * box_stride[i];
+          if (inside_box) q_id += (q[i] - box.lower[i]) * box_stride[i];
         }
       }
       const std::uint64_t m = next_met++;

@@ -26,8 +26,8 @@ std::vector<std::uint32_t> Ranks(const Abstraction& abstraction, const CellSet& 
   const std::uint32_t inputs = abstraction.input_count();
   std::vector<std::uint32_t> rank(cells, kUnreached);
   // missing[input · cells + cell]: successors of the pair not ranked yet; the pair fires when its
-  // last successor is ranked. Input-major, so that threads owning different inputs never share
-  // a cache line of counters.
+  // last successor is ranked. Input-major, so that threads owning different inputs write
+  // separate blocks of counters (sharing a cache line at most where two blocks meet).
   std::vector<Counter> missing(abstraction.pair_count(), 0);
   ParallelBlocks(cells, abstraction.threads(), [&](unsigned, std::uint32_t begin, std::uint32_t end) {
     for (std::uint32_t c = begin; c < end; ++c) {
@@ -48,9 +48,11 @@ std::vector<std::uint32_t> Ranks(const Abstraction& abstraction, const CellSet& 
   // Level by level. A large level is split over the threads by input: each owns the counters of
   // its inputs, so only the ranked bits are shared (set by an atomic or; the thread that sets a
   // bit owns the cell's rank; the join ends each level). Ranks do not depend on the order.
-  // Counters of ranked cells are decremented too (they are never read again, and cannot wrap to
-  // zero: a pair is decremented at most once per successor): a test before every decrement
-  // mispredicts and costs more than the write.
+  // Counters of ranked cells are decremented too, and never read again: a test before every
+  // decrement mispredicts and costs more than the write. A pair is decremented at most once per
+  // successor, so a counter that started at its successor count stops at zero, and a target's,
+  // which started at zero, wraps once but cannot come back to zero: AttractorRanks picks a
+  // Counter wider than max_successors().
   const unsigned threads = std::max(1u, std::min(abstraction.threads(), inputs));
   std::vector<std::vector<std::uint32_t>> next_of(threads);
   for (std::uint32_t level = 0; !frontier.empty(); ++level) {

@@ -1,9 +1,7 @@
 #include "qsc/synth/successor_patterns.hpp"
 
 #include <algorithm>
-#include <bit>
 #include <limits>
-#include <numeric>
 #include <stdexcept>
 
 namespace qsc::synth {
@@ -232,7 +230,6 @@ std::unique_ptr<SuccessorPatterns> SuccessorPatterns::Make(const Spec& spec, con
     const std::int64_t residue = ((x % lattice_index) + lattice_index) % lattice_index;
     return (x - residue) / lattice_index;
   };
-  std::vector<std::int64_t> interior;  // of the current group: 4 per axis
   for (std::uint32_t at = 0; at < kept; ++at) {
     const std::uint32_t e = order[at];
     if (at == 0 || key[e] != key[order[at - 1]]) {

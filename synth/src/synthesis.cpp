@@ -63,7 +63,7 @@ SynthesisResult Synthesize(const Spec& spec, const SynthesisOptions& options) {
   result.abstraction = BuildAbstraction(spec, options.abstraction);
   result.abstraction_seconds = SecondsSince(start);
   result.abstraction_summary = result.abstraction.summary();
-  const Grid& grid = result.abstraction.grid();
+  const Grid grid = result.abstraction.grid();  // a copy: the abstraction may be released below
 
   start = std::chrono::steady_clock::now();
   phase("fixed points");

@@ -202,7 +202,7 @@ void SuccessorPatterns::Predecessors(std::uint32_t target, std::uint32_t first_i
       f(static_cast<std::uint32_t>(entry_offset_[e] + at.id_of_q), entry_input_[e]);
     return;
   }
-  const std::int64_t* entry = &entry_data_[std::size_t{first} * 4 * N];
+  const std::int64_t* entry = entry_data_.data() + std::size_t{first} * 4 * N;
   for (std::uint32_t e = first; e < last; ++e, entry += 4 * N) {
     // Per axis: the target range for which the pair stays in K, and the quotient range for which
     // the source representative + d∘m lies in K. Branch-free: acceptance mispredicts otherwise.
