@@ -310,9 +310,12 @@ void PreferHugePages(char** argv) {
 
 int main(int argc, char** argv) {
   PreferHugePages(argv);
-  // One malloc arena for every thread: memory freed by one phase is reused by the next, whichever
-  // thread runs it (the threads allocate little, so they hardly contend).
+  // Memory freed by one phase is reused by the next instead of being returned and faulted in
+  // again (zeroed by the kernel: a tenth of the run on P2): one malloc arena for every thread
+  // (they allocate little, so they hardly contend), and arrays up to glibc's largest threshold,
+  // 32 MiB, from the heap rather than from mmap.
   ::mallopt(M_ARENA_MAX, 1);
+  ::mallopt(M_MMAP_THRESHOLD, 32 << 20);
   CLI::App app{"qsc-synth: exact symbolic controller synthesis under assigned I/O quantization"};
   app.require_subcommand(1);
   std::string spec_path, out_dir, controller_path;
