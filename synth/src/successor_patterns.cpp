@@ -1,6 +1,7 @@
 #include "qsc/synth/successor_patterns.hpp"
 
 #include <algorithm>
+#include <bit>
 #include <limits>
 #include <stdexcept>
 
@@ -233,7 +234,6 @@ std::unique_ptr<SuccessorPatterns> SuccessorPatterns::Make(const Spec& spec, con
   for (std::uint32_t at = 0; at < kept; ++at) {
     const std::uint32_t e = order[at];
     if (at == 0 || key[e] != key[order[at - 1]]) {
-      p->residue_group_.emplace(key[e], static_cast<std::uint32_t>(p->group_begin_.size()));
       p->group_begin_.push_back(at);
       for (std::size_t i = 0; i < n; ++i)
         p->group_interior_.insert(p->group_interior_.end(), {std::numeric_limits<std::int64_t>::min(),
@@ -268,6 +268,19 @@ std::unique_ptr<SuccessorPatterns> SuccessorPatterns::Make(const Spec& spec, con
     p->entry_input_.push_back(pattern % p->inputs_);
   }
   p->group_begin_.push_back(kept);
+  const std::size_t groups = p->group_begin_.size() - 1;
+  std::size_t slots = 2;
+  while (slots < 2 * groups) slots *= 2;
+  p->group_shift_ = 64 - static_cast<unsigned>(std::countr_zero(slots));
+  p->group_key_.assign(slots, kNoKey);
+  p->group_of_key_.assign(slots, kNoGroup);
+  for (std::uint32_t g = 0; g < groups; ++g) {
+    const std::uint64_t group_key = key[order[p->group_begin_[g]]];
+    std::size_t slot = p->KeySlot(group_key);
+    while (p->group_key_[slot] != kNoKey) slot = (slot + 1) & (slots - 1);
+    p->group_key_[slot] = group_key;
+    p->group_of_key_[slot] = g;
+  }
   return p;
 }
 

@@ -13,7 +13,6 @@
 #include <memory>
 #include <string>
 #include <type_traits>
-#include <unordered_map>
 #include <vector>
 
 #include "qsc/synth/grid.hpp"
@@ -129,7 +128,21 @@ class SuccessorPatterns {
   std::uint32_t max_successors_ = 0;
   // Predecessor entries (one per pattern cell s), grouped by residue of s modulo M·Zⁿ, by input
   // within a group.
-  std::unordered_map<std::uint64_t, std::uint32_t> residue_group_;
+  // Residue key → group, open addressing with linear probing (at most half full): the lookup of
+  // every predecessor query stays within a cache line or two.
+  static constexpr std::uint64_t kNoKey = ~std::uint64_t{0};  // keys are below 2^63
+  std::vector<std::uint64_t> group_key_;
+  std::vector<std::uint32_t> group_of_key_;
+  unsigned group_shift_ = 64;
+  std::size_t KeySlot(std::uint64_t key) const {
+    return static_cast<std::size_t>((key * 0x9E3779B97F4A7C15ull) >> group_shift_);
+  }
+  std::uint32_t GroupOf(std::uint64_t key) const {
+    for (std::size_t slot = KeySlot(key);; slot = (slot + 1) & (group_key_.size() - 1)) {
+      if (group_key_[slot] == key) return group_of_key_[slot];
+      if (group_key_[slot] == kNoKey) return kNoGroup;
+    }
+  }
   std::vector<std::uint32_t> group_begin_;
   std::vector<std::int64_t> entry_data_;    // 4 per axis: lowest target, target range, lowest q, largest m
   std::vector<std::uint64_t> entry_offset_;  // source id minus sign(det M)·Σ q_i·d_i·stride_i, mod 2^64
@@ -175,9 +188,8 @@ SuccessorPatterns::Located<N> SuccessorPatterns::Locate(std::uint32_t target) co
     key = key * lattice_index_ + static_cast<std::uint64_t>(residue);
     at.id_of_q += static_cast<std::uint64_t>(sign_ * at.q[i]) * static_cast<std::uint64_t>(period_stride_[i]);
   }
-  const auto group = residue_group_.find(key);
-  if (group == residue_group_.end()) return at;
-  at.group = group->second;
+  at.group = GroupOf(key);
+  if (at.group == kNoGroup) return at;
   const std::int64_t* interior = &group_interior_[std::size_t{at.group} * 4 * N];
   at.interior = true;
   for (std::size_t i = 0; i < N; ++i)
