@@ -184,6 +184,36 @@ TEST(SuccessorPatterns, AgreeWithTheExplicitPathForCoarseStepsAndExpandingDynami
   EXPECT_GE(patterned, 8);
 }
 
+// Stepping the cursor cell by cell (no division) gives the context computed from scratch, across
+// the carries of every axis and the class wrap-arounds.
+TEST(SuccessorPatterns, CursorStepsAgreeWithContextsFromScratch) {
+  std::mt19937 rng(99);
+  int checked = 0;
+  for (int trial = 0; trial < 12; ++trial) {
+    const Spec spec = VariedSpec(rng, 1 + trial % 3);
+    const Abstraction a = BuildAbstraction(spec);
+    if (!a.patterned()) continue;
+    const SuccessorPatterns& p = *a.patterns();
+    for (std::uint32_t start : {0u, a.cell_count() / 3}) {
+      SuccessorPatterns::Cursor cursor(p, start);
+      for (std::uint32_t c = start; c < a.cell_count(); ++c, cursor.Next()) {
+        const SuccessorPatterns::Context expected = p.ContextOf(c);
+        ASSERT_EQ(cursor.context().pattern_row, expected.pattern_row) << "trial " << trial << " cell " << c;
+        ASSERT_EQ(cursor.context().id_shift, expected.id_shift) << "trial " << trial << " cell " << c;
+        ASSERT_EQ(cursor.context().shift, expected.shift) << "trial " << trial << " cell " << c;
+        ++checked;
+      }
+    }
+    std::uint32_t next = 5;
+    a.ForEachCell(5, a.cell_count(), [&](std::uint32_t c, const Abstraction::CellView& view) {
+      EXPECT_EQ(c, next++);
+      for (std::uint32_t u = 0; u < a.input_count(); ++u) EXPECT_EQ(view.SuccessorList(u), a.cell(c).SuccessorList(u));
+    });
+    EXPECT_EQ(next, std::max(5u, a.cell_count()));
+  }
+  EXPECT_GT(checked, 1000);
+}
+
 TEST(SuccessorPatterns, PredecessorsInvertSuccessors) {
   std::mt19937 rng(7);
   const Spec spec = VariedSpec(rng, 2);

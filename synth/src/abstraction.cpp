@@ -142,14 +142,13 @@ Abstraction BuildAbstraction(const Spec& spec, const AbstractionOptions& options
     std::vector<Chunk> counts(threads);
     OverCells(grid.size(), threads, options, [&](unsigned t, std::uint32_t begin, std::uint32_t end) {
       Chunk& chunk = counts[t];
-      for (std::uint32_t c = begin; c < end; ++c) {
-        const Abstraction::CellView view = abstraction.cell(c);
+      abstraction.ForEachCell(begin, end, [&](std::uint32_t, const Abstraction::CellView& view) {
         for (std::uint32_t u = 0; u < inputs; ++u) {
           const std::uint32_t count = view.successor_count(u);
           chunk.transitions += count;
           chunk.out_pairs += count == 0;
         }
-      }
+      });
     });
     for (const Chunk& c : counts) {
       abstraction.transition_count_ += c.transitions;

@@ -25,37 +25,36 @@ ControllerChoice ChooseController(const Abstraction& abstraction, const Fixpoint
   ControllerChoice choice{std::vector<std::int32_t>(cells, kNoInput), std::vector<std::uint32_t>(cells, kUnreached)};
   const auto& rank = fixpoint.rank;
   const auto& layer = fixpoint.layer;
-  auto first_pair = [&](std::uint32_t cell, auto accepts) -> std::int32_t {
-    const Abstraction::CellView view = abstraction.cell(cell);
+  auto first_pair = [&](const Abstraction::CellView& view, auto accepts) -> std::int32_t {
     for (std::uint32_t u : preference)
       if (view.AllSuccessors(u, accepts)) return static_cast<std::int32_t>(u);
     return kNoInput;
   };
   auto in_basin = [&](std::uint32_t t) { return fixpoint.basin[t] != 0; };
 
-  auto choose = [&](std::uint32_t c) {
+  auto choose = [&](std::uint32_t c, const Abstraction::CellView& view) {
     if (!fixpoint.basin[c]) return;
     if (rank[c] != kUnreached) {
       choice.steps[c] = rank[c];
       if (rank[c] > 0) {
         // Strictly down the ranks: the optimal worst case, and no cycle outside the target.
-        choice.input[c] = first_pair(c, [&](std::uint32_t t) { return rank[t] < rank[c]; });
+        choice.input[c] = first_pair(view, [&](std::uint32_t t) { return rank[t] < rank[c]; });
       } else if (objective == Objective::kReach) {
         // H reached; keep the state in the basin if the alphabet allows it.
-        choice.input[c] = first_pair(c, in_basin);
+        choice.input[c] = first_pair(view, in_basin);
       } else {
-        choice.input[c] = first_pair(c, [&](std::uint32_t t) { return fixpoint.invariant[t] != 0; });
+        choice.input[c] = first_pair(view, [&](std::uint32_t t) { return fixpoint.invariant[t] != 0; });
       }
       return;
     }
     // Joined the basin only through the persistence fixpoint at outer round layer[c]: go to an
     // earlier round if possible, else (c is in H) stay within the round's set.
-    choice.input[c] = first_pair(c, [&](std::uint32_t t) { return in_basin(t) && layer[t] < layer[c]; });
+    choice.input[c] = first_pair(view, [&](std::uint32_t t) { return in_basin(t) && layer[t] < layer[c]; });
     if (choice.input[c] == kNoInput && h[c])
-      choice.input[c] = first_pair(c, [&](std::uint32_t t) { return in_basin(t) && layer[t] <= layer[c]; });
+      choice.input[c] = first_pair(view, [&](std::uint32_t t) { return in_basin(t) && layer[t] <= layer[c]; });
   };
   ParallelBlocks(cells, abstraction.threads(), [&](unsigned, std::uint32_t begin, std::uint32_t end) {
-    for (std::uint32_t c = begin; c < end; ++c) choose(c);
+    abstraction.ForEachCell(begin, end, choose);
   });
   return choice;
 }

@@ -30,12 +30,11 @@ std::vector<std::uint32_t> Ranks(const Abstraction& abstraction, const CellSet& 
   // separate blocks of counters (sharing a cache line at most where two blocks meet).
   std::vector<Counter> missing(abstraction.pair_count(), 0);
   ParallelBlocks(cells, abstraction.threads(), [&](unsigned, std::uint32_t begin, std::uint32_t end) {
-    for (std::uint32_t c = begin; c < end; ++c) {
-      if (target[c]) continue;
-      const Abstraction::CellView view = abstraction.cell(c);
+    abstraction.ForEachCell(begin, end, [&](std::uint32_t c, const Abstraction::CellView& view) {
+      if (target[c]) return;
       for (std::uint32_t u = 0; u < inputs; ++u)
         missing[std::uint64_t{u} * cells + c] = static_cast<Counter>(view.successor_count(u));
-    }
+    });
   });
   std::vector<std::uint64_t> ranked((std::uint64_t{cells} + 63) / 64, 0);
   std::vector<std::uint32_t> frontier;

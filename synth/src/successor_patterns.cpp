@@ -284,27 +284,50 @@ std::unique_ptr<SuccessorPatterns> SuccessorPatterns::Make(const Spec& spec, con
   return p;
 }
 
-SuccessorPatterns::Context SuccessorPatterns::ContextOf(std::uint32_t cell) const {
-  // 32-bit divisions only (this runs for every cell view): dividing by min(period, extent) gives
-  // the same class and multiple as dividing by the period, as coordinates stay below the extent.
-  std::array<std::int64_t, kMaxDimension> multiple;
-  Context context;
-  std::uint32_t cls = 0, rest = cell;
-  for (std::size_t i = 0; i < n_; ++i) {
-    const std::uint32_t from_lower = rest / stride_[i];
-    rest %= stride_[i];
-    const auto classes = static_cast<std::uint32_t>(classes_per_axis_[i]);
-    cls = cls * classes + from_lower % classes;
-    multiple[i] = from_lower / classes;
+SuccessorPatterns::Context SuccessorPatterns::ContextOf(std::uint32_t cell) const { return Cursor(*this, cell).context(); }
+
+// Dividing by min(period, extent) gives the same class and multiple as dividing by the period, as
+// coordinates stay below the extent; 32-bit divisions suffice.
+SuccessorPatterns::Cursor::Cursor(const SuccessorPatterns& patterns, std::uint32_t cell) : p_(&patterns) {
+  std::uint32_t rest = cell;
+  for (std::size_t i = 0; i < p_->n_; ++i) {
+    const std::uint32_t from_lower = rest / p_->stride_[i];
+    rest %= p_->stride_[i];
+    const auto classes = static_cast<std::uint32_t>(p_->classes_per_axis_[i]);
+    from_lower_[i] = from_lower;
+    digit_[i] = from_lower % classes;
+    multiple_[i] = from_lower / classes;
   }
-  context.pattern_row = cls * inputs_;
-  for (std::size_t i = 0; i < n_; ++i) {
+  Refresh();
+}
+
+void SuccessorPatterns::Cursor::Next() {
+  for (std::size_t i = p_->n_; i-- > 0;) {
+    if (++from_lower_[i] <= p_->k_upper_[i] - p_->k_lower_[i] || i == 0) {
+      if (++digit_[i] == p_->classes_per_axis_[i]) {
+        digit_[i] = 0;
+        ++multiple_[i];
+      }
+      break;
+    }
+    from_lower_[i] = digit_[i] = multiple_[i] = 0;  // carry into the axis before
+  }
+  Refresh();
+}
+
+void SuccessorPatterns::Cursor::Refresh() {
+  const std::size_t n = p_->n_;
+  std::uint32_t cls = 0;
+  for (std::size_t i = 0; i < n; ++i)
+    cls = cls * static_cast<std::uint32_t>(p_->classes_per_axis_[i]) + static_cast<std::uint32_t>(digit_[i]);
+  context_.pattern_row = cls * p_->inputs_;
+  context_.id_shift = 0;
+  for (std::size_t i = 0; i < n; ++i) {
     std::int64_t t = 0;
-    for (std::size_t j = 0; j < n_; ++j) t += translation_[i * n_ + j] * multiple[j];
-    context.shift[i] = t;
-    context.id_shift += t * static_cast<std::int64_t>(stride_[i]);
+    for (std::size_t j = 0; j < n; ++j) t += p_->translation_[i * n + j] * multiple_[j];
+    context_.shift[i] = t;
+    context_.id_shift += t * static_cast<std::int64_t>(p_->stride_[i]);
   }
-  return context;
 }
 
 }  // namespace qsc::synth

@@ -97,12 +97,28 @@ class Abstraction {
     CellView(const Abstraction* a, std::uint32_t cell) : a_(a), first_pair_(std::uint64_t{cell} * a->input_count_) {
       if (a->patterns_) context_ = a->patterns_->ContextOf(cell);
     }
+    CellView(const Abstraction* a, std::uint32_t cell, const SuccessorPatterns::Context& context)
+        : a_(a), first_pair_(std::uint64_t{cell} * a->input_count_), context_(context) {}
     const Abstraction* a_;
     std::uint64_t first_pair_;
     SuccessorPatterns::Context context_;
   };
 
   CellView cell(std::uint32_t c) const { return CellView(this, c); }
+  /// f(c, cell(c)) for c in [begin, end), in order (cheaper than cell() one by one).
+  template <class F>
+  void ForEachCell(std::uint32_t begin, std::uint32_t end, F&& f) const {
+    if (begin >= end) return;
+    if (!patterns_) {
+      for (std::uint32_t c = begin; c < end; ++c) f(c, CellView(this, c));
+      return;
+    }
+    SuccessorPatterns::Cursor cursor(*patterns_, begin);
+    for (std::uint32_t c = begin;; cursor.Next()) {
+      f(c, CellView(this, c, cursor.context()));
+      if (++c == end) break;
+    }
+  }
 
   /// Pair-level queries (tests, small tools); hot loops use cell() once for all inputs.
   std::uint64_t Pair(std::uint32_t cell, std::uint32_t input) const { return std::uint64_t{cell} * input_count_ + input; }

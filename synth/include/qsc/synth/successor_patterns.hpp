@@ -36,6 +36,21 @@ class SuccessorPatterns {
 
   Context ContextOf(std::uint32_t cell) const;
 
+  /// The contexts of consecutive cells, without a division: sweeps over the cells use it.
+  class Cursor {
+   public:
+    Cursor(const SuccessorPatterns& patterns, std::uint32_t cell);
+    const Context& context() const { return context_; }
+    void Next();  // to the following cell id
+
+   private:
+    void Refresh();
+    const SuccessorPatterns* p_;
+    Context context_;
+    // Per axis: the cell's coordinate above K's lower corner, as class digit + classes · multiple.
+    std::array<std::int64_t, kMaxDimension> from_lower_{}, digit_{}, multiple_{};
+  };
+
   bool Out(const Context& context, std::uint32_t input) const {
     const std::size_t pattern = context.pattern_row + input;
     const std::int64_t* lo = &box_[pattern * 2 * n_];
