@@ -103,9 +103,6 @@ int SynthesizeAndWrite(const synth::Spec& spec, synth::SynthesisOptions options,
   const bool certify = options.certify;
   options.certify = false;
   result = SynthesizeSpec(spec, options);
-  // The engine's arrays are gone (keep_engine_arrays is false): hand their pages back before the
-  // certificate and the controller files need new ones, so that the two do not stack up.
-  ::malloc_trim(0);
   using qsc::runtime::ByteSink;
   using qsc::runtime::OutputFile;
   auto whole = [](std::string name, std::function<std::string()> text) {
