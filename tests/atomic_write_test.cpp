@@ -23,13 +23,15 @@ fs::path Fresh(const std::string& name) {
   return dir;
 }
 
+std::ptrdiff_t Entries(const fs::path& dir) { return std::distance(fs::directory_iterator(dir), fs::directory_iterator()); }
+
 TEST(WriteFilesAtomically, ReplacesAllFiles) {
   const fs::path dir = Fresh("replace");
   WriteFilesAtomically(dir, {{"a.txt", "old a"}, {"b.txt", "old b"}});
   WriteFilesAtomically(dir, {{"a.txt", "new a"}, {"b.txt", "new b"}});
   EXPECT_EQ(Slurp(dir / "a.txt"), "new a");
   EXPECT_EQ(Slurp(dir / "b.txt"), "new b");
-  EXPECT_EQ(std::distance(fs::directory_iterator(dir), fs::directory_iterator()), 2);  // no leftovers
+  EXPECT_EQ(Entries(dir), 2);  // no leftovers
   fs::remove_all(dir);
 }
 
@@ -40,7 +42,7 @@ TEST(WriteFilesAtomically, AFailureLeavesThePreviousFilesInPlace) {
   EXPECT_THROW(WriteFilesAtomically(dir, {{"a.txt", "new a"}, {"b.txt", "new b"}}), OutputError);
   EXPECT_EQ(Slurp(dir / "a.txt"), "old a");
   EXPECT_TRUE(fs::is_directory(dir / "b.txt"));
-  EXPECT_EQ(std::distance(fs::directory_iterator(dir), fs::directory_iterator()), 2);
+  EXPECT_EQ(Entries(dir), 2);
   fs::remove_all(dir);
 }
 
@@ -61,7 +63,7 @@ TEST(WriteFilesAtomically, ProducersWriteInPiecesAndAThrowingOneChangesNothing) 
   EXPECT_THROW(WriteFilesAtomically(dir, failing), std::runtime_error);
   EXPECT_EQ(Slurp(dir / "a.txt"), "piece0;piece1;piece2;");
   EXPECT_FALSE(fs::exists(dir / "b.txt"));
-  EXPECT_EQ(std::distance(fs::directory_iterator(dir), fs::directory_iterator()), 1);
+  EXPECT_EQ(Entries(dir), 1);
   fs::remove_all(dir);
 }
 
@@ -71,8 +73,6 @@ std::vector<OutputFile> Files(const std::vector<std::pair<std::string, std::stri
     files.push_back({name, [text = text](const ByteSink& write) { write(text); }});
   return files;
 }
-
-std::ptrdiff_t Entries(const fs::path& dir) { return std::distance(fs::directory_iterator(dir), fs::directory_iterator()); }
 
 // Stages written one after the other go in place together at the commit, and only then.
 TEST(AtomicOutputs, StagesGoInPlaceTogetherAtTheCommit) {
