@@ -9,6 +9,7 @@ add_library(qsc_synth
   src/fixpoint.cpp
   src/controller.cpp
   src/c_header.cpp
+  src/meeting_condition.cpp
   src/certify.cpp
   src/synthesis.cpp
   src/theory.cpp

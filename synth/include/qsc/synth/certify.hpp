@@ -1,9 +1,10 @@
 #pragma once
 /// The independent checker of a controller table. It shares no geometry with the abstraction:
 /// which cells an image meets is decided per distinct translation offset by the meeting condition
-/// projected with Fourier–Motzkin (exact rationals), or by exact linear programs (CGAL's QP
-/// solver, strict upper faces through a slack variable) where the projection grows too large;
-/// the closed loop is analysed with Boost.Graph.
+/// projected with Fourier–Motzkin (exact rationals, evaluated in 128-bit or GMP integers, at any
+/// size of denominator), or by exact linear programs (CGAL's QP solver, strict upper faces
+/// through a slack variable) where the projection grows too large; the closed loop is analysed
+/// with Boost.Graph.
 
 #include <cstdint>
 #include <optional>
@@ -21,6 +22,8 @@ struct Certificate {
   bool ok = false;
   /// Every J cell has an entry (with `ok`: the table solves the spec).
   bool j_covered = false;
+  /// Neither certified nor refuted: the checker could not decide (`failure` says why).
+  bool undecided = false;
   std::string failure;                       // the first failure, naming its cell; empty when ok
   std::optional<std::vector<std::int64_t>> failing_cell;
   std::uint64_t entries = 0;
@@ -31,6 +34,7 @@ struct Certificate {
   /// (0 when the projection was not available and every offset went to an LP).
   std::uint64_t projected_decisions = 0, projection_rows = 0;
   std::uint64_t j_cells = 0, j_cells_uncovered = 0;
+  std::string arithmetic;  // of the entries' translations: "int64", or "gmp" for large denominators
   std::optional<std::uint32_t> max_steps;    // over entries with a bound
   std::uint64_t unbounded_entries = 0;
   double seconds = 0;
