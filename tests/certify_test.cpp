@@ -175,6 +175,71 @@ TEST(Certify, AccountsForTheDisturbance) {
   EXPECT_FALSE(Certify(spec, table).ok);
 }
 
+// A and B pasted as full-precision doubles (a sampled system): the common denominator is far
+// beyond 64 bits. The engine's controller is certified (an independent exact computation agreeing
+// with the engine's), and tampered tables are still refuted, never left undecided.
+TEST(Certify, DecidesAtFullPrecisionDenominators) {
+  for (const char* name : {"expm_two_input", "expm_disturbed_offset"}) {
+    const Spec spec = ReadSpec(std::string(QSC_SOURCE_DIR "/tests/data/") + name + ".json");
+    const runtime::ControllerTable table = Synthesize(spec, testing::WithoutCertificate()).table;
+    ASSERT_FALSE(table.empty()) << name;
+    const Certificate good = Certify(spec, table);
+    EXPECT_TRUE(good.ok) << name << ": " << good.failure;
+    EXPECT_FALSE(good.undecided) << name;
+    EXPECT_EQ(good.arithmetic, "gmp") << name;
+    EXPECT_GT(good.transitions, good.entries) << name;
+
+    runtime::ControllerTable wrong_steps = table;
+    for (std::size_t e = 0; e < wrong_steps.size(); ++e)
+      if (wrong_steps.steps(e) && *wrong_steps.steps(e) > 0) {
+        wrong_steps.set_steps(e, *wrong_steps.steps(e) + 1);
+        break;
+      }
+    const Certificate steps = Certify(spec, wrong_steps);
+    EXPECT_FALSE(steps.ok) << name;
+    EXPECT_FALSE(steps.undecided) << name;
+    EXPECT_NE(steps.failure.find("claims steps"), std::string::npos) << steps.failure;
+
+    // Every input of the outermost basin cell in turn: some of them lead out of the basin.
+    std::size_t refuted = 0;
+    for (std::size_t u = 0; u < spec.inputs.size(); ++u) {
+      runtime::ControllerTable tampered = table;
+      tampered.set_input(0, static_cast<std::int32_t>(u));
+      const Certificate c = Certify(spec, tampered);
+      EXPECT_FALSE(c.undecided) << name;
+      refuted += !c.ok;
+    }
+    EXPECT_GT(refuted, 0u) << name;
+  }
+}
+
+// The projected condition evaluated in GMP integers (denominators beyond the 128-bit bound) decides as
+// one exact LP per candidate.
+TEST(Certify, ProjectedConditionAgreesWithExactLpsAtLargeDenominators) {
+  std::mt19937 rng(77);
+  std::uniform_real_distribution<double> jitter(-1e-3, 1e-3);
+  int decided = 0, met = 0;
+  for (int trial = 0; trial < 4; ++trial) {
+    Spec spec = testing::RandomSpec(rng, 1 + trial % 2);
+    for (auto& row : spec.A)
+      for (auto& a : row) a = Rational(ToDouble(a) + jitter(rng));  // the exact value of a double
+    const Grid grid(InnerCells(spec.K, spec.step, spec.offset));
+    for (std::uint32_t c = 0; c < grid.size(); c += 3) {
+      const CellIndex cell = grid.Index(c);
+      for (std::size_t u = 0; u < spec.inputs.size(); u += 4)
+        for (const CellIndex& target : testing::HullCells(spec, cell, u)) {
+          const std::optional<bool> projected = ProjectedMeets(spec, cell, u, target);
+          ASSERT_TRUE(projected.has_value()) << "trial " << trial;
+          ASSERT_EQ(*projected, LpMeets(spec, cell, u, target)) << "trial " << trial << " cell " << c;
+          ++decided;
+          met += *projected;
+        }
+    }
+  }
+  EXPECT_GT(met, decided / 10);
+  EXPECT_GT(decided - met, decided / 10);
+}
+
 TEST(LpMeets, DecidesHalfOpenFaceContacts) {
   Spec spec;
   spec.A = {{1}};
