@@ -44,7 +44,9 @@ void PrintSizes(const synth::Spec& spec) {
 }
 
 int RunCheck(const std::string& spec_path) {
-  PrintSizes(synth::ReadSpec(spec_path));
+  const synth::Spec spec = synth::ReadSpec(spec_path);
+  PrintSizes(spec);
+  if (const auto note = synth::JOutsideKNote(spec)) std::cout << "note: " << *note << "\n";
   return kOk;
 }
 
@@ -135,11 +137,13 @@ int SynthesizeAndWrite(const synth::Spec& spec, synth::SynthesisOptions options,
     outputs.Stage(reports);
     outputs.Commit();
   }
-  status << synth::Status(result) << ": basin " << result.table.size() << " of " << result.sets.k_cells
-         << " K cells, " << result.sets.j_cells_outside_basin << " J cells outside; certificate "
-         << (result.certificate_checked ? (result.certificate.ok ? "ok" : "FAILED: " + result.certificate.failure)
-                                        : std::string("not run"))
-         << "\n";
+  status << synth::Verdict(result) << "\n";
+  if (const auto note = synth::JOutsideKNote(spec)) status << "note: " << *note << "\n";
+  if (rejected && result.certificate.undecided) {
+    std::cerr << "qsc-synth: the controller files are not written, since the table is not certified "
+                 "(--no-certify writes them uncertified)\n";
+    return kUndecided;
+  }
   if (rejected) {
     std::cerr << "qsc-synth: internal error: the synthesized controller failed its certificate; "
                  "controller.json not written\n";
@@ -280,16 +284,27 @@ int RunCertify(const std::string& spec_path, const std::string& controller_path)
     return kInvalidInput;
   }
   const synth::Certificate certificate = synth::Certify(spec, table);
-  if (!certificate.solves_spec()) {
+  if (certificate.undecided) {
+    std::cout << "certificate " << certificate.failure << "\n";
+    return kUndecided;
+  }
+  if (!certificate.ok) {
     std::cout << "certificate FAILED: " << certificate.failure << "\n";
     return kNotSatisfied;
   }
-  std::cout << "certificate ok: " << certificate.entries << " entries, " << certificate.transitions
-            << " closed-loop transitions, " << certificate.projected_decisions << " offsets decided by the projected "
-            << "condition and " << certificate.linear_programs << " by exact LPs, max steps "
+  std::cout << "certificate ok: the table is sound on its " << certificate.entries << " entries ("
+            << certificate.transitions << " closed-loop transitions, " << certificate.projected_decisions
+            << " offsets decided by the projected condition and " << certificate.linear_programs
+            << " by exact LPs, max steps "
             << (certificate.max_steps ? std::to_string(*certificate.max_steps) : std::string("-")) << ", "
-            << certificate.unbounded_entries << " entries without a step bound; all " << certificate.j_cells
-            << " J cells covered\n";
+            << certificate.unbounded_entries << " entries without a step bound); ";
+  if (!certificate.j_covered) {
+    std::cout << "but it does not solve the spec: " << certificate.j_cells_uncovered << " of " << certificate.j_cells
+              << " J cells have no entry (" << certificate.failure << ")\n";
+    if (const auto note = synth::JOutsideKNote(spec)) std::cout << "note: " << *note << "\n";
+    return kNotSatisfied;
+  }
+  std::cout << "all " << certificate.j_cells << " J cells covered\n";
   return kOk;
 }
 

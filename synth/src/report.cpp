@@ -13,6 +13,59 @@ std::string Status(const SynthesisResult& result) { return result.realizable ? "
 
 namespace {
 
+std::string CellText(const CellIndex& cell) {
+  std::string text = "[";
+  for (std::size_t i = 0; i < cell.size(); ++i) text += (i ? ", " : "") + std::to_string(cell[i]);
+  return text + "]";
+}
+
+}  // namespace
+
+std::string Verdict(const SynthesisResult& result) {
+  const SetCounts& sets = result.sets;
+  const std::string controller = result.method == Method::kRounding ? "the rounding controller" : "the controller";
+  std::string text;
+  if (result.table_covers_j) {
+    text = Status(result) + ": " + controller + " on its basin of " + std::to_string(result.table.size()) + " of " +
+           std::to_string(sets.k_cells) + " K cells covers all " + std::to_string(sets.j_cells) + " J cells";
+  } else {
+    const std::string missing = std::to_string(sets.j_cells_outside_table) + " of " + std::to_string(sets.j_cells) +
+                                " J cells have no entry" +
+                                (sets.first_j_cell_outside_table ? " (first " + CellText(*sets.first_j_cell_outside_table) + ")"
+                                                                 : std::string());
+    text = result.realizable ? "realizable (every J cell is in the maximal basin), but " + controller + " leaves " + missing
+                             : "unrealizable: " + missing;
+    if (sets.j_cells_outside_k > 0)
+      text += ", " + std::to_string(sets.j_cells_outside_k) + " of them outside K's cells";
+    text += "; " + controller + " on its basin of " + std::to_string(result.table.size()) + " cells";
+  }
+  const Certificate& c = result.certificate;
+  if (!result.certificate_checked) return text + " is not certified (certificate not run)";
+  if (c.undecided) return text + " is not certified: the certificate " + c.failure;
+  if (!c.ok) return text + ": certificate FAILED: " + c.failure;
+  return text + (result.table_covers_j ? ", certified" : " is certified") +
+         (c.max_steps ? " (every run in H after at most " + std::to_string(*c.max_steps) + " steps)" : std::string());
+}
+
+std::optional<std::string> JOutsideKNote(const Spec& spec) {
+  const CellRange k = InnerCells(spec.K, spec.step, spec.offset), j = OuterCells(spec.J, spec.step, spec.offset);
+  std::string axes, lower = "[", upper = "[";
+  for (std::size_t i = 0; i < spec.n(); ++i) {
+    if (j.lower[i] < k.lower[i] || j.upper[i] > k.upper[i]) axes += (axes.empty() ? "" : ", ") + std::to_string(i);
+    const Rational low = spec.offset[i] + (Rational(Integer(static_cast<long>(k.lower[i]))) - Rational(1, 2)) * spec.step[i];
+    const Rational high = spec.offset[i] + (Rational(Integer(static_cast<long>(k.upper[i]))) + Rational(1, 2)) * spec.step[i];
+    lower += (i ? ", " : "") + ToString(low);
+    upper += (i ? ", " : "") + ToString(high);
+  }
+  if (axes.empty()) return std::nullopt;
+  return "J's outer cells reach beyond K's cells on axis " + axes +
+         " (a closed J box meets every half-open cell it touches, so J touching K's upper face meets the cell "
+         "above it): no table can cover J. J fits K's cells when lower >= " + lower + "] and upper < " + upper +
+         "] on every axis";
+}
+
+namespace {
+
 using nlohmann::ordered_json;
 
 ordered_json Exact(const Rational& x) { return ordered_json{{"value", ToDouble(x)}, {"exact", ToString(x)}}; }
@@ -75,6 +128,7 @@ std::string ReportJson(const Spec& spec, const SynthesisResult& result) {
   report["qsc_report"] = 1;
   report["spec"] = spec.name;
   report["status"] = Status(result);
+  report["verdict"] = Verdict(result);
   report["objective"] = ObjectiveName(spec.objective);
   report["abstraction"] = {{"cells", a.cells},
                            {"inputs", a.inputs},
@@ -121,10 +175,12 @@ std::string ReportJson(const Spec& spec, const SynthesisResult& result) {
   const Certificate& cert = result.certificate;
   ordered_json certificate = {{"checked", result.certificate_checked},
                               {"ok", result.certificate_checked ? ordered_json(cert.ok) : ordered_json(nullptr)},
+                              {"decided", result.certificate_checked ? ordered_json(!cert.undecided) : ordered_json(nullptr)},
                               {"j_covered", cert.j_covered},
+                              {"arithmetic", cert.arithmetic},
                               {"method", "meeting condition per distinct translation offset: Fourier-Motzkin "
-                                         "projection (exact rationals), else exact LP (CGAL QP solver, Gmpz); "
-                                         "Boost.Graph strong_components"},
+                                         "projection (exact rationals; 128-bit or GMP integers), else exact LP "
+                                         "(CGAL QP solver, Gmpz); Boost.Graph strong_components"},
                               {"entries", cert.entries},
                               {"transitions", cert.transitions},
                               {"candidates", cert.candidates},
@@ -147,19 +203,14 @@ std::string ReportHtml(const Spec& spec, const SynthesisResult& result) {
   const ordered_json r = ordered_json::parse(ReportJson(spec, result));
   const runtime::LinearSystem system = ToRuntimeSystem(spec);
   std::string body;
-  const bool realizable = result.realizable;
-  body += std::string("<p class=\"") + (realizable ? "ok" : "bad") + "\">" +
-          (realizable ? "Realizable: every J cell is in the basin." : "Unrealizable: " +
-                                                                       std::to_string(result.sets.j_cells_outside_basin) +
-                                                                       " J cells are outside the basin.") +
-          "</p>\n";
+  const bool solved = result.table_covers_j && result.certificate_checked && result.certificate.ok;
+  body += std::string("<p class=\"") + (solved ? "ok" : "bad") + "\">" + runtime::XmlEscape(Verdict(result)) + ".</p>\n";
   const Certificate& c = result.certificate;
-  body += !result.certificate_checked ? std::string("<p>Certificate: not run.</p>\n")
-          : c.ok ? "<p class=\"ok\">Certificate: the table was re-checked independently (" +
-                       std::to_string(c.projected_decisions) + " offsets decided by the projected condition, " +
-                       std::to_string(c.linear_programs) + " by exact LPs, over " + std::to_string(c.candidates) +
-                       " candidate cells) and holds.</p>\n"
-                 : "<p class=\"bad\">Certificate FAILED: " + runtime::XmlEscape(c.failure) + "</p>\n";
+  if (result.certificate_checked && c.ok)
+    body += "<p>Certificate: the table was re-checked independently (" + std::to_string(c.projected_decisions) +
+            " offsets decided by the projected condition, " + std::to_string(c.linear_programs) +
+            " by exact LPs, over " + std::to_string(c.candidates) + " candidate cells) and holds.</p>\n";
+  if (const auto note = JOutsideKNote(spec)) body += "<p class=\"bad\">Note: " + runtime::XmlEscape(*note) + ".</p>\n";
   auto text = [](const ordered_json& j) { return j.is_string() ? j.get<std::string>() : j.dump(); };
   std::vector<std::pair<std::string, std::string>> rows;
   for (const char* block : {"abstraction", "sets", "invariant", "basin", "controller", "timing"})
@@ -183,7 +234,7 @@ std::string ReportHtml(const Spec& spec, const SynthesisResult& result) {
   std::vector<std::pair<std::string, std::string>> theory;
   for (const auto& [key, value] : r["theory"].items())
     theory.emplace_back(key, value.is_object() && value.contains("exact") ? text(value["exact"]) : text(value));
-  body += "<h2>Theory (DESIGN.md §5)</h2>\n" + runtime::HtmlTable(theory);
+  body += "<h2>Theory (closed form)</h2>\n" + runtime::HtmlTable(theory);
   return runtime::HtmlPage("qsc synthesis report: " + (spec.name.empty() ? std::string("(unnamed spec)") : spec.name),
                            body);
 }

@@ -92,16 +92,14 @@ SynthesisResult Synthesize(const Spec& spec, const SynthesisOptions& options) {
   const CellRange j = OuterCells(spec.J, spec.step, spec.offset);
   sets.j_cells = j.Count().get_ui();
   const CellSet& table_basin = result.rounding ? result.rounding->fixpoint.basin : result.fixpoint.basin;
-  result.table_covers_j = true;
   CellIndex cell = j.lower;
   for (;;) {
-    if (!grid.Contains(cell)) {
-      ++sets.j_cells_outside_k;
-      ++sets.j_cells_outside_basin;
-      result.table_covers_j = false;
-    } else {
-      sets.j_cells_outside_basin += !result.fixpoint.basin[grid.Id(cell)];
-      result.table_covers_j = result.table_covers_j && table_basin[grid.Id(cell)];
+    const bool in_k = grid.Contains(cell);
+    sets.j_cells_outside_k += !in_k;
+    sets.j_cells_outside_basin += !in_k || !result.fixpoint.basin[grid.Id(cell)];
+    if (!in_k || !table_basin[grid.Id(cell)]) {
+      ++sets.j_cells_outside_table;
+      if (!sets.first_j_cell_outside_table) sets.first_j_cell_outside_table = cell;
     }
     std::size_t i = cell.size();
     while (i > 0 && cell[i - 1] == j.upper[i - 1]) cell[i - 1] = j.lower[i - 1], --i;
@@ -109,6 +107,7 @@ SynthesisResult Synthesize(const Spec& spec, const SynthesisOptions& options) {
     ++cell[i - 1];
   }
   result.realizable = sets.j_cells_outside_basin == 0;
+  result.table_covers_j = sets.j_cells_outside_table == 0;
   result.invariant_cells = static_cast<std::uint64_t>(std::count(result.fixpoint.invariant.begin(), result.fixpoint.invariant.end(), 1));
   result.maximal_summary = Summarize(result.fixpoint.basin, result.choice);
   if (result.rounding) result.rounding_summary = Summarize(result.rounding->fixpoint.basin, result.rounding->choice);

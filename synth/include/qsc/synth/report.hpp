@@ -3,6 +3,7 @@
 
 #include <filesystem>
 #include <stdexcept>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -24,5 +25,14 @@ std::string TheoryJson(const Theory& theory);
 
 /// The report's status: "realizable" (every J cell in the basin) or "unrealizable".
 std::string Status(const SynthesisResult& result);
+
+/// One sentence on what was established: whether the spec is realizable, whether the emitted table
+/// solves it, and what the certificate says of the table, e.g. "unrealizable: 40 of 169 J cells
+/// have no entry (first [-6, -6]); the controller on its basin of 193 cells is certified".
+std::string Verdict(const SynthesisResult& result);
+
+/// A note when J's outer cells reach beyond K's cells (then no table can solve the spec), with
+/// the bounds every J box inside K's cells satisfies; nullopt when J fits.
+std::optional<std::string> JOutsideKNote(const Spec& spec);
 
 }  // namespace qsc::synth

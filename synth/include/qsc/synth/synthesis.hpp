@@ -36,6 +36,8 @@ struct SetCounts {
   std::uint64_t k_cells = 0, h_cells = 0, j_cells = 0;
   std::uint64_t j_cells_outside_k = 0;  // J cells that are not K cells (never in the basin)
   std::uint64_t j_cells_outside_basin = 0;
+  std::uint64_t j_cells_outside_table = 0;  // J cells without an entry in the emitted table
+  std::optional<CellIndex> first_j_cell_outside_table;
 };
 
 /// A basin in numbers: its cells, those without a step bound, the largest bound.
