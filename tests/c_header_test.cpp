@@ -7,7 +7,6 @@
 #include <array>
 #include <cmath>
 #include <cstdio>
-#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <limits>
@@ -61,8 +60,8 @@ fs::path BuildExample(const runtime::ControllerTable& table, const ScratchDir& d
   return exe;
 }
 
-// Runs `command` with `input` on stdin; the first field of each output line.
-std::vector<long long> RunLines(const std::string& command, const std::string& input, const ScratchDir& dir) {
+// Runs `command` with `input` on stdin; its output.
+std::string RunOutput(const std::string& command, const std::string& input, const ScratchDir& dir) {
   const fs::path in = dir.path() / "input.txt";
   std::ofstream(in) << input;
   FILE* pipe = popen((command + " < " + in.string()).c_str(), "r");
@@ -71,8 +70,13 @@ std::vector<long long> RunLines(const std::string& command, const std::string& i
   std::array<char, 4096> buffer;
   while (std::size_t n = fread(buffer.data(), 1, buffer.size(), pipe)) output.append(buffer.data(), n);
   EXPECT_EQ(pclose(pipe), 0);
+  return output;
+}
+
+// The first field of each output line.
+std::vector<long long> RunLines(const std::string& command, const std::string& input, const ScratchDir& dir) {
   std::vector<long long> first;
-  std::istringstream lines(output);
+  std::istringstream lines(RunOutput(command, input, dir));
   for (std::string line; std::getline(lines, line);) first.push_back(std::stoll(line));
   return first;
 }
@@ -82,8 +86,7 @@ std::vector<long long> RunLines(const std::string& command, const std::string& i
 std::optional<std::int64_t> ExactCell(double x, const Rational& step, const Rational& offset) {
   if (!std::isfinite(x)) return std::nullopt;
   const Rational q = (Rational(x) - offset) / step + Rational(1, 2);
-  Integer k;
-  mpz_fdiv_q(k.get_mpz_t(), q.get_num_mpz_t(), q.get_den_mpz_t());
+  const Integer k = Floor(q);
   if (!k.fits_slong_p()) return std::nullopt;
   return k.get_si();
 }
@@ -335,14 +338,11 @@ TEST(ControllerHeader, LargeBoxKeepsTheExactQuantizer) {
     const bool inside = c0 && c1 && *c0 >= 0 && *c0 <= 2100 && *c1 >= 0 && *c1 <= 2100;
     expected.push_back(inside ? std::to_string(*c0) + " " + std::to_string(*c1) : "-1");
   }
-  std::ofstream(dir.path() / "states.txt") << input;
-  FILE* pipe = popen((exe.string() + " < " + (dir.path() / "states.txt").string()).c_str(), "r");
-  ASSERT_NE(pipe, nullptr);
-  std::vector<std::string> got;
-  std::array<char, 256> line;
-  while (fgets(line.data(), line.size(), pipe)) got.emplace_back(line.data(), std::strlen(line.data()) - 1);
-  EXPECT_EQ(pclose(pipe), 0);
-  EXPECT_EQ(got, expected);
+  std::istringstream got(RunOutput(exe.string(), input, dir));
+  std::size_t lines = 0, disagreements = 0;
+  for (std::string line; std::getline(got, line) && lines < expected.size(); ++lines) disagreements += line != expected[lines];
+  EXPECT_EQ(lines, expected.size());
+  EXPECT_EQ(disagreements, 0u);
 }
 
 // Too many faces as well (a 1-D box of 2^23 cells): grid and alphabet only, still compiling.
@@ -373,6 +373,7 @@ TEST(ControllerHeader, RejectsATableWithoutExactGrid) {
 // The shipped C example (built from the generated header) agrees with the runtime's lookup on
 // random states, states on cell faces and states outside the basin.
 TEST(ControllerHeader, EmbeddedExampleAgreesWithRuntimeLookup) {
+  ScratchDir dir;
   const runtime::ControllerTable table = Table("canon_unstable.json");
   const runtime::Quantizer quantizer(table.step, table.offset);
   std::mt19937 rng(4);
@@ -380,19 +381,9 @@ TEST(ControllerHeader, EmbeddedExampleAgreesWithRuntimeLookup) {
   std::vector<std::array<double, 2>> states;
   for (int i = 0; i < 2000; ++i) states.push_back({coordinate(rng), coordinate(rng)});
   for (int k = -9; k <= 9; ++k) states.push_back({0.25 * k - 0.125, 0.25 * k + 0.125});  // lower faces
-  const fs::path input = fs::temp_directory_path() / ("qsc_states_" + std::to_string(::getpid()));
-  {
-    std::ofstream out(input);
-    out.precision(17);
-    for (const auto& s : states) out << s[0] << " " << s[1] << "\n";
-  }
-  FILE* pipe = popen((std::string(QSC_EMBEDDED_EXE) + " < " + input.string()).c_str(), "r");
-  ASSERT_NE(pipe, nullptr);
-  std::string output;
-  std::array<char, 4096> buffer;
-  while (std::size_t n = fread(buffer.data(), 1, buffer.size(), pipe)) output.append(buffer.data(), n);
-  ASSERT_EQ(pclose(pipe), 0);
-  fs::remove(input);
+  std::string input;
+  for (const auto& s : states) input += HexLine({s[0], s[1]});
+  const std::string output = RunOutput(QSC_EMBEDDED_EXE, input, dir);
   std::istringstream lines(output);
   std::string line;
   std::size_t i = 0, inside = 0;

@@ -82,7 +82,7 @@ std::string ControllerHeader(const runtime::ControllerTable& table, const std::s
   const bool empty = box == 0;
   const bool inline_table = empty || box <= kMaxInlineCells;
   // The faces of the box, extent + 1 per axis: inlined with the table, and without it while they
-  // are few (P4's box of 10^8 cells has 408).
+  // are few (P4's box, up to 101^4 cells, has at most 4 x 102).
   bool inline_faces = !empty;
   for (std::uint64_t i = 0, faces = 0; i < n && inline_faces && !inline_table; ++i) {
     const std::uint64_t span = static_cast<std::uint64_t>(bounds.upper[i]) - static_cast<std::uint64_t>(bounds.lower[i]);
