@@ -136,6 +136,11 @@ std::string ControllerHeader(const runtime::ControllerTable& table, const std::s
     h << "};\nstatic const long long qsc_upper[QSC_N] = {";
     for (std::size_t i = 0; i < n; ++i) h << (i ? ", " : "") << bounds.upper[i] << "LL";
     h << "};\n";
+    if (inline_faces) {  // not for huge boxes, whose extent (up to 2^64) may not fit a long long
+      h << "static const long long qsc_extent[QSC_N] = {";
+      for (std::size_t i = 0; i < n; ++i) h << (i ? ", " : "") << bounds.extent(i) << "LL";
+      h << "};\n";
+    }
   }
   h << "/* The alphabet, in table order (exact values in controller.json). */\n"
     << "static const double qsc_alphabet[QSC_INPUTS][QSC_M] = {\n";
@@ -168,7 +173,7 @@ std::string ControllerHeader(const runtime::ControllerTable& table, const std::s
       << "static inline int qsc_cell(const double x[], long long cell[]) {\n"
       << "  long long found[QSC_N];\n  int i;\n  for (i = 0; i < QSC_N; ++i) {\n"
       << "    /* x >= face lo and x < face hi; NaN fails both tests, so is outside */\n"
-      << "    long long lo = qsc_face_begin[i], hi = lo + (qsc_upper[i] - qsc_lower[i]) + 1;\n"
+      << "    long long lo = qsc_face_begin[i], hi = lo + qsc_extent[i];\n"
       << "    if (!qsc_at_or_above_face(x[i], lo) || qsc_at_or_above_face(x[i], hi)) return -1;\n"
       << "    while (hi - lo > 1) {\n      const long long mid = lo + (hi - lo) / 2;\n"
       << "      if (qsc_at_or_above_face(x[i], mid)) lo = mid; else hi = mid;\n    }\n"
@@ -192,7 +197,7 @@ std::string ControllerHeader(const runtime::ControllerTable& table, const std::s
       << "static inline int qsc_lookup_cell(const long long cell[]) {\n  long long id = 0;\n  int i;\n"
       << "  for (i = 0; i < QSC_N; ++i) {\n"
       << "    if (cell[i] < qsc_lower[i] || cell[i] > qsc_upper[i]) return -1;\n"
-      << "    id = id * (qsc_upper[i] - qsc_lower[i] + 1) + (cell[i] - qsc_lower[i]);\n  }\n"
+      << "    id = id * qsc_extent[i] + (cell[i] - qsc_lower[i]);\n  }\n"
       << "  return qsc_table[id];\n}\n\n"
       << "static inline int qsc_lookup(const double x[]) {\n  long long cell[QSC_N];\n"
       << "  return qsc_cell(x, cell) < 0 ? -1 : qsc_lookup_cell(cell);\n}\n";
