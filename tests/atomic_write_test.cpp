@@ -2,8 +2,13 @@
 
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <fstream>
+#include <future>
+#include <optional>
+#include <set>
 #include <sstream>
+#include <thread>
 
 namespace qsc::runtime {
 namespace {
@@ -24,6 +29,14 @@ fs::path Fresh(const std::string& name) {
 }
 
 std::ptrdiff_t Entries(const fs::path& dir) { return std::distance(fs::directory_iterator(dir), fs::directory_iterator()); }
+
+std::set<std::string> Names(const fs::path& dir) {
+  std::set<std::string> names;
+  for (const auto& entry : fs::directory_iterator(dir)) names.insert(entry.path().filename().string());
+  return names;
+}
+
+void NoWaiting(const std::string& message) { ADD_FAILURE() << "unexpected: " << message; }
 
 TEST(WriteFilesAtomically, ReplacesAllFiles) {
   const fs::path dir = Fresh("replace");
@@ -133,6 +146,85 @@ TEST(WriteFilesAtomically, RefusesADirectoryBelowAFile) {
   std::ofstream(file) << "x";
   EXPECT_THROW(WriteFilesAtomically(file / "sub", {{"a.txt", "a"}}), OutputError);
   fs::remove(file);
+}
+
+// The directories a run creates go again if it wrote nothing there; a directory it wrote to
+// stays, without the lock file.
+TEST(OutputDirectoryLock, CreatesTheDirectoryAndRemovesItIfLeftEmpty) {
+  const fs::path top = Fresh("lock_create");
+  {
+    const OutputDirectoryLock lock(top / "a" / "b", NoWaiting);
+    EXPECT_TRUE(fs::is_directory(top / "a" / "b"));
+    EXPECT_TRUE(fs::exists(top / "a" / "b" / OutputDirectoryLock::kLockName));
+  }
+  EXPECT_FALSE(fs::exists(top));
+  {
+    const OutputDirectoryLock lock(top / "a", NoWaiting);
+    WriteFilesAtomically(top / "a", {{"x.txt", "x"}});
+  }
+  EXPECT_EQ(Names(top / "a"), std::set<std::string>{"x.txt"});
+  fs::remove_all(top);
+}
+
+// A file, or a path below one, is refused at once (tests may run as root, where permission bits
+// would not stop a write); the file is left as it was.
+TEST(OutputDirectoryLock, RefusesAFileAndAPathBelowAFile) {
+  const fs::path file = Fresh("lock_file");
+  std::ofstream(file) << "x";
+  EXPECT_THROW(OutputDirectoryLock(file, NoWaiting), OutputError);
+  EXPECT_THROW(OutputDirectoryLock(file / "sub", NoWaiting), OutputError);
+  EXPECT_EQ(Slurp(file), "x");
+  fs::remove(file);
+}
+
+// While one run holds the directory a second waits, says so once, and gets it when the first
+// lets go.
+TEST(OutputDirectoryLock, ASecondRunWaitsForTheFirst) {
+  const fs::path dir = Fresh("lock_wait");
+  std::optional<OutputDirectoryLock> first;
+  first.emplace(dir, NoWaiting);
+  std::promise<std::string> told;
+  std::atomic<bool> acquired{false};
+  std::thread second([&] {
+    int messages = 0;
+    const OutputDirectoryLock lock(dir, [&](const std::string& message) {
+      if (messages++ == 0) told.set_value(message);
+    });
+    acquired = true;
+    EXPECT_EQ(messages, 1);
+  });
+  std::future<std::string> message = told.get_future();
+  // A bound, not a timing: the message comes before the second run blocks.
+  const bool said = message.wait_for(std::chrono::minutes(2)) == std::future_status::ready;
+  EXPECT_FALSE(acquired);
+  first.reset();
+  second.join();
+  EXPECT_TRUE(acquired);
+  ASSERT_TRUE(said);
+  EXPECT_EQ(message.get(), "waiting for another qsc run writing " + dir.string());
+  EXPECT_FALSE(fs::exists(dir));  // neither run wrote anything
+}
+
+// Taking the directory removes the temporaries interrupted runs left (".name.tmp.pid"), and
+// nothing else, not even names that only look alike.
+TEST(OutputDirectoryLock, RemovesStaleTemporariesAndNothingElse) {
+  const fs::path dir = Fresh("lock_stale");
+  fs::create_directories(dir / ".sub.tmp.7");
+  const std::set<std::string> kept{"controller.json", ".controller.json.old.4242", "notes.tmp.5", ".x.tmp.",
+                                   ".x.tmp.12a", "my.tmp.txt", ".tmp.5", ".sub.tmp.7"};
+  for (const std::string& name : kept)
+    if (name != ".sub.tmp.7") std::ofstream(dir / name) << name;
+  for (const char* stale : {".controller.json.tmp.4242", ".report.html.tmp.1", ".a.tmp.b.tmp.99"})
+    std::ofstream(dir / stale) << "stale";
+  {
+    const OutputDirectoryLock lock(dir, NoWaiting);
+    std::set<std::string> expected = kept;
+    expected.insert(OutputDirectoryLock::kLockName);
+    EXPECT_EQ(Names(dir), expected);
+  }
+  EXPECT_EQ(Names(dir), kept);
+  EXPECT_EQ(Slurp(dir / "controller.json"), "controller.json");
+  fs::remove_all(dir);
 }
 
 }  // namespace

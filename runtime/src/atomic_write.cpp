@@ -1,7 +1,12 @@
 #include "qsc/runtime/atomic_write.hpp"
 
 #include <fcntl.h>
+#include <sys/file.h>
+#include <sys/stat.h>
 #include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
 
 namespace qsc::runtime {
 namespace {
@@ -37,15 +42,38 @@ int WriteStartingWriteback(const std::filesystem::path& path, const OutputFile& 
   return fd;
 }
 
+constexpr std::string_view kTemporary = ".tmp.";
+
 // ".name.kind.pid": hidden beside its target. (Appended piecewise: GCC 12 warns falsely about
 // "." + name.)
-std::string SideName(const std::string& name, const char* kind) {
+std::string SideName(const std::string& name, std::string_view kind) {
   std::string side = ".";
   side += name;
   side += kind;
   side += std::to_string(::getpid());
   return side;
 }
+
+// Whether `file` is named as SideName(name, kTemporary) names a staged file.
+bool IsTemporaryName(std::string_view file) {
+  const std::size_t at = file.rfind(kTemporary);
+  if (file.size() < 2 || file[0] != '.' || at == std::string_view::npos || at < 2) return false;
+  const std::string_view pid = file.substr(at + kTemporary.size());
+  return !pid.empty() && pid.find_first_not_of("0123456789") == std::string_view::npos;
+}
+
+// Removes the staged files of runs that never committed (interrupted, killed): while the lock is
+// held no other run is staging, so every temporary is stale.
+void RemoveStaleTemporaries(const std::filesystem::path& dir) {
+  namespace fs = std::filesystem;
+  std::error_code error;
+  std::vector<fs::path> stale;
+  for (fs::directory_iterator it(dir, error), end; !error && it != end; it.increment(error))
+    if (IsTemporaryName(it->path().filename().string()) && it->is_regular_file(error)) stale.push_back(it->path());
+  for (const fs::path& path : stale) fs::remove(path, error);
+}
+
+std::string ErrnoText() { return std::strerror(errno); }
 
 // Throws unless `target` is absent or a regular file (which a rename may replace); whether it
 // exists.
@@ -98,7 +126,7 @@ void AtomicOutputs::Stage(const std::vector<OutputFile>& files) {
     names_.resize(first);
   };
   for (const OutputFile& file : files) {
-    temporaries_.push_back(dir_ / SideName(file.name, ".tmp."));
+    temporaries_.push_back(dir_ / SideName(file.name, kTemporary));
     names_.push_back(file.name);
     int fd = -1;
     try {
@@ -171,6 +199,67 @@ void AtomicOutputs::Commit() {
     ::fsync(dir_fd);
     ::close(dir_fd);
   }
+}
+
+OutputDirectoryLock::OutputDirectoryLock(std::filesystem::path dir,
+                                         const std::function<void(const std::string&)>& waiting)
+    : dir_(std::move(dir)) {
+  namespace fs = std::filesystem;
+  const fs::path lock_path = dir_ / kLockName;
+  bool told = false;
+  for (;;) {
+    // Outermost first, remembering which ones this run made (a waiting run may find the
+    // directory gone: its previous holder created it and left it empty).
+    std::vector<fs::path> missing;
+    std::error_code error;
+    for (fs::path p = dir_; !p.empty() && fs::symlink_status(p, error).type() == fs::file_type::not_found;
+         p = p.parent_path()) {
+      missing.push_back(p);
+      if (p == p.parent_path()) break;
+    }
+    for (auto p = missing.rbegin(); p != missing.rend(); ++p) {
+      if (fs::create_directory(*p, error)) created_.push_back(*p);
+      if (error) throw OutputError("cannot create output directory " + dir_.string() + ": " + error.message());
+    }
+    if (!fs::is_directory(dir_, error))
+      throw OutputError("cannot write to " + dir_.string() + ": it exists and is not a directory");
+    if (::access(dir_.c_str(), W_OK | X_OK) != 0)
+      throw OutputError("cannot write to output directory " + dir_.string() + ": " + ErrnoText());
+    const int fd = ::open(lock_path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+    if (fd < 0) {
+      if (errno == ENOENT) continue;  // the directory went between the check and the open
+      throw OutputError("cannot create " + lock_path.string() + ": " + ErrnoText());
+    }
+    int locked = ::flock(fd, LOCK_EX | LOCK_NB);
+    if (locked != 0 && errno == EWOULDBLOCK) {
+      if (!told && waiting) waiting("waiting for another qsc run writing " + dir_.string());
+      told = true;
+      while ((locked = ::flock(fd, LOCK_EX)) != 0 && errno == EINTR) {
+      }
+    }
+    if (locked != 0) {
+      const std::string reason = ErrnoText();
+      ::close(fd);
+      throw OutputError("cannot lock " + lock_path.string() + ": " + reason);
+    }
+    // A holder removes the lock file before it unlocks: a lock taken on a file no longer under
+    // that name excludes no one, so start over.
+    struct stat held {}, named {};
+    if (::fstat(fd, &held) == 0 && ::stat(lock_path.c_str(), &named) == 0 && held.st_dev == named.st_dev &&
+        held.st_ino == named.st_ino) {
+      fd_ = fd;
+      break;
+    }
+    ::close(fd);
+  }
+  RemoveStaleTemporaries(dir_);
+}
+
+OutputDirectoryLock::~OutputDirectoryLock() {
+  ::unlink((dir_ / kLockName).c_str());
+  ::close(fd_);
+  for (auto p = created_.rbegin(); p != created_.rend(); ++p)
+    if (::rmdir(p->c_str()) != 0) break;  // not empty: the run wrote there
 }
 
 void WriteFilesAtomically(const std::filesystem::path& dir, const std::vector<OutputFile>& files) {

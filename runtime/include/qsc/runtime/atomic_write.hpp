@@ -48,6 +48,28 @@ class AtomicOutputs {
   std::vector<std::filesystem::path> temporaries_;
 };
 
+/// Exclusive use of an output directory by one run, from before its work until its outputs are
+/// committed, so that two runs into one directory never mix their files. Creates the directory if
+/// needed, checks that it is a writable directory, then takes an flock on its lock file, waiting
+/// while another run holds it (`waiting` is called once first, with a message saying so). Once
+/// held, removes the temporaries that interrupted earlier runs left. On release, removes the lock
+/// file, and the directories it created if the run left them empty. Throws OutputError.
+class OutputDirectoryLock {
+ public:
+  OutputDirectoryLock(std::filesystem::path dir, const std::function<void(const std::string&)>& waiting);
+  ~OutputDirectoryLock();
+  OutputDirectoryLock(const OutputDirectoryLock&) = delete;
+  OutputDirectoryLock& operator=(const OutputDirectoryLock&) = delete;
+
+  /// The lock file's name in the directory.
+  static constexpr const char* kLockName = ".qsc.lock";
+
+ private:
+  std::filesystem::path dir_;
+  std::vector<std::filesystem::path> created_;  // outermost first
+  int fd_ = -1;
+};
+
 /// Stages and commits `files` at once.
 void WriteFilesAtomically(const std::filesystem::path& dir, const std::vector<OutputFile>& files);
 /// The same for contents already at hand.
