@@ -89,6 +89,21 @@ TEST(ParseSpec, ErrorsNameTheJsonPath) {
   EXPECT_EQ(ErrorPath(text), "(accepted)");
 }
 
+// The version is a number compared by value: 1.0 and 1e0 are version 1; a string is not.
+TEST(ParseSpec, VersionIsTheNumberOneHoweverWritten) {
+  const std::string text = kCanon;
+  auto with_version = [&](const std::string& version) {
+    std::string t = text;
+    t.replace(t.find("\"qsc\": 1"), 8, "\"qsc\": " + version);
+    return t;
+  };
+  for (const char* one : {"1", "1.0", "1e0", "10E-1", "1.000"}) EXPECT_EQ(ErrorPath(with_version(one)), "(accepted)") << one;
+  for (const char* other : {"2", "1.5", "0.1e1e", "\"1\"", "\"1/1\"", "true", "[1]"})
+    EXPECT_NE(ErrorPath(with_version(other)), "(accepted)") << other;
+  EXPECT_EQ(ErrorPath(with_version("2")), "$.qsc");
+  EXPECT_EQ(ErrorPath(with_version("0.99")), "$.qsc");
+}
+
 TEST(ParseSpec, RefusesGridsThatCannotFit) {
   std::string text = kCanon;
   text.replace(text.find("[0.25, 0.25]"), 12, "[1e-5, 1e-5]");

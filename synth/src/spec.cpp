@@ -247,7 +247,8 @@ Spec ParseSpec(std::string_view json_text) {
   const std::string path = "$";
   ExpectObject(root, path, {"qsc", "name", "system", "input", "output", "sets", "synthesis"});
   const JsonNode& version = Require(root, path, "qsc");
-  if (version.kind != JsonNode::Kind::kNumber || version.text != "1")
+  // The number 1, however written (1.0, 1e0), not the string "1".
+  if (version.kind != JsonNode::Kind::kNumber || ParseRational(version.text) != Rational(1))
     throw SpecError("$.qsc", "unsupported format version (expected 1)");
 
   Spec spec;
