@@ -1,17 +1,22 @@
 // Runs the qsc-synth command on the shipped specs and on one broken spec per validation rule.
 
 #include <gtest/gtest.h>
+#include <poll.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <array>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
-
-#include "qsc/synth/spec.hpp"
+#include <optional>
+#include <regex>
 #include <set>
 #include <sstream>
+
+#include "qsc/runtime/atomic_write.hpp"
+#include "qsc/synth/spec.hpp"
 
 namespace {
 
@@ -268,6 +273,148 @@ TEST(EndToEnd, UsageAndIoErrorsHaveTheirExitCodes) {
   EXPECT_EQ(Execute("synth " + (kSpecs / "canon_unstable.json").string() + " -o " + (file / "sub").string()).status,
             73);
   fs::remove(file);
+}
+
+// An output that cannot be written is found before any work: each command below would otherwise
+// fail later, with another code (65, 64, 66), or print its table first.
+TEST(EndToEnd, UnwritableOutputExits73BeforeAnyWork) {
+  const fs::path dir = TempDir("unwritable");
+  fs::create_directories(dir);
+  const fs::path file = dir / "file";
+  std::ofstream(file) << "x";
+  std::ofstream(dir / "singular.json")  // valid, refused by the work: 4.2e9 pairs stored explicitly
+      << R"({"qsc": 1, "system": {"A": [[1, 1], [1, 1]], "B": [[1, 0], [0, 1]]},
+            "input": {"uniform": {"step": [1, 1], "lower": [-127.5, -127.5], "upper": [127.5, 127.5]}},
+            "output": {"step": [1, 1]}, "sets": {"K": {"hypercube": 126.5}, "H": {"hypercube": 1.5}}})";
+  const std::string singular = (dir / "singular.json").string();
+  ASSERT_EQ(Execute("check " + singular).status, 0);
+  const std::string canon = (kSpecs / "canon_unstable.json").string();
+  for (const fs::path& out : {file, file / "sub"}) {
+    SCOPED_TRACE(out.string());
+    for (const std::string& args : {"synth " + singular, "synth " + canon, "sweep " + canon + " --h 0.5:9:0.5",
+                                    "bench " + canon}) {
+      const CommandResult run = Execute(args + " -o " + out.string());
+      EXPECT_EQ(run.status, 73) << args << ": " << run.output;
+      EXPECT_NE(run.output.find("qsc-synth: cannot "), std::string::npos) << run.output;
+      EXPECT_EQ(run.output.find("| problem |"), std::string::npos) << run.output;
+    }
+    for (const std::string& args : {"simulate " + canon + " /nonexistent.qsct", std::string("friction --config /nonexistent.json")}) {
+      const CommandResult run = Execute(args + " -o " + out.string(), QSC_RUN_EXE);
+      EXPECT_EQ(run.status, 73) << args << ": " << run.output;
+      EXPECT_NE(run.output.find("qsc-run: cannot "), std::string::npos) << run.output;
+    }
+  }
+  EXPECT_EQ(Slurp(file), "x");
+  fs::remove_all(dir);
+}
+
+// Reads `fd` until `text` appears or the writer closes it (or a generous bound passes: the bound
+// only keeps a broken run from hanging the suite); what was read.
+std::string ReadUntil(int fd, const std::string& text) {
+  std::string read;
+  std::array<char, 4096> buffer;
+  while (read.find(text) == std::string::npos) {
+    pollfd ready{fd, POLLIN, 0};
+    if (::poll(&ready, 1, 120000) <= 0) break;
+    const ssize_t n = ::read(fd, buffer.data(), buffer.size());
+    if (n <= 0) break;
+    read.append(buffer.data(), static_cast<std::size_t>(n));
+  }
+  return read;
+}
+
+// A second run into a directory another run holds (here this test process) says it waits, writes
+// nothing meanwhile, and completes once the directory is free.
+TEST(EndToEnd, ASecondRunIntoADirectoryWaitsForTheFirst) {
+  const fs::path out = TempDir("lock");
+  std::optional<qsc::runtime::OutputDirectoryLock> first;
+  first.emplace(out, [](const std::string& message) { FAIL() << message; });
+  const std::string command =
+      std::string(QSC_SYNTH_EXE) + " synth " + (kSpecs / "canon_unstable.json").string() + " -o " + out.string() + " 2>&1";
+  FILE* pipe = popen(command.c_str(), "r");
+  ASSERT_NE(pipe, nullptr);
+  std::string output = ReadUntil(fileno(pipe), "\n");
+  EXPECT_EQ(output, "qsc-synth: waiting for another qsc run writing " + out.string() + "\n");
+  std::vector<std::string> names;
+  for (const auto& entry : fs::directory_iterator(out)) names.push_back(entry.path().filename().string());
+  EXPECT_EQ(names, std::vector<std::string>{qsc::runtime::OutputDirectoryLock::kLockName});
+  first.reset();
+  output += ReadUntil(fileno(pipe), "no such text");
+  const int status = pclose(pipe);
+  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << output;
+  EXPECT_NE(output.find("realizable"), std::string::npos) << output;
+  EXPECT_TRUE(fs::exists(out / "controller.json"));
+  EXPECT_FALSE(fs::exists(out / qsc::runtime::OutputDirectoryLock::kLockName));
+  fs::remove_all(out);
+}
+
+// The temporaries of an interrupted run (".name.tmp.pid", named by the atomic writer) go at the
+// next run into the directory; the user's files stay.
+TEST(EndToEnd, TheNextRunRemovesStaleTemporaries) {
+  const fs::path out = TempDir("stale");
+  fs::create_directories(out);
+  for (const char* stale : {".controller.json.tmp.99999", ".controller.qsct.tmp.4", ".simulation.json.tmp.123"})
+    std::ofstream(out / stale) << std::string(1000, 's');
+  std::ofstream(out / "notes.txt") << "mine";
+  std::ofstream(out / ".notes.tmp") << "mine too";
+  ASSERT_EQ(Execute("synth " + (kSpecs / "canon_unstable.json").string() + " -o " + out.string()).status, 0);
+  std::set<std::string> names;
+  for (const auto& entry : fs::directory_iterator(out)) names.insert(entry.path().filename().string());
+  EXPECT_EQ(names, (std::set<std::string>{".notes.tmp", "controller.h", "controller.json", "controller.qsct",
+                                          "notes.txt", "report.html", "report.json"}));
+  EXPECT_EQ(Slurp(out / "notes.txt"), "mine");
+  EXPECT_EQ(Slurp(out / ".notes.tmp"), "mine too");
+  fs::remove_all(out);
+}
+
+// Specs of one name get their own subdirectories (the row says where), a name is never a path
+// out of DIR, and an invalid spec before a valid one still exits 65.
+TEST(EndToEnd, BenchGivesEachSpecItsOwnDirectory) {
+  const fs::path out = TempDir("bench_names");
+  const fs::path specs = TempDir("bench_specs");
+  fs::create_directories(specs);
+  nlohmann::json canon = nlohmann::json::parse(Slurp(kSpecs / "canon_unstable.json"));
+  std::ofstream(specs / "a.json") << canon.dump();
+  std::ofstream(specs / "b.json") << canon.dump();
+  canon["name"] = "../escape";
+  std::ofstream(specs / "c.json") << canon.dump();
+  const CommandResult run = Execute("bench " + (kSpecs / "broken" / "nan_text.json").string() + " " +
+                                    (specs / "a.json").string() + " " + (specs / "b.json").string() + " " +
+                                    (specs / "c.json").string() + " -o " + out.string());
+  EXPECT_EQ(run.status, 65) << run.output;
+  EXPECT_NE(run.output.find("nan_text.json | invalid spec: "), std::string::npos) << run.output;
+  EXPECT_NE(run.output.find("| canon_unstable | 289 |"), std::string::npos) << run.output;
+  EXPECT_NE(run.output.find("| canon_unstable (outputs in canon_unstable-2/) | 289 |"), std::string::npos) << run.output;
+  EXPECT_NE(run.output.find("| ../escape (outputs in _._escape/) | 289 |"), std::string::npos) << run.output;
+  for (const char* sub : {"canon_unstable", "canon_unstable-2", "_._escape"})
+    EXPECT_TRUE(fs::exists(out / sub / "controller.json")) << sub;
+  EXPECT_EQ(std::distance(fs::directory_iterator(out), fs::directory_iterator()), 3);
+  EXPECT_FALSE(fs::exists(out.parent_path() / "escape"));
+  fs::remove_all(out);
+  fs::remove_all(specs);
+}
+
+// --help shows each option's default, in both commands.
+TEST(EndToEnd, HelpShowsTheDefaults) {
+  const std::string synth = Execute("synth --help").output;
+  for (const char* shown : {"--threads UINT=0", "}=maximal", "}=auto"}) EXPECT_NE(synth.find(shown), std::string::npos) << shown << "\n" << synth;
+  EXPECT_NE(Execute("sweep --help").output.find("--threads UINT=0"), std::string::npos);
+  EXPECT_NE(Execute("bench --help").output.find("}=auto"), std::string::npos);
+  const std::string simulate = Execute("simulate --help", QSC_RUN_EXE).output;
+  for (const char* option : {"--trials", "--steps", "--seed"})
+    EXPECT_TRUE(std::regex_search(simulate, std::regex(std::string(option) + " [^\n]*=[0-9]+\\s"))) << option << "\n" << simulate;
+  const std::string friction = Execute("friction --help", QSC_RUN_EXE).output;
+  EXPECT_TRUE(std::regex_search(friction, std::regex("--experiment [^\n]*=0\\s"))) << friction;  // 0 = all
+}
+
+// A mistyped command is named, with the list of commands.
+TEST(EndToEnd, UnknownCommandsAreNamed) {
+  const CommandResult synth = Execute("foo");
+  EXPECT_EQ(synth.status, 64);
+  EXPECT_EQ(synth.output, "qsc-synth: unknown command \"foo\" (commands: check, synth, analyze, sweep, bench, certify)\n");
+  const CommandResult run = Execute("simulat x y", QSC_RUN_EXE);
+  EXPECT_EQ(run.status, 64);
+  EXPECT_EQ(run.output, "qsc-run: unknown command \"simulat\" (commands: simulate, friction)\n");
 }
 
 TEST(EndToEnd, AnalyzeRoundingAndSweep) {

@@ -3,6 +3,7 @@
 #include <CLI/CLI.hpp>
 #include <chrono>
 #include <iostream>
+#include <optional>
 
 #include "qsc/runtime/atomic_write.hpp"
 #include "qsc/runtime/closed_loop.hpp"
@@ -17,6 +18,8 @@ namespace {
 namespace runtime = qsc::runtime;
 
 using namespace runtime::exit_code;
+
+void SayWaiting(const std::string& message) { std::cerr << "qsc-run: " << message << std::endl; }
 
 int RunSimulate(const std::string& spec_path, const std::string& controller_path, const runtime::SimulationOptions& options,
                 const std::string& out_dir) {
@@ -105,7 +108,8 @@ int RunFriction(const std::string& config_path, int experiment, const std::strin
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"qsc-run: run qsc controller tables on the concrete system"};
+  CLI::App app{"qsc-run: run qsc controller tables on the concrete system", "qsc-run"};
+  app.option_defaults()->always_capture_default();  // --help shows every default
   app.require_subcommand(1);
   std::string spec_path, controller_path, out_dir;
   runtime::SimulationOptions options;
@@ -130,6 +134,9 @@ int main(int argc, char** argv) {
       }))
     return *code;
   try {
+    // The output directory is checked and taken before any work, until the outputs are in place.
+    std::optional<runtime::OutputDirectoryLock> output;
+    if (simulate->parsed() || (friction->parsed() && !bench)) output.emplace(out_dir, SayWaiting);
     if (simulate->parsed()) return RunSimulate(spec_path, controller_path, options, out_dir);
     if (friction->parsed()) return RunFriction(friction_config, experiment, out_dir, bench);
   } catch (const runtime::TableUnreadable& e) {

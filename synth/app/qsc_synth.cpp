@@ -6,6 +6,7 @@
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
+#include <cctype>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -15,8 +16,11 @@
 #include <future>
 #include <iomanip>
 #include <iostream>
+#include <optional>
+#include <set>
 #include <sstream>
 
+#include "qsc/runtime/atomic_write.hpp"
 #include "qsc/runtime/command_line.hpp"
 #include "qsc/runtime/exit_codes.hpp"
 #include "qsc/runtime/table_binary.hpp"
@@ -30,6 +34,8 @@ namespace {
 namespace synth = qsc::synth;
 
 using namespace qsc::runtime::exit_code;
+
+void SayWaiting(const std::string& message) { std::cerr << "qsc-synth: " << message << std::endl; }
 
 void PrintSizes(const synth::Spec& spec) {
   const auto k = synth::InnerCells(spec.K, spec.step, spec.offset);
@@ -164,8 +170,22 @@ int RunSynth(const std::string& spec_path, const std::string& out_dir, synth::Sy
   return code;
 }
 
+// The subdirectory of a spec's outputs: its name (else its file stem) as one harmless path
+// component, suffixed "-2", "-3", ... if an earlier spec of the run took it.
+std::string BenchDirectory(const std::string& name, const std::set<std::string>& taken) {
+  std::string base = name;
+  for (char& c : base)
+    if (!std::isalnum(static_cast<unsigned char>(c)) && c != '-' && c != '_' && c != '.') c = '_';
+  if (!base.empty() && base[0] == '.') base[0] = '_';  // neither hidden nor "." or ".."
+  if (base.empty()) base = "spec";
+  std::string dir = base;
+  for (int k = 2; taken.count(dir) != 0; ++k) dir = base + "-" + std::to_string(k);
+  return dir;
+}
+
 // One benchmark row per spec, each run end to end (read, synthesize, certify, write) in a child
-// process, so that its peak resident memory is its own (wait4's ru_maxrss).
+// process, so that its peak resident memory is its own (wait4's ru_maxrss). The child sends its
+// subdirectory's name on a first line, then its row.
 int RunBench(const std::vector<std::string>& spec_paths, const std::string& out_dir,
              const synth::SynthesisOptions& options) {
   std::cout << "| problem | cells | inputs | transitions | out pairs | storage | abstraction s | fixed points s | "
@@ -173,6 +193,7 @@ int RunBench(const std::vector<std::string>& spec_paths, const std::string& out_
                "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n"
             << std::flush;
   int worst = kOk;
+  std::set<std::string> taken;
   for (const std::string& path : spec_paths) {
     int pipe_ends[2];
     if (::pipe(pipe_ends) != 0) throw std::runtime_error("pipe failed");
@@ -182,15 +203,19 @@ int RunBench(const std::vector<std::string>& spec_paths, const std::string& out_
     if (child == 0) {
       ::close(pipe_ends[0]);
       int code = kInternal;
+      std::string dir;
       std::ostringstream row;
       try {
         const synth::Spec spec = synth::ReadSpec(path);
         const std::string name = spec.name.empty() ? std::filesystem::path(path).stem().string() : spec.name;
+        dir = BenchDirectory(name, taken);
+        const std::filesystem::path spec_dir = std::filesystem::path(out_dir) / dir;
+        const qsc::runtime::OutputDirectoryLock lock(spec_dir, SayWaiting);
         std::ostringstream ignored;
         synth::SynthesisResult r;
-        code = SynthesizeAndWrite(spec, options, (std::filesystem::path(out_dir) / name).string(), ignored, r);
+        code = SynthesizeAndWrite(spec, options, spec_dir.string(), ignored, r);
         const synth::AbstractionSummary& a = r.abstraction_summary;
-        row << std::fixed << std::setprecision(2) << name << " | " << a.cells << " | " << a.inputs << " | "
+        row << std::fixed << std::setprecision(2) << name << (dir == name ? "" : " (outputs in " + dir + "/)") << " | " << a.cells << " | " << a.inputs << " | "
             << a.transitions << " | " << a.out_pairs << " | " << (a.patterned ? "patterns" : "explicit") << " | "
             << r.abstraction_seconds << " | "
             << r.fixpoint_seconds << " | " << r.controller_seconds << " | " << r.certify_seconds << " | ";
@@ -209,7 +234,7 @@ int RunBench(const std::vector<std::string>& spec_paths, const std::string& out_
       } catch (const std::exception& e) {
         row << path << " | failed: " << e.what();
       }
-      const std::string text = row.str();
+      const std::string text = dir + "\n" + row.str();
       (void)!::write(pipe_ends[1], text.data(), text.size());
       ::_exit(code);
     }
@@ -223,6 +248,10 @@ int RunBench(const std::vector<std::string>& spec_paths, const std::string& out_
     ::wait4(child, &status, 0, &usage);
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     const int code = WIFEXITED(status) ? WEXITSTATUS(status) : kInternal;
+    if (const std::size_t end = text.find('\n'); end != std::string::npos) {
+      if (end > 0) taken.insert(text.substr(0, end));
+      text.erase(0, end + 1);
+    }
     const std::size_t tab = text.find('\t');
     std::ostringstream line;
     line << std::fixed << std::setprecision(2) << "| " << text.substr(0, tab);
@@ -313,7 +342,8 @@ int main(int argc, char** argv) {
   // 32 MiB, from the heap rather than from mmap.
   ::mallopt(M_ARENA_MAX, 1);
   ::mallopt(M_MMAP_THRESHOLD, 32 << 20);
-  CLI::App app{"qsc-synth: exact symbolic controller synthesis under assigned I/O quantization"};
+  CLI::App app{"qsc-synth: exact symbolic controller synthesis under assigned I/O quantization", "qsc-synth"};
+  app.option_defaults()->always_capture_default();  // --help shows every default
   app.require_subcommand(1);
   std::string spec_path, out_dir, controller_path;
   unsigned threads = 0;
@@ -353,7 +383,7 @@ int main(int argc, char** argv) {
   std::vector<std::string> bench_specs;
   CLI::App* bench = app.add_subcommand("bench", "Benchmark: synthesize, certify and write each spec in its own "
                                                 "process; print a table with timings and peak memory");
-  bench->add_option("SPEC", bench_specs, "Spec files")->required();
+  bench->add_option("SPEC", bench_specs, "Spec files")->required()->default_str("");  // not "[]"
   bench->add_option("-o,--output", out_dir, "Directory for the outputs (one subdirectory per spec)")->required();
   bench->add_option("--threads", threads, "Threads (0: all cores)");
   bench->add_option("--storage", storage_name, "auto or explicit, as for synth")
@@ -368,6 +398,9 @@ int main(int argc, char** argv) {
 
   try {
     if (check->parsed()) return RunCheck(spec_path);
+    // The output directory is checked and taken before any work, until the outputs are in place.
+    std::optional<qsc::runtime::OutputDirectoryLock> output;
+    if (synth_cmd->parsed() || sweep->parsed() || bench->parsed()) output.emplace(out_dir, SayWaiting);
     synth::SynthesisOptions options;
     options.method = method_name == "rounding" ? synth::Method::kRounding : synth::Method::kMaximal;
     options.abstraction.threads = threads;

@@ -4,7 +4,9 @@
 
 #include <CLI/CLI.hpp>
 
+#include <iostream>
 #include <optional>
+#include <string>
 
 #include "qsc/runtime/exit_codes.hpp"
 
@@ -14,6 +16,21 @@ namespace qsc::runtime {
 /// CLI::ParseError). Returns the exit code when the run ends here, else nullopt.
 template <class Check>
 std::optional<int> ParseCommandLine(CLI::App& app, int argc, char** argv, Check&& check) {
+  // The commands take no options before their subcommand, so a first word that is not one is a
+  // mistyped command (CLI11 would only say that a subcommand is required).
+  if (argc > 1 && argv[1][0] != '-' && !app.get_subcommands({}).empty()) {
+    const std::string word = argv[1];
+    std::string names;
+    bool known = false;
+    for (const CLI::App* sub : app.get_subcommands({})) {
+      known = known || sub->check_name(word);
+      names += (names.empty() ? "" : ", ") + sub->get_name();
+    }
+    if (!known) {
+      std::cerr << app.get_name() << ": unknown command \"" << word << "\" (commands: " << names << ")\n";
+      return exit_code::kUsage;
+    }
+  }
   try {
     app.parse(argc, argv);
     check();
