@@ -215,9 +215,9 @@ int RunBench(const std::vector<std::string>& spec_paths, const std::string& out_
         synth::SynthesisResult r;
         code = SynthesizeAndWrite(spec, options, spec_dir.string(), ignored, r);
         const synth::AbstractionSummary& a = r.abstraction_summary;
-        row << std::fixed << std::setprecision(2) << name << (dir == name ? "" : " (outputs in " + dir + "/)") << " | " << a.cells << " | " << a.inputs << " | "
-            << a.transitions << " | " << a.out_pairs << " | " << (a.patterned ? "patterns" : "explicit") << " | "
-            << r.abstraction_seconds << " | "
+        row << std::fixed << std::setprecision(2) << name << (dir == name ? "" : " (outputs in " + dir + "/)")
+            << " | " << a.cells << " | " << a.inputs << " | " << a.transitions << " | " << a.out_pairs << " | "
+            << (a.patterned ? "patterns" : "explicit") << " | " << r.abstraction_seconds << " | "
             << r.fixpoint_seconds << " | " << r.controller_seconds << " | " << r.certify_seconds << " | ";
         std::ostringstream tail;
         tail << a.threads << " | " << r.table.size() << " | " << synth::Status(r);
