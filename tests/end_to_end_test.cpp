@@ -417,6 +417,84 @@ TEST(EndToEnd, UnknownCommandsAreNamed) {
   EXPECT_EQ(run.output, "qsc-run: unknown command \"simulat\" (commands: simulate, friction)\n");
 }
 
+const fs::path kTestData = fs::path(QSC_SOURCE_DIR) / "tests" / "data";
+
+// A and B pasted from expm (full-precision doubles, two inputs): the certificate decides at a
+// denominator far beyond 64 bits. The spec is unrealizable (J sticks out of the basin):
+// synth hands out the certified table of its basin and says so, and certify on that table agrees
+// with it instead of crying FAILED.
+TEST(EndToEnd, FullPrecisionDataAreCertified) {
+  const fs::path out = TempDir("expm");
+  const std::string spec = (kTestData / "expm_two_input.json").string();
+  const CommandResult run = Execute("synth " + spec + " -o " + out.string());
+  EXPECT_EQ(run.status, 10) << run.output;
+  const nlohmann::json report = nlohmann::json::parse(Slurp(out / "report.json"));
+  EXPECT_TRUE(report["certificate"]["ok"].get<bool>()) << run.output;
+  EXPECT_TRUE(report["certificate"]["decided"].get<bool>());
+  EXPECT_EQ(report["certificate"]["arithmetic"], "gmp");
+  const std::string missing = std::to_string(report["practical_stability"]["J_cells_outside_basin"].get<int>()) +
+                              " of " + std::to_string(report["sets"]["J_cells"].get<int>()) + " J cells have no entry";
+  EXPECT_EQ(run.output.rfind("unrealizable: " + missing, 0), 0u) << run.output;
+  EXPECT_NE(run.output.find("is certified"), std::string::npos) << run.output;
+  ASSERT_TRUE(fs::exists(out / "controller.json"));
+  const CommandResult check = Execute("certify " + spec + " " + (out / "controller.json").string());
+  EXPECT_EQ(check.status, 10) << check.output;
+  EXPECT_EQ(check.output.find("FAILED"), std::string::npos) << check.output;
+  EXPECT_NE(check.output.find("certificate ok: the table is sound"), std::string::npos) << check.output;
+  EXPECT_NE(check.output.find("does not solve the spec: " + missing), std::string::npos) << check.output;
+
+  const std::string realizable = (kTestData / "expm_disturbed_offset.json").string();
+  const CommandResult solved = Execute("synth " + realizable + " -o " + (out / "w").string());
+  EXPECT_EQ(solved.status, 0) << solved.output;
+  EXPECT_EQ(Execute("certify " + realizable + " " + (out / "w" / "controller.json").string()).status, 0);
+  fs::remove_all(out);
+}
+
+// What synth and certify say agrees with their exit codes: 0 only with a table covering J, 10 with
+// the J cells that have no entry named, and the same verdict from certify on the written table.
+TEST(EndToEnd, MessagesAgreeWithTheExitCode) {
+  std::vector<fs::path> specs = ShippedSpecs();
+  specs.push_back(kTestData / "expm_two_input.json");
+  for (const fs::path& spec : specs)
+    for (const char* method : {"maximal", "rounding"}) {
+      SCOPED_TRACE(spec.filename().string() + " " + method);
+      const fs::path out = TempDir("verdict");
+      const CommandResult run = Execute("synth " + spec.string() + " --method " + method + " -o " + out.string());
+      if (run.status == 65) continue;  // no rounding controller for this system
+      ASSERT_TRUE(run.status == 0 || run.status == 10) << run.output;
+      const bool solved = run.status == 0;
+      EXPECT_EQ(run.output.rfind("realizable: ", 0) == 0, solved) << run.output;
+      EXPECT_EQ(run.output.find("covers all") != std::string::npos, solved) << run.output;
+      EXPECT_EQ(run.output.find("J cells have no entry") != std::string::npos, !solved) << run.output;
+      EXPECT_EQ(run.output.find("FAILED"), std::string::npos) << run.output;
+      const CommandResult check = Execute("certify " + spec.string() + " " + (out / "controller.json").string());
+      EXPECT_EQ(check.status, run.status) << check.output;
+      EXPECT_EQ(check.output.find("FAILED"), std::string::npos) << check.output;
+      fs::remove_all(out);
+    }
+}
+
+// J = K: a closed J touching K's upper faces meets the cells above them, so no table covers J;
+// check and synth say so and give the bounds that fit (K's cells end at 17/8 = 8.5 cells of 1/4).
+TEST(EndToEnd, JStickingOutOfKIsExplained) {
+  const fs::path out = TempDir("j_is_k");
+  fs::create_directories(out);
+  nlohmann::json spec = nlohmann::json::parse(Slurp(kSpecs / "canon_unstable.json"));
+  spec["sets"]["J"] = spec["sets"]["K"];
+  std::ofstream(out / "spec.json") << spec.dump();
+  const std::string bounds = "lower >= [-17/8, -17/8] and upper < [17/8, 17/8]";
+  const CommandResult check = Execute("check " + (out / "spec.json").string());
+  EXPECT_EQ(check.status, 0);
+  EXPECT_NE(check.output.find("J's outer cells reach beyond K's cells"), std::string::npos) << check.output;
+  EXPECT_NE(check.output.find(bounds), std::string::npos) << check.output;
+  const CommandResult run = Execute("synth " + (out / "spec.json").string() + " -o " + (out / "o").string());
+  EXPECT_EQ(run.status, 10);
+  EXPECT_NE(run.output.find(bounds), std::string::npos) << run.output;
+  const CommandResult fits = Execute("check " + (kSpecs / "canon_unstable.json").string());
+  EXPECT_EQ(fits.output.find("J's outer cells"), std::string::npos) << fits.output;
+  fs::remove_all(out);
+}
+
 TEST(EndToEnd, AnalyzeRoundingAndSweep) {
   for (const fs::path& spec : ShippedSpecs()) {
     const CommandResult run = Execute("analyze " + spec.string());

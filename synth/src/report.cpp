@@ -51,11 +51,12 @@ std::optional<std::string> JOutsideKNote(const Spec& spec) {
   const CellRange k = InnerCells(spec.K, spec.step, spec.offset), j = OuterCells(spec.J, spec.step, spec.offset);
   std::string axes, lower = "[", upper = "[";
   for (std::size_t i = 0; i < spec.n(); ++i) {
+    const std::string separator = i ? ", " : "";  // not ", " + …: GCC 12 -Wrestrict false positive
     if (j.lower[i] < k.lower[i] || j.upper[i] > k.upper[i]) axes += (axes.empty() ? "" : ", ") + std::to_string(i);
     const Rational low = spec.offset[i] + (Rational(Integer(static_cast<long>(k.lower[i]))) - Rational(1, 2)) * spec.step[i];
     const Rational high = spec.offset[i] + (Rational(Integer(static_cast<long>(k.upper[i]))) + Rational(1, 2)) * spec.step[i];
-    lower += (i ? ", " : "") + ToString(low);
-    upper += (i ? ", " : "") + ToString(high);
+    lower += separator + ToString(low);
+    upper += separator + ToString(high);
   }
   if (axes.empty()) return std::nullopt;
   return "J's outer cells reach beyond K's cells on axis " + axes +
