@@ -1,4 +1,6 @@
 add_library(qsc_runtime
+  src/rational.cpp
+  src/json_tree.cpp
   src/quantizer.cpp
   src/atomic_write.cpp
   src/svg.cpp
@@ -18,7 +20,7 @@ target_compile_features(qsc_runtime PUBLIC cxx_std_20)
 target_include_directories(qsc_runtime PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(qsc_runtime PUBLIC Eigen3::Eigen PRIVATE nlohmann_json::nlohmann_json)
+target_link_libraries(qsc_runtime PUBLIC Eigen3::Eigen PkgConfig::GMPXX PRIVATE nlohmann_json::nlohmann_json)
 target_compile_options(qsc_runtime PRIVATE -Wall -Wextra)
 
 install(TARGETS qsc_runtime EXPORT qscTargets

@@ -1,6 +1,5 @@
 add_library(qsc_synth
   src/exact.cpp
-  src/json_tree.cpp
   src/spec.cpp
   src/grid.cpp
   src/image_shape.cpp

@@ -1,7 +1,7 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
-set(QSC_TESTS exact spec grid image_shape successor_patterns abstraction fixpoint controller certify table table_binary c_header
+set(QSC_TESTS rational json_tree exact spec grid image_shape successor_patterns abstraction fixpoint controller certify table table_binary c_header
     theory sweep svg system quantizer closed_loop report_page atomic_write friction end_to_end)
 foreach(name IN LISTS QSC_TESTS)
   add_executable(${name}_test ${name}_test.cpp)

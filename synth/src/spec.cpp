@@ -7,10 +7,14 @@
 #include <set>
 #include <sstream>
 
-#include "qsc/synth/json_tree.hpp"
+#include "qsc/runtime/json_tree.hpp"
 
 namespace qsc::synth {
 namespace {
+
+using runtime::JsonNode;
+using runtime::JsonSyntaxError;
+using runtime::ParseJsonTree;
 
 std::string Indexed(const std::string& path, std::size_t i) {
   return path + "[" + std::to_string(i) + "]";

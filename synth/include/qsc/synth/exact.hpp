@@ -8,21 +8,22 @@
 #include <string_view>
 #include <vector>
 
+#include "qsc/runtime/rational.hpp"
+
 namespace qsc::synth {
 
-using Rational = mpq_class;
+using runtime::ParseRational;
+using runtime::Rational;
 using Integer = mpz_class;
 using RationalVector = std::vector<Rational>;
 using RationalMatrix = std::vector<RationalVector>;  // row-major
 using IntegerVector = std::vector<Integer>;
 
-/// Parses "3", "-0.125", "2.5e-3", "1/3" exactly; rejects anything else (nan, inf, hex, blanks).
-std::optional<Rational> ParseRational(std::string_view text);
-
 /// "p/q" in lowest terms, or "p" for integers.
 std::string ToString(const Rational& value);
 
-double ToDouble(const Rational& value);
+/// The nearest double (ties to even): what the tables and reports carry beside the exact text.
+inline double ToDouble(const Rational& value) { return runtime::NearestDouble(value); }
 
 /// Floor and ceiling of a rational as exact integers.
 Integer Floor(const Rational& value);

@@ -8,7 +8,7 @@
 #include <utility>
 #include <vector>
 
-namespace qsc::synth {
+namespace qsc::runtime {
 
 struct JsonNode {
   enum class Kind { kNull, kBool, kNumber, kString, kArray, kObject };
@@ -41,4 +41,4 @@ inline constexpr std::size_t kMaxJsonDepth = 64;
 /// (also for nesting deeper than kMaxJsonDepth and numbers beyond the range of a double).
 JsonNode ParseJsonTree(std::string_view text);
 
-}  // namespace qsc::synth
+}  // namespace qsc::runtime

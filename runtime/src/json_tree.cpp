@@ -1,8 +1,8 @@
-#include "qsc/synth/json_tree.hpp"
+#include "qsc/runtime/json_tree.hpp"
 
 #include <nlohmann/json.hpp>
 
-namespace qsc::synth {
+namespace qsc::runtime {
 namespace {
 
 // Builds the tree from nlohmann's SAX events; only number_float carries the lexeme, integers
@@ -113,4 +113,4 @@ JsonNode ParseJsonTree(std::string_view text) {
   return std::move(builder.root);
 }
 
-}  // namespace qsc::synth
+}  // namespace qsc::runtime
