@@ -203,6 +203,28 @@ TEST(EndToEnd, SimulateCatchesAHandEditedTableAndRejectsBadInput) {
   fs::remove_all(out);
 }
 
+// A double beside its exact text edited (input 0 -> 0.5): certify and simulate refuse the table.
+TEST(EndToEnd, TablesWhoseDoublesDisagreeWithTheirExactTextExit65) {
+  const fs::path out = TempDir("exact_fields");
+  const std::string spec = (kSpecs / "canon_unstable.json").string();
+  ASSERT_EQ(Execute("synth " + spec + " -o " + out.string()).status, 0);
+  nlohmann::json c = nlohmann::json::parse(Slurp(out / "controller.json"));
+  ASSERT_EQ(c["inputs_exact"][12][0], "0");
+  c["inputs"][12][0] = 0.5;
+  std::ofstream(out / "edited.json") << c.dump();
+  const std::string table = (out / "edited.json").string();
+  for (const auto& [program, command] :
+       {std::pair<std::string, std::string>{QSC_SYNTH_EXE, "certify " + spec + " " + table},
+        std::pair<std::string, std::string>{QSC_RUN_EXE, "simulate " + spec + " " + table + " -o " + (out / "sim").string()}}) {
+    const CommandResult run = Execute(command, program);
+    EXPECT_EQ(run.status, 65) << run.output;
+    EXPECT_NE(run.output.find("$.inputs[12][0]: 0.5 is not the nearest double of its exact value 0"), std::string::npos)
+        << run.output;
+  }
+  EXPECT_FALSE(fs::exists(out / "sim"));
+  fs::remove_all(out);
+}
+
 TEST(EndToEnd, FrictionExperimentsWriteResultsAndRejectBadConfigs) {
   const fs::path out = TempDir("friction");
   const std::string config = (kSpecs / "rotor_testbed.json").string();

@@ -43,6 +43,30 @@ TEST(ControllerBinary, JsonAndBinaryGiveTheSameTable) {
   }
 }
 
+// The engine's tables carry nearest doubles (decimal steps and offsets, fractions, inputs).
+TEST(ControllerBinary, SynthesizedTablesPassTheExactFieldCheck) {
+  for (const char* spec : {"canon_unstable.json", "canon3.json", "two_input.json", "double_integrator.json",
+                           "scalar_unstable.json"}) {
+    SCOPED_TRACE(spec);
+    EXPECT_NO_THROW(CheckExactFields(Synthesized(spec)));
+  }
+}
+
+TEST(ControllerBinary, RejectsDoublesThatDisagreeWithTheirExactText) {
+  ControllerTable table = Synthesized("canon_unstable.json");
+  table.inputs[3][0] += 0.5;
+  try {
+    ParseControllerBinary(ControllerBinary(table));
+    FAIL() << "accepted";
+  } catch (const TableError& e) {
+    EXPECT_NE(std::string(e.what()).find("$.inputs[3][0]: "), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("(inputs_exact[3][0])"), std::string::npos) << e.what();
+  }
+  table = Synthesized("canon_unstable.json");
+  table.step_exact[1] = "1/8";
+  EXPECT_THROW(ParseControllerBinary(ControllerBinary(table)), TableError);
+}
+
 TEST(ControllerBinary, SparseLayoutAndSentinelsRoundTrip) {
   ControllerTable table = Synthesized("scalar_unstable.json");
   table.set_input(table.size() - 1, -1);

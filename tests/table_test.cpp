@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "qsc/runtime/quantizer.hpp"
 #include "qsc/runtime/table_binary.hpp"
 
@@ -73,6 +75,63 @@ TEST(ParseControllerJson, RejectsBrokenTables) {
   EXPECT_THROW(ParseControllerJson(broken("[-1, 2]", "[0, 0]")), TableError);             // duplicate cell
   EXPECT_THROW(ParseControllerJson(broken("\"steps\": 3", "\"steps\": -3")), TableError);
   EXPECT_THROW(ReadController("/nonexistent.json"), TableError);
+}
+
+std::string CheckError(const ControllerTable& t) {
+  try {
+    CheckExactFields(t);
+  } catch (const TableError& e) {
+    return e.what();
+  }
+  return "(accepted)";
+}
+
+TEST(CheckExactFields, AcceptsNearestDoublesOnly) {
+  EXPECT_EQ(CheckError(Sample()), "(accepted)");  // 0.1 is the nearest double of 1/10
+  ControllerTable t = Sample();
+  t.inputs[1][0] = 0.5;
+  EXPECT_EQ(CheckError(t), "$.inputs[1][0]: 0.5 is not the nearest double of its exact value 0 (inputs_exact[1][0])");
+  t = Sample();
+  t.step[1] = 0.25;
+  EXPECT_EQ(CheckError(t), "$.grid.step[1]: 0.25 is not the nearest double of its exact value 1/2 (grid.step_exact[1])");
+  t = Sample();
+  t.offset[1] = std::nextafter(0.1, 1.0);  // one ulp off: not the nearest of 1/10
+  EXPECT_NE(CheckError(t).find("$.grid.offset[1]: "), std::string::npos) << CheckError(t);
+  t = Sample();
+  t.offset[0] = -0.0;
+  EXPECT_EQ(CheckError(t), "(accepted)");
+}
+
+TEST(CheckExactFields, RejectsTextThatIsNotARational) {
+  for (const char* garbage : {"", "abc", "1/0", "0x10", "nan", "1/4 "}) {
+    ControllerTable t = Sample();
+    t.step_exact[0] = garbage;
+    EXPECT_NE(CheckError(t).find("$.grid.step_exact[0]: "), std::string::npos) << garbage << ": " << CheckError(t);
+  }
+  ControllerTable t = Sample();
+  t.step_exact[0] = "-1/4";
+  t.step[0] = -0.25;
+  EXPECT_NE(CheckError(t).find("$.grid.step_exact[0]: must be positive"), std::string::npos);
+  t = Sample();
+  t.inputs_exact[2] = {"1", "2"};  // a component too many
+  EXPECT_NE(CheckError(t).find("$.inputs[2]"), std::string::npos) << CheckError(t);
+  t = Sample();
+  t.inputs_exact[2][0] = "2.5e-3";  // decimals are exact numbers too: 1/400, whose double is 0.0025
+  t.inputs[2][0] = 0.0025;
+  EXPECT_EQ(CheckError(t), "(accepted)");
+}
+
+TEST(ParseControllerJson, RejectsDoublesThatDisagreeWithTheirExactText) {
+  std::string text = ControllerJson(Sample());
+  const std::string from = "\"inputs\": [[-1], [0], [1]]";
+  ASSERT_NE(text.find(from), std::string::npos) << text;
+  text.replace(text.find(from), from.size(), "\"inputs\": [[-1], [0.5], [1]]");
+  try {
+    ParseControllerJson(text);
+    FAIL() << "accepted";
+  } catch (const TableError& e) {
+    EXPECT_STREQ(e.what(), "$.inputs[1][0]: 0.5 is not the nearest double of its exact value 0 (inputs_exact[1][0])");
+  }
 }
 
 TEST(Quantizer, RoundsHalfUpSoLowerFacesBelongToTheirCell) {

@@ -10,6 +10,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "qsc/runtime/rational.hpp"
+
 namespace qsc::runtime {
 namespace {
 
@@ -63,6 +65,22 @@ std::string JoinArray(const std::vector<T>& values, F format) {
 }
 
 std::string Quoted(const std::string& s) { return json(s).dump(); }
+
+// `values` must have `length` entries, each the nearest double of the rational in `exact`.
+void CheckExactPairs(const std::vector<double>& values, const std::vector<std::string>& exact, std::size_t length,
+                     const std::string& path, const std::string& exact_path, bool positive) {
+  if (values.size() != length || exact.size() != length)
+    throw TableError(path + ": expected " + std::to_string(length) + " values and as many in " + exact_path);
+  for (std::size_t i = 0; i < length; ++i) {
+    const std::string at = '[' + std::to_string(i) + ']';
+    const std::optional<Rational> value = ParseRational(exact[i]);
+    if (!value) throw TableError("$." + exact_path + at + ": " + Quoted(exact[i]) + " is not an exact number");
+    if (positive && *value <= 0) throw TableError("$." + exact_path + at + ": must be positive, found " + exact[i]);
+    if (values[i] != NearestDouble(*value))  // −0 passes for 0
+      throw TableError(path + at + ": " + Number(values[i]) + " is not the nearest double of its exact value " + exact[i] +
+                       " (" + exact_path + at + ")");
+  }
+}
 
 }  // namespace
 
@@ -163,6 +181,20 @@ std::size_t ControllerTable::Find(std::span<const std::int64_t> target) const {
   return lo < size() && std::ranges::equal(cell(lo), target) ? lo : kNotFound;
 }
 
+void CheckExactFields(const ControllerTable& table) {
+  const std::size_t n = table.step.size();
+  CheckExactPairs(table.step, table.step_exact, n, "$.grid.step", "grid.step_exact", true);
+  CheckExactPairs(table.offset, table.offset_exact, n, "$.grid.offset", "grid.offset_exact", false);
+  if (table.inputs.size() != table.inputs_exact.size())
+    throw TableError("$.inputs: " + std::to_string(table.inputs.size()) + " inputs but " +
+                     std::to_string(table.inputs_exact.size()) + " in inputs_exact");
+  const std::size_t m = table.inputs.empty() ? 0 : table.inputs[0].size();
+  for (std::size_t u = 0; u < table.inputs.size(); ++u) {
+    const std::string at = '[' + std::to_string(u) + ']';
+    CheckExactPairs(table.inputs[u], table.inputs_exact[u], m, "$.inputs" + at, "inputs_exact" + at, false);
+  }
+}
+
 ControllerTable ParseControllerJson(const std::string& text) {
   json root;
   try {
@@ -226,6 +258,7 @@ ControllerTable ParseControllerJson(const std::string& text) {
     throw TableError(std::string("$: ") + e.what());
   }
   if (!table.SortCells()) throw TableError("$.cells: duplicate cell");
+  CheckExactFields(table);
   return table;
 }
 

@@ -221,6 +221,7 @@ ControllerTable ParseControllerBinary(std::string_view bytes) {
       add(id, input, r.Value(width, "table"));
     }
   }
+  CheckExactFields(t);
   return t;
 }
 

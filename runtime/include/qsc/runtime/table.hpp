@@ -101,7 +101,13 @@ class TableUnreadable : public TableError {
   using TableError::TableError;
 };
 
-/// Parses controller.json text; sorts entries and rejects duplicates. Throws TableError.
+/// Checks that every exact text (`step_exact`, `offset_exact`, `inputs_exact`) is a rational
+/// ("3", "-0.25", "1/4"; steps positive) and that every double beside it is its nearest double, so
+/// that the runtime runs what the certificate checked. Throws TableError naming the entry.
+void CheckExactFields(const ControllerTable& table);
+
+/// Parses controller.json text; sorts entries, rejects duplicates, checks the exact fields
+/// (CheckExactFields). Throws TableError.
 ControllerTable ParseControllerJson(const std::string& text);
 /// The controller.json text: one line per cell.
 std::string ControllerJson(const ControllerTable& table);

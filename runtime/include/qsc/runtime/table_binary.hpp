@@ -19,7 +19,8 @@ namespace qsc::runtime {
 
 std::string ControllerBinary(const ControllerTable& table);
 
-/// Throws TableError on a wrong magic, version, size, or checksum (truncated or corrupted files).
+/// Throws TableError on a wrong magic, version, size, or checksum (truncated or corrupted files), and
+/// on exact fields the doubles beside them do not round (CheckExactFields).
 ControllerTable ParseControllerBinary(std::string_view bytes);
 
 /// Reads controller.json or .qsct (by content). Throws TableUnreadable or TableError.
