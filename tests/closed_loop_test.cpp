@@ -46,7 +46,7 @@ TEST(Simulate, FindsTheViolationOfAnEditedTable) {
   const SimulationResult r = Simulate(c.system, c.table, options);
   ASSERT_GT(r.violations, 0u);
   ASSERT_TRUE(r.first_violation.has_value());
-  EXPECT_GE(r.first_violation->trajectory.size(), 2u);
+  EXPECT_GE(r.first_violation->trajectory.states.size(), 2u);
 }
 
 // Reach: x+ = x + u reaches H = cell 0 from the right; a table whose inputs never move is caught.

@@ -48,7 +48,7 @@ bool WellFormed(const std::string& xml) {
 }
 
 TEST(CellMapSvg, DrawsSmallTablesCellByCell) {
-  const std::string svg = CellMapSvg(Square(10.5), Table(10), {}, {{{0.0, 0.0}, {1.0, 2.0}}});
+  const std::string svg = CellMapSvg(Square(10.5), Table(10), {}, {Trajectory{{0, 1}, {{0.0, 0.0}, {1.0, 2.0}}}});
   EXPECT_EQ(Count(svg, "<title>cell ["), 21u * 21u);
   EXPECT_TRUE(WellFormed(svg));
 }

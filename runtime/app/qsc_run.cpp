@@ -28,14 +28,17 @@ int RunSimulate(const std::string& spec_path, const std::string& controller_path
     return std::string(e.what()).rfind("cannot open", 0) == 0 ? kUnreadable : kInvalidInput;
   }
   const runtime::ControllerTable table = runtime::ReadController(controller_path);
-  if (table.step.size() != system.n() || (!table.inputs.empty() && table.inputs[0].size() != system.m())) {
-    std::cerr << "qsc-run: the controller's grid or alphabet does not fit the spec's dimensions\n";
-    return kInvalidInput;
-  }
+  for (const std::string& warning : runtime::CheckTableFitsSystem(system, table)) std::cerr << "qsc-run: warning: " << warning << "\n";
   const runtime::SimulationResult result = runtime::Simulate(system, table, options);
   runtime::WriteFilesAtomically(out_dir, {{"simulation.json", runtime::SimulationJson(system, table, result)},
                                           {"simulation.html", runtime::SimulationHtml(system, table, result)}});
-  std::cout << result.trials << " runs of " << result.steps << " steps: " << result.violations << " violations"
+  if (result.trials == 0) {
+    std::cout << "no initial state of J has an entry in the table: 0 runs (" << result.skipped_outside_table
+              << " initial states skipped)\n";
+    return kNotSatisfied;
+  }
+  std::cout << result.trials << " runs of " << result.steps << " steps: " << result.violations << " violations, "
+            << result.numerical_artefacts << " numerical artefacts (flagged in double, not confirmed by the exact replay)"
             << "; largest steps seen " << result.max_steps_seen << " (certified " << result.certified_max_steps << ")";
   if (result.first_violation)
     std::cout << "; first: run " << result.first_violation->trial << ", step " << result.first_violation->step << ": "
@@ -114,8 +117,9 @@ int main(int argc, char** argv) {
   simulate->add_option("CONTROLLER", controller_path, "controller.json or controller.qsct")->required();
   simulate->add_option("--trials", options.trials, "Initial states drawn in J (corners, lower cell faces, random)")
       ->check(CLI::Range(std::uint64_t{1}, std::uint64_t{100000000}));
-  simulate->add_option("--steps", options.steps, "Steps per run (0: certified max steps + 20)");
-  simulate->add_option("--seed", options.seed, "Random seed");
+  // CLI11 would wrap a negative number into the unsigned range.
+  simulate->add_option("--steps", options.steps, "Steps per run (0: certified max steps + 20)")->check(CLI::NonNegativeNumber);
+  simulate->add_option("--seed", options.seed, "Random seed")->check(CLI::NonNegativeNumber);
   simulate->add_option("-o,--output", out_dir, "Output directory (simulation.json, simulation.html)")->required();
   std::string friction_config;
   int experiment = 0;

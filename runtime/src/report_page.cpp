@@ -139,10 +139,10 @@ std::string CellMapSvg(const LinearSystem& system, const ControllerTable& table,
   outline(system.J, "#1f77b4", "J");
   outline(system.H, "#2e7d32", "H");
   for (const Trajectory& t : trajectories) {
-    if (t.empty()) continue;
+    if (t.states.empty()) continue;
     svg << "<polyline fill=\"none\" stroke=\"#000000\" stroke-opacity=\"0.7\" stroke-width=\"1.2\" points=\"";
-    for (const auto& x : t) svg << px(x[xa]) << "," << py(n > 1 ? x[ya] : 0.0) << " ";
-    svg << "\"/>\n<circle cx=\"" << px(t.front()[xa]) << "\" cy=\"" << py(n > 1 ? t.front()[ya] : 0.0)
+    for (const auto& x : t.states) svg << px(x[xa]) << "," << py(n > 1 ? x[ya] : 0.0) << " ";
+    svg << "\"/>\n<circle cx=\"" << px(t.states.front()[xa]) << "\" cy=\"" << py(n > 1 ? t.states.front()[ya] : 0.0)
         << "\" r=\"3\" fill=\"#000000\"/>\n";
   }
   const double legend = py(y0) + 22;

@@ -22,27 +22,47 @@ std::string SimulationJson(const LinearSystem& system, const ControllerTable& ta
                          {"random_in_J", r.from_random},
                          {"skipped_outside_table", r.skipped_outside_table}};
   j["violations"] = r.violations;
+  j["numerical_artefacts"] = r.numerical_artefacts;
+  j["exact_replay"] = {{"note", "every run flagged in double precision is replayed exactly; violations are the "
+                                "confirmed ones, numerical artefacts the others"},
+                       {"partial_replays", r.partial_replays},
+                       {"max_bits_past_flagged_step", kReplayBits}};
   j["certified_max_steps"] = r.certified_max_steps;
   j["max_steps_seen"] = r.max_steps_seen;
   if (r.first_violation) {
     nlohmann::ordered_json states = nlohmann::ordered_json::array();
-    for (const auto& x : r.first_violation->trajectory) states.push_back(x);
+    for (const auto& x : r.first_violation->trajectory.states) states.push_back(x);
     j["first_violation"] = {{"trial", r.first_violation->trial},
                             {"step", r.first_violation->step},
                             {"what", r.first_violation->what},
+                            {"trajectory_stride", r.trajectory_stride},
+                            {"trajectory_steps", r.first_violation->trajectory.steps},
                             {"trajectory", states}};
   } else {
     j["first_violation"] = nullptr;
+  }
+  if (r.first_artefact) {
+    j["first_artefact"] = {{"trial", r.first_artefact->trial},
+                           {"step", r.first_artefact->step},
+                           {"what_in_double", r.first_artefact->what},
+                           {"exact_steps_without_violation", r.first_artefact->exact_steps}};
+  } else {
+    j["first_artefact"] = nullptr;
   }
   return j.dump(2) + "\n";
 }
 
 std::string SimulationHtml(const LinearSystem& system, const ControllerTable& table, const SimulationResult& r) {
   std::string body;
-  body += r.violations == 0
+  body += r.trials == 0 ? "<p class=\"bad\">No initial state of J has an entry in the table: nothing was run.</p>\n"
+          : r.violations == 0
               ? "<p class=\"ok\">No violation in " + std::to_string(r.trials) + " closed-loop runs.</p>\n"
               : "<p class=\"bad\">" + std::to_string(r.violations) + " of " + std::to_string(r.trials) +
-                    " runs violate the certified behaviour.</p>\n";
+                    " runs violate the certified behaviour (confirmed by an exact replay).</p>\n";
+  if (r.numerical_artefacts > 0)
+    body += "<p>" + std::to_string(r.numerical_artefacts) +
+            " runs flagged in double precision are numerical artefacts: their exact replay (rational state, the "
+            "same disturbances) does not violate.</p>\n";
   std::vector<std::pair<std::string, std::string>> rows = {
       {"spec", system.name},
       {"trials (runs from cells of the table)", std::to_string(r.trials)},
@@ -53,10 +73,18 @@ std::string SimulationHtml(const LinearSystem& system, const ControllerTable& ta
       {"initial states in J without a table entry", std::to_string(r.skipped_outside_table)},
       {"certified max steps", std::to_string(r.certified_max_steps)},
       {"largest steps seen", std::to_string(r.max_steps_seen)},
-      {"violations", std::to_string(r.violations)}};
+      {"violations (confirmed exactly)", std::to_string(r.violations)},
+      {"numerical artefacts (flagged in double, not confirmed)", std::to_string(r.numerical_artefacts)}};
   if (r.first_violation)
     rows.emplace_back("first violation", "run " + std::to_string(r.first_violation->trial) + ", step " +
                                              std::to_string(r.first_violation->step) + ": " + r.first_violation->what);
+  if (r.first_artefact)
+    rows.emplace_back("first artefact", "run " + std::to_string(r.first_artefact->trial) + ", step " +
+                                            std::to_string(r.first_artefact->step) + " in double: " + r.first_artefact->what +
+                                            "; exact replay: no violation in " +
+                                            std::to_string(r.first_artefact->exact_steps) + " steps");
+  if (r.trajectory_stride > 1)
+    rows.emplace_back("plotted trajectories", "every " + std::to_string(r.trajectory_stride) + "th step, and the last");
   body += HtmlTable(rows);
   std::vector<Trajectory> shown = r.trajectories;
   if (r.first_violation) shown.insert(shown.begin(), r.first_violation->trajectory);
@@ -75,14 +103,14 @@ std::string SimulationHtml(const LinearSystem& system, const ControllerTable& ta
   const char* colours[] = {"#1f77b4", "#ff7f0e", "#2ca02c", "#9467bd", "#8c564b", "#e377c2"};
   for (std::size_t k = 0; k < shown.size() && k < 6; ++k) {
     PlotSeries s{"run " + std::to_string(k), {}, colours[k], true, false};
-    for (std::size_t t = 0; t < shown[k].size(); ++t) {
+    for (std::size_t t = 0; t < shown[k].states.size(); ++t) {
       double worst = 0;
       for (std::size_t i = 0; i < system.n(); ++i) {
         const double centre = (system.H.upper[i] + system.H.lower[i]) / 2;
         const double half = (system.H.upper[i] - system.H.lower[i]) / 2;
-        worst = std::max(worst, std::abs(shown[k][t][i] - centre) / half);
+        worst = std::max(worst, std::abs(shown[k].states[t][i] - centre) / half);
       }
-      s.points.emplace_back(static_cast<double>(t), worst);
+      s.points.emplace_back(static_cast<double>(shown[k].steps[t]), worst);
     }
     series.push_back(std::move(s));
   }

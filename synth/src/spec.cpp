@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "qsc/runtime/json_tree.hpp"
+#include "qsc/runtime/system.hpp"
 
 namespace qsc::synth {
 namespace {
@@ -136,33 +137,20 @@ RationalMatrix ReadUniformAlphabet(const JsonNode& node, const std::string& path
   RequirePositive(step, Member(path, "step"));
   const RationalVector lower = ReadVector(Require(node, path, "lower"), Member(path, "lower"), m);
   const RationalVector upper = ReadVector(Require(node, path, "upper"), Member(path, "upper"), m);
-  std::vector<Integer> first(m), last(m);
-  Integer count = 1;
   for (std::size_t i = 0; i < m; ++i) {
     if (lower[i] > upper[i])
       throw SpecError(Indexed(Member(path, "lower"), i),
                       "lower bound " + ToString(lower[i]) + " exceeds upper bound " + ToString(upper[i]));
-    first[i] = Ceil(lower[i] / step[i]);
-    last[i] = Floor(upper[i] / step[i]);
-    if (first[i] > last[i])
+    if (Ceil(lower[i] / step[i]) > Floor(upper[i] / step[i]))
       throw SpecError(path, "empty alphabet: no multiple of step[" + std::to_string(i) + "] = " +
                                 ToString(step[i]) + " lies in [" + ToString(lower[i]) + ", " +
                                 ToString(upper[i]) + "]");
-    count *= Integer(last[i] - first[i] + 1);
   }
-  if (count > kMaxAlphabet)
-    throw SpecError(path, "alphabet of " + count.get_str() + " inputs exceeds the limit of " +
-                              std::to_string(kMaxAlphabet));
   RationalMatrix alphabet;
-  std::vector<Integer> k = first;
-  for (;;) {
-    RationalVector u(m);
-    for (std::size_t i = 0; i < m; ++i) u[i] = Rational(k[i]) * step[i];
-    alphabet.push_back(std::move(u));
-    std::size_t i = m;
-    while (i > 0 && k[i - 1] == last[i - 1]) k[i - 1] = first[i - 1], --i;
-    if (i == 0) break;
-    ++k[i - 1];
+  try {
+    alphabet = runtime::UniformAlphabet(step, lower, upper, kMaxAlphabet);
+  } catch (const std::length_error& e) {
+    throw SpecError(path, std::string(e.what()) + " exceeds the limit of " + std::to_string(kMaxAlphabet));
   }
   return alphabet;
 }

@@ -28,23 +28,11 @@ BasinSummary Summarize(const CellSet& basin, const ControllerChoice& choice) {
 }
 
 runtime::LinearSystem ToRuntimeSystem(const Spec& spec) {
-  auto vector = [](const RationalVector& v) {
-    std::vector<double> d;
-    for (const Rational& x : v) d.push_back(ToDouble(x));
-    return d;
-  };
-  auto box = [&](const Box& b) { return runtime::BoxD{vector(b.lower), vector(b.upper)}; };
-  runtime::LinearSystem s;
-  s.name = spec.name;
-  for (const auto& row : spec.A) s.A.push_back(vector(row));
-  for (const auto& row : spec.B) s.B.push_back(vector(row));
+  auto box = [](const Box& b) { return runtime::RationalBox{b.lower, b.upper}; };
+  runtime::ExactSystem s{spec.A, spec.B, std::nullopt, spec.inputs, spec.step, spec.offset,
+                         box(spec.K), box(spec.H), box(spec.J)};
   if (spec.disturbance) s.W = box(*spec.disturbance);
-  s.step = vector(spec.step);
-  s.offset = vector(spec.offset);
-  s.K = box(spec.K);
-  s.H = box(spec.H);
-  s.J = box(spec.J);
-  return s;
+  return runtime::FromExact(spec.name, std::move(s));
 }
 
 CellSet CellsOf(const Grid& grid, const CellRange& range) {

@@ -1,6 +1,8 @@
 #pragma once
 /// Closed-loop simulation on the concrete system: real-valued state (double), quantized output,
 /// table input, w drawn in W (vertices included). The verification side of a certified table.
+/// Every run the double simulation flags is replayed in exact rational arithmetic; only what the
+/// exact replay confirms is reported as a violation.
 
 #include <cstdint>
 #include <optional>
@@ -16,10 +18,17 @@ struct SimulationOptions {
   std::uint64_t trials = 10000;
   std::uint32_t steps = 0;  // 0: the table's largest bounded steps + 20
   std::uint64_t seed = 1;
-  std::size_t kept_trajectories = 12;  // stored for plots
+  std::size_t kept_trajectories = 12;    // stored for plots
+  std::size_t max_trajectory_states = 1000;  // kept trajectories are thinned to about this many states
 };
 
-using Trajectory = std::vector<std::vector<double>>;
+/// Visited states (doubles; nearest doubles of the exact states for exact replays) at the given
+/// steps: every `stride`-th step and the last one.
+struct Trajectory {
+  std::vector<std::uint32_t> steps;
+  std::vector<std::vector<double>> states;
+  bool operator==(const Trajectory&) const = default;
+};
 
 struct Violation {
   std::uint64_t trial = 0;
@@ -28,18 +37,39 @@ struct Violation {
   Trajectory trajectory;  // up to and including the offending state
 };
 
+/// A run the double simulation flagged that its exact replay does not confirm.
+struct NumericalArtefact {
+  std::uint64_t trial = 0;
+  std::uint32_t step = 0;   // where the double run flagged it
+  std::string what;         // what the double run saw
+  std::uint32_t exact_steps = 0;  // steps the exact replay ran without a violation
+};
+
 struct SimulationResult {
   std::uint64_t trials = 0;
   std::uint32_t steps = 0;
   std::uint64_t from_corners = 0, from_lower_faces = 0, from_random = 0;
   std::uint64_t skipped_outside_table = 0;  // initial states in J whose cell has no entry
-  std::uint64_t violations = 0;
+  std::uint64_t violations = 0;             // confirmed by the exact replay
+  std::uint64_t numerical_artefacts = 0;    // flagged in double, not confirmed exactly
+  std::uint64_t partial_replays = 0;        // artefacts whose replay stopped early (see kReplayBits)
   std::optional<Violation> first_violation;
+  std::optional<NumericalArtefact> first_artefact;
   std::uint32_t certified_max_steps = 0;  // the table's largest bounded steps
   std::uint32_t max_steps_seen = 0;       // latest step after which a trajectory stayed in H
+  std::uint32_t trajectory_stride = 1;    // of the kept and the violation trajectories
   std::vector<Trajectory> trajectories;
 };
 
+/// Past the step the double run flagged, the exact replay goes on only while every coordinate's
+/// numerator and denominator stay below this many bits (denominators grow with every step).
+inline constexpr std::size_t kReplayBits = 4096;
+
+/// Throws TableError when the table is for another grid (exact step and offset) or alphabet (exact
+/// inputs, in order) than the system's; returns warnings (the table names another spec).
+std::vector<std::string> CheckTableFitsSystem(const LinearSystem& system, const ControllerTable& table);
+
+/// The system needs its exact data (ReadSystem, FromExact); the table its exact fields.
 SimulationResult Simulate(const LinearSystem& system, const ControllerTable& table, const SimulationOptions& options);
 
 }  // namespace qsc::runtime

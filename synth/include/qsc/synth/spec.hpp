@@ -9,6 +9,7 @@
 #include <string_view>
 
 #include "qsc/synth/exact.hpp"
+#include "qsc/runtime/system.hpp"
 #include "qsc/synth/grid.hpp"
 
 namespace qsc::synth {
@@ -50,7 +51,7 @@ class UnreadableInput : public std::runtime_error {
 };
 
 inline constexpr std::size_t kMaxDimension = 6;
-inline constexpr std::size_t kMaxAlphabet = 1u << 16;
+using runtime::kMaxAlphabet;
 
 /// Parses and validates a spec text. Throws SpecError.
 Spec ParseSpec(std::string_view json_text);
