@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include "qsc/synth/synthesis.hpp"
 #include "test_support.hpp"
 
@@ -16,6 +18,33 @@ struct Case {
 Case Synthesized(const std::string& spec_file) {
   const synth::Spec spec = synth::ReadSpec(std::string(QSC_SOURCE_DIR) + "/specs/" + spec_file);
   return {synth::ToRuntimeSystem(spec), synth::Synthesize(spec, synth::testing::WithoutCertificate()).table};
+}
+
+// A plain rational closed loop without disturbance, written without the runtime's replay: the
+// step of the first violation from x0 (left the table, or outside H after a visited cell's bound).
+std::optional<std::uint32_t> ExactViolationStep(const synth::Spec& spec, const ControllerTable& table,
+                                                const std::vector<double>& x0, std::uint32_t steps) {
+  synth::RationalVector x(x0.begin(), x0.end());
+  std::optional<std::uint32_t> deadline;
+  for (std::uint32_t t = 0;; ++t) {
+    std::vector<std::int64_t> cell;
+    for (std::size_t i = 0; i < x.size(); ++i)
+      cell.push_back(synth::Floor((x[i] - spec.offset[i]) / spec.step[i] + synth::Rational(1, 2)).get_si());
+    const std::size_t e = table.Find(cell);
+    if (e == ControllerTable::kNotFound) return t;
+    if (table.steps(e)) deadline = std::min(deadline.value_or(t + *table.steps(e)), t + *table.steps(e));
+    bool in_h = true;
+    for (std::size_t i = 0; i < x.size(); ++i) in_h = in_h && spec.H.lower[i] <= x[i] && x[i] <= spec.H.upper[i];
+    if (!in_h && deadline && t >= *deadline) return t;
+    if (t == steps) return std::nullopt;
+    const synth::RationalVector& u = spec.inputs[static_cast<std::size_t>(table.input(e))];
+    synth::RationalVector y(x.size(), synth::Rational(0));
+    for (std::size_t i = 0; i < x.size(); ++i) {
+      for (std::size_t j = 0; j < x.size(); ++j) y[i] += spec.A[i][j] * x[j];
+      for (std::size_t j = 0; j < u.size(); ++j) y[i] += spec.B[i][j] * u[j];
+    }
+    x = y;
+  }
 }
 
 TEST(Simulate, CertifiedTablesHaveNoViolations) {
@@ -35,8 +64,10 @@ TEST(Simulate, CertifiedTablesHaveNoViolations) {
   }
 }
 
-// A hand-edited table: the origin's cell gets the largest input. The simulation must catch it.
+// A hand-edited table: the origin's cell gets the largest input. The simulation must catch it, as
+// a violation the exact replay confirms, at the step an independent rational loop finds.
 TEST(Simulate, FindsTheViolationOfAnEditedTable) {
+  const synth::Spec spec = synth::ReadSpec(std::string(QSC_SOURCE_DIR) + "/specs/canon_unstable.json");
   Case c = Synthesized("canon_unstable.json");
   for (std::size_t e = 0; e < c.table.size(); ++e)
     if (std::abs(c.table.cell(e)[0]) <= 1 && std::abs(c.table.cell(e)[1]) <= 1)
@@ -46,7 +77,92 @@ TEST(Simulate, FindsTheViolationOfAnEditedTable) {
   const SimulationResult r = Simulate(c.system, c.table, options);
   ASSERT_GT(r.violations, 0u);
   ASSERT_TRUE(r.first_violation.has_value());
-  EXPECT_GE(r.first_violation->trajectory.states.size(), 2u);
+  const Trajectory& t = r.first_violation->trajectory;
+  ASSERT_GE(t.states.size(), 2u);
+  EXPECT_EQ(t.steps.back(), r.first_violation->step);
+  EXPECT_EQ(ExactViolationStep(spec, c.table, t.states.front(), r.steps), r.first_violation->step);
+}
+
+// canon_unstable scaled by 1e-3: the double update rounds across cell faces (x+ = Ax + Bu with
+// decimal data), so the double run flags runs of the correct controller. The exact replay clears
+// them, and an independent rational loop from the same initial state agrees.
+TEST(Simulate, ReplaysFlaggedRunsExactly) {
+  const synth::Spec spec = synth::ReadSpec(std::string(QSC_SOURCE_DIR) + "/tests/data/canon_unstable_milli.json");
+  const LinearSystem system = synth::ToRuntimeSystem(spec);
+  const ControllerTable table = synth::Synthesize(spec, synth::testing::WithoutCertificate()).table;
+  SimulationOptions options;
+  options.trials = 10000;
+  options.kept_trajectories = options.trials;  // trajectories[k] is run k: no initial state is skipped
+  const SimulationResult r = Simulate(system, table, options);
+  ASSERT_EQ(r.skipped_outside_table, 0u);
+  EXPECT_EQ(r.violations, 0u) << (r.first_violation ? r.first_violation->what : "");
+  ASSERT_GT(r.numerical_artefacts, 0u);
+  ASSERT_TRUE(r.first_artefact.has_value());
+  EXPECT_EQ(r.first_artefact->exact_steps, r.steps);  // replayed to the end: denominators stay small
+  const Trajectory& flagged = r.trajectories[r.first_artefact->trial];
+  EXPECT_EQ(flagged.steps.back(), r.first_artefact->step);  // the double run stopped there
+  EXPECT_LT(r.first_artefact->step, r.steps);
+  EXPECT_EQ(ExactViolationStep(spec, table, flagged.states.front(), r.steps), std::nullopt);
+}
+
+TEST(CheckTableFitsSystem, RefusesAnotherGridOrAlphabetAndWarnsOfAnotherName) {
+  synth::Spec spec = synth::ReadSpec(std::string(QSC_SOURCE_DIR) + "/specs/canon_unstable.json");
+  const ControllerTable table = synth::Synthesize(spec, synth::testing::WithoutCertificate()).table;
+  EXPECT_TRUE(CheckTableFitsSystem(synth::ToRuntimeSystem(spec), table).empty());
+  auto error = [&](const synth::Spec& other) {
+    try {
+      CheckTableFitsSystem(synth::ToRuntimeSystem(other), table);
+    } catch (const TableError& e) {
+      return std::string(e.what());
+    }
+    return std::string("(accepted)");
+  };
+  synth::Spec half = spec;
+  half.offset[0] = synth::Rational(1, 8);  // half a cell
+  EXPECT_NE(error(half).find("grid.offset_exact[0] = 0 differs from the spec's $.output.offset[0] = 1/8"), std::string::npos)
+      << error(half);
+  synth::Spec finer = spec;
+  finer.step[1] = synth::Rational(1, 8);
+  EXPECT_NE(error(finer).find("grid.step_exact[1]"), std::string::npos) << error(finer);
+  synth::Spec reversed = spec;
+  std::reverse(reversed.inputs.begin(), reversed.inputs.end());  // same values, another order
+  EXPECT_NE(error(reversed).find("inputs_exact[0][0] = -6 differs"), std::string::npos) << error(reversed);
+  synth::Spec fewer = spec;
+  fewer.inputs.pop_back();
+  EXPECT_NE(error(fewer).find("another alphabet"), std::string::npos) << error(fewer);
+  synth::Spec renamed = spec;
+  renamed.name = "other";
+  const std::vector<std::string> warnings = CheckTableFitsSystem(synth::ToRuntimeSystem(renamed), table);
+  ASSERT_EQ(warnings.size(), 1u);
+  EXPECT_NE(warnings[0].find("\"canon_unstable\""), std::string::npos) << warnings[0];
+}
+
+TEST(Simulate, RunsNothingFromAnEmptyTable) {
+  Case c = Synthesized("canon_unstable.json");
+  c.table.KeepIf([](std::size_t) { return false; });
+  SimulationOptions options;
+  options.trials = 100;
+  const SimulationResult r = Simulate(c.system, c.table, options);
+  EXPECT_EQ(r.trials, 0u);
+  EXPECT_EQ(r.skipped_outside_table, 100u);
+}
+
+// Long runs are plotted thinned: every stride-th state and the last, at most about 1000 per run.
+TEST(Simulate, ThinsLongTrajectories) {
+  const Case c = Synthesized("canon_unstable.json");
+  SimulationOptions options;
+  options.trials = 8;
+  options.steps = 100000;
+  const SimulationResult r = Simulate(c.system, c.table, options);
+  EXPECT_EQ(r.trajectory_stride, 101u);  // ceil(100001 / 1000)
+  ASSERT_EQ(r.trajectories.size(), 8u);
+  for (const Trajectory& t : r.trajectories) {
+    ASSERT_EQ(t.steps.size(), t.states.size());
+    EXPECT_LE(t.states.size(), 1001u);
+    EXPECT_EQ(t.steps.front(), 0u);
+    EXPECT_EQ(t.steps.back(), 100000u);
+    EXPECT_TRUE(std::is_sorted(t.steps.begin(), t.steps.end()));
+  }
 }
 
 // Reach: x+ = x + u reaches H = cell 0 from the right; a table whose inputs never move is caught.
@@ -71,6 +187,7 @@ TEST(Simulate, ChecksThatReachTablesReachH) {
     if (table.cell(e)[0] > 0) table.set_input(e, 1);  // stay put
   const SimulationResult r = Simulate(system, table, options);
   ASSERT_GT(r.violations, 0u);
+  ASSERT_TRUE(r.first_violation.has_value());
   EXPECT_EQ(r.first_violation->what, "H not reached within its steps bound");
 }
 

@@ -117,9 +117,12 @@ int main(int argc, char** argv) {
   simulate->add_option("CONTROLLER", controller_path, "controller.json or controller.qsct")->required();
   simulate->add_option("--trials", options.trials, "Initial states drawn in J (corners, lower cell faces, random)")
       ->check(CLI::Range(std::uint64_t{1}, std::uint64_t{100000000}));
-  // CLI11 would wrap a negative number into the unsigned range.
-  simulate->add_option("--steps", options.steps, "Steps per run (0: certified max steps + 20)")->check(CLI::NonNegativeNumber);
-  simulate->add_option("--seed", options.seed, "Random seed")->check(CLI::NonNegativeNumber);
+  // CLI11 would wrap a negative number into the unsigned range (--seed -1 as 2^64 - 1).
+  const CLI::Validator non_negative(
+      [](std::string& text) { return text.find('-') == std::string::npos ? std::string() : "must not be negative: " + text; },
+      "NON-NEGATIVE");
+  simulate->add_option("--steps", options.steps, "Steps per run (0: certified max steps + 20)")->check(non_negative);
+  simulate->add_option("--seed", options.seed, "Random seed")->check(non_negative);
   simulate->add_option("-o,--output", out_dir, "Output directory (simulation.json, simulation.html)")->required();
   std::string friction_config;
   int experiment = 0;
