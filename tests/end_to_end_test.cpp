@@ -225,6 +225,70 @@ TEST(EndToEnd, TablesWhoseDoublesDisagreeWithTheirExactTextExit65) {
   fs::remove_all(out);
 }
 
+// A table is simulated only on its own grid and alphabet; another spec name is only a warning.
+TEST(EndToEnd, SimulateRefusesATableForAnotherGrid) {
+  const fs::path out = TempDir("other_grid");
+  ASSERT_EQ(Execute("synth " + (kSpecs / "canon_unstable.json").string() + " -o " + out.string()).status, 0);
+  const std::string table = (out / "controller.qsct").string();
+  const fs::path half = fs::path(QSC_SOURCE_DIR) / "tests" / "data" / "canon_unstable_half_offset.json";
+  const CommandResult run = Execute("simulate " + half.string() + " " + table + " -o " + (out / "sim").string(), QSC_RUN_EXE);
+  EXPECT_EQ(run.status, 65) << run.output;
+  EXPECT_NE(run.output.find("grid.offset_exact[0] = 0 differs from the spec's $.output.offset[0] = 1/8"), std::string::npos)
+      << run.output;
+  EXPECT_FALSE(fs::exists(out / "sim"));
+  nlohmann::json renamed = nlohmann::json::parse(Slurp(kSpecs / "canon_unstable.json"));
+  renamed["name"] = "renamed";
+  std::ofstream(out / "renamed.json") << renamed.dump();
+  const CommandResult warned =
+      Execute("simulate " + (out / "renamed.json").string() + " " + table + " --trials 100 -o " + (out / "sim").string(), QSC_RUN_EXE);
+  EXPECT_EQ(warned.status, 0) << warned.output;
+  EXPECT_NE(warned.output.find("warning: the table was made for spec \"canon_unstable\""), std::string::npos) << warned.output;
+  fs::remove_all(out);
+}
+
+// P3-like artefacts on a small problem: canon_unstable scaled by 1e-3 is flagged in double
+// precision; the exact replay reports them as artefacts and the run passes.
+TEST(EndToEnd, SimulateReportsNumericalArtefactsApartFromViolations) {
+  const fs::path out = TempDir("artefacts");
+  const std::string spec = (fs::path(QSC_SOURCE_DIR) / "tests" / "data" / "canon_unstable_milli.json").string();
+  ASSERT_EQ(Execute("synth " + spec + " -o " + out.string()).status, 0);
+  const CommandResult run =
+      Execute("simulate " + spec + " " + (out / "controller.json").string() + " --trials 10000 -o " + out.string(), QSC_RUN_EXE);
+  EXPECT_EQ(run.status, 0) << run.output;
+  const nlohmann::json sim = nlohmann::json::parse(Slurp(out / "simulation.json"));
+  EXPECT_EQ(sim["violations"], 0);
+  EXPECT_GT(sim["numerical_artefacts"].get<int>(), 0);
+  EXPECT_NE(run.output.find(" 0 violations, " + std::to_string(sim["numerical_artefacts"].get<int>()) + " numerical artefacts"),
+            std::string::npos)
+      << run.output;
+  EXPECT_NE(Slurp(out / "simulation.html").find("numerical artefacts"), std::string::npos);
+  fs::remove_all(out);
+}
+
+TEST(EndToEnd, SimulateSmallFaults) {
+  const fs::path out = TempDir("small_faults");
+  const std::string spec = (kSpecs / "canon_unstable.json").string();
+  ASSERT_EQ(Execute("synth " + spec + " -o " + out.string()).status, 0);
+  nlohmann::json c = nlohmann::json::parse(Slurp(out / "controller.json"));
+  c["cells"] = nlohmann::json::array();
+  std::ofstream(out / "empty.json") << c.dump();
+  const CommandResult empty = Execute("simulate " + spec + " " + (out / "empty.json").string() + " -o " + out.string(), QSC_RUN_EXE);
+  EXPECT_EQ(empty.status, 10) << empty.output;
+  EXPECT_NE(empty.output.find("no initial state of J has an entry in the table"), std::string::npos) << empty.output;
+  const std::string table = (out / "controller.json").string();
+  for (const char* option : {"--seed -1", "--steps -1"}) {
+    const CommandResult negative = Execute("simulate " + spec + " " + table + " " + option + " -o " + out.string(), QSC_RUN_EXE);
+    EXPECT_EQ(negative.status, 64) << option << ": " << negative.output;
+  }
+  const CommandResult long_runs =
+      Execute("simulate " + spec + " " + table + " --trials 20 --steps 200000 -o " + out.string(), QSC_RUN_EXE);
+  EXPECT_EQ(long_runs.status, 0) << long_runs.output;
+  EXPECT_LT(fs::file_size(out / "simulation.html"), 1000000u);
+  EXPECT_LT(fs::file_size(out / "simulation.json"), 100000u);
+  EXPECT_EQ(std::system(("xmllint --noout " + (out / "simulation.html").string()).c_str()), 0);
+  fs::remove_all(out);
+}
+
 TEST(EndToEnd, FrictionExperimentsWriteResultsAndRejectBadConfigs) {
   const fs::path out = TempDir("friction");
   const std::string config = (kSpecs / "rotor_testbed.json").string();
