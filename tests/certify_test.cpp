@@ -118,6 +118,22 @@ TEST(Certify, RejectsATableForAnotherGrid) {
   EXPECT_FALSE(Certify(Canon(), table).ok);
 }
 
+// The runtime runs the doubles: a double that is not the nearest double of its exact text is a
+// different controller, refused by the certificate as by the readers.
+TEST(Certify, RejectsDoublesThatDisagreeWithTheirExactValues) {
+  runtime::ControllerTable table = CanonTable();
+  ASSERT_TRUE(Certify(Canon(), table).ok);
+  const std::size_t zero = 12;  // u = 0 in the alphabet -6, -5.5, ..., 6
+  ASSERT_EQ(table.inputs_exact[zero][0], "0");
+  table.inputs[zero][0] = 0.5;
+  const Certificate c = Certify(Canon(), table);
+  EXPECT_FALSE(c.ok);
+  EXPECT_NE(c.failure.find("nearest double"), std::string::npos) << c.failure;
+  table = CanonTable();
+  table.step[0] = 0.25000000000000006;
+  EXPECT_FALSE(Certify(Canon(), table).ok);
+}
+
 TEST(Certify, RejectsACycleOutsideH) {
   // x+ = x + u on a line: input 0 keeps every cell in place, a self-loop outside H.
   Spec spec;

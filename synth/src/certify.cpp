@@ -85,6 +85,11 @@ Check CheckTableMatchesSpec(const Spec& spec, const runtime::ControllerTable& ta
   for (std::size_t u = 0; u < spec.inputs.size(); ++u)
     if (!SameText(table.inputs_exact[u], spec.inputs[u]))
       return Failure{"input " + std::to_string(u) + " of the table differs from the spec's alphabet", std::nullopt};
+  try {
+    runtime::CheckExactFields(table);  // the doubles the runtime runs are the exact values, rounded
+  } catch (const runtime::TableError& e) {
+    return Failure{e.what(), std::nullopt};
+  }
   return std::nullopt;
 }
 
