@@ -13,7 +13,7 @@
 
 namespace qsc::synth {
 
-/// The report.json text (keys of DESIGN.md §3, plus details).
+/// The report.json text (the keys listed in the README, plus details).
 std::string ReportJson(const Spec& spec, const SynthesisResult& result);
 
 /// report.html: a self-contained page (inline SVG) with the numbers, the certificate verdict and

@@ -1,5 +1,5 @@
 #pragma once
-/// The closed-form theory for single-input systems (DESIGN.md §5): controllable canonical form,
+/// The closed-form theory for single-input systems: controllable canonical form,
 /// hypercube bounds, the dead-beat gain and the explicit rounding controller.
 
 #include <complex>
