@@ -10,6 +10,7 @@ add_library(qsc_runtime
   src/simulation_report.cpp
   src/table.cpp
   src/table_binary.cpp
+  src/memory_table.cpp
   src/friction/models.cpp
   src/friction/tracking.cpp
   src/friction/experiment.cpp

@@ -1,5 +1,7 @@
 #include "qsc/runtime/table.hpp"
 
+#include "table_header.hpp"
+
 #include <algorithm>
 #include <charconv>
 #include <cmath>
@@ -181,7 +183,7 @@ std::size_t ControllerTable::Find(std::span<const std::int64_t> target) const {
   return lo < size() && std::ranges::equal(cell(lo), target) ? lo : kNotFound;
 }
 
-void CheckExactFields(const ControllerTable& table) {
+void CheckExactFields(const TableHeader& table) {
   const std::size_t n = table.step.size();
   CheckExactPairs(table.step, table.step_exact, n, "$.grid.step", "grid.step_exact", true);
   CheckExactPairs(table.offset, table.offset_exact, n, "$.grid.offset", "grid.offset_exact", false);
@@ -195,6 +197,52 @@ void CheckExactFields(const ControllerTable& table) {
   }
 }
 
+void ParseTableHeader(const json& root, TableHeader& table) {
+  if (root.contains("spec") && root["spec"].is_string()) table.spec_name = root["spec"];
+  if (root.contains("objective") && root["objective"].is_string()) table.objective = root["objective"];
+  const json& grid = Field(root, "$", "grid");
+  const json& step = Field(grid, "$.grid", "step");
+  if (!step.is_array() || step.empty()) throw TableError("$.grid.step: expected a non-empty array");
+  const std::size_t n = step.size();
+  table.step = Doubles(step, "$.grid.step", n);
+  table.offset = Doubles(Field(grid, "$.grid", "offset"), "$.grid.offset", n);
+  for (std::size_t i = 0; i < n; ++i)
+    if (!(table.step[i] > 0) || !std::isfinite(table.step[i]) || !std::isfinite(table.offset[i]))
+      throw TableError("$.grid.step[" + std::to_string(i) + "]: must be positive and finite");
+  table.step_exact = Strings(Field(grid, "$.grid", "step_exact"), "$.grid.step_exact", n);
+  table.offset_exact = Strings(Field(grid, "$.grid", "offset_exact"), "$.grid.offset_exact", n);
+  const json& inputs = Field(root, "$", "inputs");
+  const json& inputs_exact = Field(root, "$", "inputs_exact");
+  if (!inputs.is_array() || inputs.empty() || !inputs_exact.is_array() || inputs_exact.size() != inputs.size())
+    throw TableError("$.inputs: expected non-empty arrays inputs and inputs_exact of equal length");
+  const std::size_t m = inputs[0].is_array() ? inputs[0].size() : 0;
+  for (std::size_t i = 0; i < inputs.size(); ++i) {
+    const std::string at = '[' + std::to_string(i) + ']';  // not "[" + …: GCC 12 -Wrestrict false positive
+    table.inputs.push_back(Doubles(inputs[i], "$.inputs" + at, m));
+    table.inputs_exact.push_back(Strings(inputs_exact[i], "$.inputs_exact" + at, m));
+  }
+}
+
+std::string TableHeaderJson(const TableHeader& table) {
+  auto number = [](double x) { return Number(x); };
+  std::string text = "  \"spec\": " + Quoted(table.spec_name) +
+                     ",\n  \"objective\": " + Quoted(table.objective) + ",\n  \"grid\": {\"step\": " +
+                     JoinArray(table.step, number) + ", \"offset\": " + JoinArray(table.offset, number) +
+                     ", \"step_exact\": " + JoinArray(table.step_exact, Quoted) +
+                     ", \"offset_exact\": " + JoinArray(table.offset_exact, Quoted) + "},\n  \"inputs\": [";
+  for (std::size_t i = 0; i < table.inputs.size(); ++i) {
+    if (i) text += ", ";
+    text += JoinArray(table.inputs[i], number);
+  }
+  text += "],\n  \"inputs_exact\": [";
+  for (std::size_t i = 0; i < table.inputs_exact.size(); ++i) {
+    if (i) text += ", ";
+    text += JoinArray(table.inputs_exact[i], Quoted);
+  }
+  text += "]";
+  return text;
+}
+
 ControllerTable ParseControllerJson(const std::string& text) {
   json root;
   try {
@@ -206,29 +254,8 @@ ControllerTable ParseControllerJson(const std::string& text) {
     throw TableError("$.qsc_controller: not a qsc controller table (format 1)");
   ControllerTable table;
   try {
-    if (root.contains("spec") && root["spec"].is_string()) table.spec_name = root["spec"];
-    if (root.contains("objective") && root["objective"].is_string()) table.objective = root["objective"];
-    const json& grid = Field(root, "$", "grid");
-    const json& step = Field(grid, "$.grid", "step");
-    if (!step.is_array() || step.empty()) throw TableError("$.grid.step: expected a non-empty array");
-    const std::size_t n = step.size();
-    table.step = Doubles(step, "$.grid.step", n);
-    table.offset = Doubles(Field(grid, "$.grid", "offset"), "$.grid.offset", n);
-    for (std::size_t i = 0; i < n; ++i)
-      if (!(table.step[i] > 0) || !std::isfinite(table.step[i]) || !std::isfinite(table.offset[i]))
-        throw TableError("$.grid.step[" + std::to_string(i) + "]: must be positive and finite");
-    table.step_exact = Strings(Field(grid, "$.grid", "step_exact"), "$.grid.step_exact", n);
-    table.offset_exact = Strings(Field(grid, "$.grid", "offset_exact"), "$.grid.offset_exact", n);
-    const json& inputs = Field(root, "$", "inputs");
-    const json& inputs_exact = Field(root, "$", "inputs_exact");
-    if (!inputs.is_array() || inputs.empty() || !inputs_exact.is_array() || inputs_exact.size() != inputs.size())
-      throw TableError("$.inputs: expected non-empty arrays inputs and inputs_exact of equal length");
-    const std::size_t m = inputs[0].is_array() ? inputs[0].size() : 0;
-    for (std::size_t i = 0; i < inputs.size(); ++i) {
-      const std::string at = '[' + std::to_string(i) + ']';  // not "[" + …: GCC 12 -Wrestrict false positive
-      table.inputs.push_back(Doubles(inputs[i], "$.inputs" + at, m));
-      table.inputs_exact.push_back(Strings(inputs_exact[i], "$.inputs_exact" + at, m));
-    }
+    ParseTableHeader(root, table);
+    const std::size_t n = table.step.size();
     const json& cells = Field(root, "$", "cells");
     if (!cells.is_array()) throw TableError("$.cells: expected an array");
     table.Reserve(cells.size());
@@ -263,22 +290,8 @@ ControllerTable ParseControllerJson(const std::string& text) {
 }
 
 void WriteControllerJson(const ControllerTable& table, const std::function<void(std::string_view)>& write) {
-  auto number = [](double x) { return Number(x); };
-  std::string text = "{\n  \"qsc_controller\": 1,\n  \"spec\": " + Quoted(table.spec_name) +
-                     ",\n  \"objective\": " + Quoted(table.objective) + ",\n  \"grid\": {\"step\": " +
-                     JoinArray(table.step, number) + ", \"offset\": " + JoinArray(table.offset, number) +
-                     ", \"step_exact\": " + JoinArray(table.step_exact, Quoted) +
-                     ", \"offset_exact\": " + JoinArray(table.offset_exact, Quoted) + "},\n  \"inputs\": [";
-  for (std::size_t i = 0; i < table.inputs.size(); ++i) {
-    if (i) text += ", ";
-    text += JoinArray(table.inputs[i], number);
-  }
-  text += "],\n  \"inputs_exact\": [";
-  for (std::size_t i = 0; i < table.inputs_exact.size(); ++i) {
-    if (i) text += ", ";
-    text += JoinArray(table.inputs_exact[i], Quoted);
-  }
-  text += "],\n  \"cells\": [";
+  std::string text = "{\n  \"qsc_controller\": 1,\n" + TableHeaderJson(table);
+  text += ",\n  \"cells\": [";
   // Tables reach millions of lines: appended in place, handed on a megabyte at a time.
   constexpr std::size_t kPiece = 1 << 20;
   text.reserve(kPiece + 4096);

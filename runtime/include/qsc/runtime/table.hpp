@@ -31,13 +31,18 @@ struct CellBox {
   bool Contains(std::span<const std::int64_t> cell) const;
 };
 
-struct ControllerTable {
+/// What every controller table carries: the spec it was made for, the grid and the alphabet.
+struct TableHeader {
   std::string spec_name;
   std::string objective;
   std::vector<double> step, offset;
   std::vector<std::string> step_exact, offset_exact;  // rationals as text, e.g. "1/4"
   std::vector<std::vector<double>> inputs;
   std::vector<std::vector<std::string>> inputs_exact;
+};
+
+/// The memoryless table: cell → input.
+struct ControllerTable : TableHeader {
 
   static constexpr std::size_t kNotFound = static_cast<std::size_t>(-1);
 
@@ -104,7 +109,7 @@ class TableUnreadable : public TableError {
 /// Checks that every exact text (`step_exact`, `offset_exact`, `inputs_exact`) is a rational
 /// ("3", "-0.25", "1/4"; steps positive) and that every double beside it is its nearest double, so
 /// that the runtime runs what the certificate checked. Throws TableError naming the entry.
-void CheckExactFields(const ControllerTable& table);
+void CheckExactFields(const TableHeader& table);
 
 /// Parses controller.json text; sorts entries, rejects duplicates, checks the exact fields
 /// (CheckExactFields). Throws TableError.
