@@ -9,6 +9,8 @@ add_library(qsc_synth
   src/controller.cpp
   src/c_header.cpp
   src/meeting_condition.cpp
+  src/polyhedron.cpp
+  src/window_abstraction.cpp
   src/certify.cpp
   src/synthesis.cpp
   src/theory.cpp
