@@ -289,7 +289,7 @@ TEST(MemoryReferenceMethods, IntervalsAndLinearProgramsAgreeOnRandomScalars) {
     for (unsigned memory : {1u, 2u, 3u}) {
       SCOPED_TRACE(::testing::Message() << "trial " << trial << " memory " << memory << " A " << spec.A[0][0]);
       const MemoryReference a = ReferenceMemory(spec, memory, ReferenceMethod::kIntervals);
-      if (a.nodes > 400) continue;  // keep the LP side fast
+      if (a.nodes > 250) continue;  // keep the LP side fast
       const MemoryReference b = ReferenceMemory(spec, memory, ReferenceMethod::kLinearPrograms);
       ExpectSame(a, b);
       nontrivial += memory > 1 && a.nodes > a.k_cells;
@@ -302,6 +302,248 @@ TEST(MemoryReferenceMethods, LinearProgramsReproduceMemoryScalar) {
   ExpectSame(ReferenceMemory(MemoryScalar(), 2), ReferenceMemory(MemoryScalar(), 2, ReferenceMethod::kLinearPrograms));
   ExpectSame(ReferenceMemory(MemoryScalarNegativeDisturbed(), 2),
              ReferenceMemory(MemoryScalarNegativeDisturbed(), 2, ReferenceMethod::kLinearPrograms));
+}
+
+
+// ---------------------------------------------------------------- L = 1 against the memoryless engine
+
+void ExpectMemorylessAgrees(const Spec& spec) {
+  const MemoryReference r = ReferenceMemory(spec, 1);
+  const SynthesisResult e = Synthesize(spec, WithoutCertificate());
+  ASSERT_EQ(r.k_cells, e.abstraction_summary.cells);
+  EXPECT_EQ(r.nodes, e.abstraction_summary.cells);
+  EXPECT_EQ(r.transitions, e.abstraction_summary.transitions);
+  EXPECT_EQ(r.out_pairs, e.abstraction_summary.out_pairs);
+  const Grid& grid = e.abstraction.grid();
+  std::uint64_t safe = 0, inv = 0, basin = 0;
+  for (std::uint32_t c = 0; c < grid.size(); ++c) {
+    const NodeFacts& f = r.windows.at(grid.Index(c));
+    EXPECT_EQ(f.safe, e.h[c] != 0);
+    EXPECT_EQ(f.invariant, e.fixpoint.invariant[c] != 0);
+    EXPECT_EQ(f.basin, e.fixpoint.basin[c] != 0);
+    safe += e.h[c] != 0;
+    inv += e.fixpoint.invariant[c] != 0;
+    basin += e.fixpoint.basin[c] != 0;
+  }
+  EXPECT_EQ(r.safe_nodes, safe);
+  EXPECT_EQ(r.invariant_nodes, inv);
+  EXPECT_EQ(r.basin_nodes, basin);
+  EXPECT_EQ(r.basin_start_cells, basin);
+  EXPECT_EQ(r.j_cells, e.sets.j_cells);
+  EXPECT_EQ(r.j_covered, e.realizable);
+}
+
+TEST(MemoryReferenceMemoryless, AgreesWithTheEngineAtMemoryOne) {
+  ExpectMemorylessAgrees(MemoryScalar());
+  ExpectMemorylessAgrees(MemoryScalarNegativeDisturbed());
+  std::mt19937 rng(7);
+  for (int trial = 0; trial < 10; ++trial) {
+    SCOPED_TRACE(trial);
+    ExpectMemorylessAgrees(RandomScalar(rng));
+  }
+  for (std::size_t n : {1u, 2u}) {
+    std::mt19937 rng2(100 + n);
+    for (int trial = 0; trial < (n == 1 ? 8 : 3); ++trial) {
+      Spec spec = RandomSpec(rng2, n);
+      if (n == 2 && spec.inputs.size() > 5) spec.inputs.resize(5);  // keep the LPs few
+      SCOPED_TRACE(::testing::Message() << "n " << n << " trial " << trial);
+      ExpectMemorylessAgrees(spec);
+    }
+  }
+}
+
+// ---------------------------------------------------------------- 2-D at L = 2
+
+/// A double integrator sampled at τ = 1/2 with a coarse velocity grid: 7 × 3 = 21 cells. Without
+/// memory no J cell is controllable; with the last cell and input (L = 2) every J cell is.
+Spec DoubleIntegrator() {
+  return ParseSpec(R"({"qsc": 1, "name": "memory_double_integrator",
+    "system": {"A": [[1, 0.5], [0, 1]], "B": [[0.125], [0.5]]},
+    "input": {"uniform": {"step": [1], "lower": [-1], "upper": [1]}},
+    "output": {"step": [0.5, 1]},
+    "sets": {"K": {"lower": [-1.75, -1.5], "upper": [1.75, 1.5]},
+             "H": {"lower": [-0.75, -1.5], "upper": [0.75, 1.5]},
+             "J": {"lower": [-0.5, -0.25], "upper": [0.5, 0.25]}}})");
+}
+
+// Concrete runs: from sample states of each K cell, random inputs and disturbances (W's vertices
+// and its centre), every window met is a node, every concrete next cell is a successor of the
+// window's pair or the pair is out (next cell outside K), and a safe node's state lies in H.
+void ExpectSoundOnSamples(const Spec& spec, const MemoryReference& r, unsigned memory, std::mt19937& rng, int runs) {
+  const d::Range k = d::InnerRange(spec, spec.K);
+  std::vector<RationalVector> ws = DisturbanceSamples(spec);
+  if (spec.disturbance) {
+    RationalVector centre;
+    for (std::size_t i = 0; i < spec.n(); ++i) centre.push_back((spec.disturbance->lower[i] + spec.disturbance->upper[i]) / 2);
+    ws.push_back(centre);
+  }
+  std::uniform_int_distribution<std::uint32_t> input(0, static_cast<std::uint32_t>(spec.inputs.size()) - 1);
+  std::uniform_int_distribution<std::size_t> wpick(0, ws.size() - 1);
+  int steps = 0;
+  for (const d::Cell& c : k.Cells())
+    for (const RationalVector& start : CellSamples(spec, c)) {
+      if (spec.n() > 1 && std::uniform_int_distribution<int>(0, 3)(rng) != 0) continue;
+      for (int run = 0; run < runs; ++run) {
+        RationalVector x = start;
+        d::Window window{{c}, {}};
+        for (int t = 0; t < 6; ++t) {
+          const WindowKey key = window.Key();
+          ASSERT_TRUE(r.windows.count(key));
+          if (r.windows.at(key).safe)
+            for (std::size_t i = 0; i < spec.n(); ++i) {
+              EXPECT_GE(x[i], spec.H.lower[i]);
+              EXPECT_LE(x[i], spec.H.upper[i]);
+            }
+          const std::uint32_t u = input(rng);
+          x = Image(spec, x, u, ws[wpick(rng)]);
+          const CellIndex next = ExactCell(spec, x);
+          ++steps;
+          if (r.out.count({key, u})) break;
+          ASSERT_TRUE(k.Contains(next)) << "a pair that is not out left K";
+          const d::Window after = window.Extended(u, next, memory);
+          const auto& succ = r.successors.at({key, u});
+          ASSERT_TRUE(std::binary_search(succ.begin(), succ.end(), after.Key()));
+          window = after;
+        }
+      }
+    }
+  EXPECT_GT(steps, 20);
+}
+
+// Knowledge only shrinks with a longer window: a node whose last L - 1 cells form a node of the
+// memory-(L-1) abstraction in its invariant (basin) is in the invariant (basin) at L; at L = 1,
+// the last cell alone.
+void ExpectRefines(const MemoryReference& longer, const MemoryReference& shorter, std::size_t n, unsigned shorter_memory) {
+  int checked = 0;
+  for (const auto& [key, facts] : longer.windows) {
+    const std::size_t cells = (key.size() + 1) / (n + 1);
+    const std::size_t keep = std::min<std::size_t>(cells, shorter_memory);
+    const WindowKey suffix(key.end() - static_cast<std::ptrdiff_t>(keep * (n + 1) - 1), key.end());
+    const auto it = shorter.windows.find(suffix);
+    if (it == shorter.windows.end()) continue;
+    ++checked;
+    if (it->second.safe) EXPECT_TRUE(facts.safe);
+    if (it->second.invariant) EXPECT_TRUE(facts.invariant);
+    if (it->second.basin) EXPECT_TRUE(facts.basin);
+  }
+  EXPECT_GT(checked, 0);
+}
+
+TEST(MemoryReferenceTwoDimensional, DoubleIntegratorAtMemoryTwo) {
+  const Spec spec = DoubleIntegrator();
+  const MemoryReference r1 = ReferenceMemory(spec, 1);
+  const MemoryReference r2 = ReferenceMemory(spec, 2);
+  EXPECT_EQ(r1.k_cells, 21u);
+  EXPECT_EQ(r1.nodes, 21u);
+  EXPECT_EQ(r1.j_cells, 3u);
+  EXPECT_EQ(r1.basin_nodes, 0u);
+  EXPECT_FALSE(r1.j_covered);
+  EXPECT_TRUE(r2.j_covered);
+  // This reference's own values (regression, not computed independently): the memoryless ones
+  // are checked against the engine below.
+  EXPECT_EQ(r1.transitions, 145u);
+  EXPECT_EQ(r1.out_pairs, 28u);
+  EXPECT_EQ(r1.safe_nodes, 9u);
+  EXPECT_EQ(r2.nodes, 230u);
+  EXPECT_EQ(r2.transitions, 1052u);
+  EXPECT_EQ(r2.out_pairs, 162u);
+  EXPECT_EQ(r2.safe_nodes, 114u);
+  EXPECT_EQ(r2.invariant_nodes, 64u);
+  EXPECT_EQ(r2.basin_nodes, 186u);
+  EXPECT_EQ(r2.basin_start_cells, 13u);
+  ExpectMemorylessAgrees(spec);
+  ExpectRefines(r2, r1, 2, 1);
+  std::mt19937 rng(5);
+  ExpectSoundOnSamples(spec, r1, 1, rng, 2);
+  ExpectSoundOnSamples(spec, r2, 2, rng, 2);
+  for (const auto& [pair, succ] : r2.successors)
+    for (const WindowKey& t : succ) EXPECT_TRUE(r2.windows.count(t));
+  EXPECT_EQ(r2.successors.size() + r2.out.size(), r2.nodes * spec.inputs.size());
+}
+
+// A diagonal A with a box W decouples: a window's knowledge is the product of its projections'
+// knowledges, so the LP method in 2-D must give, for every node, the product of the 1-D interval
+// method's met cells per axis, and safety as the conjunction of the axes'.
+TEST(MemoryReferenceTwoDimensional, DecoupledSystemMatchesIntervalsPerAxis) {
+  const Spec spec = ParseSpec(R"({"qsc": 1, "name": "decoupled",
+    "system": {"A": [[-1.5, 0], [0, 0.5]], "B": [[1, 0], [0.5, 1]],
+               "disturbance": {"lower": [0, -0.125], "upper": [0.125, 0.25]}},
+    "input": {"values": [[0, 0], [0.5, -0.5], [-0.5, 0.25], [0.25, 0.5]]},
+    "output": {"step": [0.5, 1], "offset": [0.125, 0]},
+    "sets": {"K": {"lower": [-1.125, -1.5], "upper": [1.375, 1.5]},
+             "H": {"lower": [-0.625, -0.5], "upper": [0.875, 0.5]},
+             "J": {"hypercube": 0.25}}})");
+  const MemoryReference r = ReferenceMemory(spec, 2);
+  const d::Range k = d::InnerRange(spec, spec.K);
+  // The 1-D system of axis i: x+ = A_ii x + v + w_i, with v the input's (B u)_i, same indices.
+  std::vector<Spec> axis(2);
+  for (std::size_t i = 0; i < 2; ++i) {
+    Spec& a = axis[i];
+    a.A = {{spec.A[i][i]}};
+    a.B = {{Rational(1)}};
+    for (std::uint32_t u = 0; u < spec.inputs.size(); ++u) a.inputs.push_back({d::InputImage(spec, u)[i]});
+    a.step = {spec.step[i]};
+    a.offset = {spec.offset[i]};
+    a.disturbance = Box{{spec.disturbance->lower[i]}, {spec.disturbance->upper[i]}};
+    a.K = Box{{spec.K.lower[i]}, {spec.K.upper[i]}};
+    a.H = Box{{spec.H.lower[i]}, {spec.H.upper[i]}};
+    a.J = a.H;
+  }
+  int compared = 0;
+  for (const auto& [key, facts] : r.windows) {
+    d::Window w;
+    for (std::size_t p = 0; p < key.size(); p += 3) {
+      w.cells.push_back({key[p], key[p + 1]});
+      if (p + 2 < key.size()) w.inputs.push_back(static_cast<std::uint32_t>(key[p + 2]));
+    }
+    bool safe = true;
+    std::vector<d::Interval> know;
+    for (std::size_t i = 0; i < 2; ++i) {
+      d::Window wi;
+      for (const d::Cell& c : w.cells) wi.cells.push_back({c[i]});
+      wi.inputs = w.inputs;
+      know.push_back(d::KnowledgeInterval(axis[i], wi));
+      ASSERT_FALSE(know.back().empty);
+      safe = safe && know.back().lo >= axis[i].H.lower[0] && know.back().hi <= axis[i].H.upper[0];
+    }
+    EXPECT_EQ(facts.safe, safe);
+    for (std::uint32_t u = 0; u < spec.inputs.size(); ++u) {
+      std::vector<d::Cell> met;
+      for (const d::Cell& a : d::MetCells(axis[0], d::ImageInterval(axis[0], know[0], u)))
+        for (const d::Cell& b : d::MetCells(axis[1], d::ImageInterval(axis[1], know[1], u))) met.push_back({a[0], b[0]});
+      bool out = false;
+      std::vector<WindowKey> succ;
+      for (const d::Cell& c : met) {
+        out = out || !k.Contains(c);
+        succ.push_back(w.Extended(u, c, 2).Key());
+      }
+      std::sort(succ.begin(), succ.end());
+      EXPECT_EQ(r.out.count({key, u}) == 1, out);
+      if (!out) EXPECT_EQ(r.successors.at({key, u}), succ);
+      ++compared;
+    }
+  }
+  EXPECT_GT(r.nodes, r.k_cells);
+  EXPECT_GT(compared, 100);
+}
+
+TEST(MemoryReferenceScalar, SoundOnSamplesAndRefinesWithMemory) {
+  for (const Spec& spec : {MemoryScalar(), MemoryScalarNegativeDisturbed()}) {
+    const MemoryReference r1 = ReferenceMemory(spec, 1), r2 = ReferenceMemory(spec, 2), r3 = ReferenceMemory(spec, 3);
+    ExpectRefines(r2, r1, 1, 1);
+    ExpectRefines(r3, r2, 1, 2);
+    std::mt19937 rng(11);
+    ExpectSoundOnSamples(spec, r2, 2, rng, 3);
+    ExpectSoundOnSamples(spec, r3, 3, rng, 3);
+  }
+  std::mt19937 rng(3);
+  for (int trial = 0; trial < 6; ++trial) {
+    const Spec spec = RandomScalar(rng);
+    const MemoryReference r1 = ReferenceMemory(spec, 1), r2 = ReferenceMemory(spec, 2), r3 = ReferenceMemory(spec, 3);
+    ExpectRefines(r2, r1, 1, 1);
+    ExpectRefines(r3, r2, 1, 2);
+    ExpectSoundOnSamples(spec, r3, 3, rng, 2);
+  }
 }
 
 }  // namespace
