@@ -186,6 +186,7 @@ void Polyhedron::RemoveRedundant() {
     rows_.clear();
     return;
   }
+  if (rows_.size() <= 2 * dimension_) return;  // a box's rows at most: not worth the tests
   for (std::size_t r = 0; r < rows_.size();) {
     // Redundant when the others and the row's negation have no common point.
     std::vector<LinearRow> test;

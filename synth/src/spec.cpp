@@ -179,8 +179,18 @@ RationalMatrix ReadAlphabet(const JsonNode& node, const std::string& path, std::
   return alphabet;
 }
 
+unsigned ReadMemory(const JsonNode& node, const std::string& path) {
+  const JsonNode* memory = node.Find("memory");
+  if (memory == nullptr) return 1;
+  const std::string memory_path = Member(path, "memory");
+  const std::optional<Rational> value = memory->kind == JsonNode::Kind::kNumber ? ParseRational(memory->text) : std::nullopt;
+  if (!value || value->get_den() != 1 || *value < 1 || *value > kMaxMemory)
+    throw SpecError(memory_path, "expected an integer from 1 to " + std::to_string(kMaxMemory));
+  return static_cast<unsigned>(value->get_num().get_ui());
+}
+
 Objective ReadObjective(const JsonNode& node, const std::string& path) {
-  ExpectObject(node, path, {"objective"});
+  ExpectObject(node, path, {"objective", "memory"});
   const JsonNode* objective = node.Find("objective");
   if (objective == nullptr) return Objective::kPracticalStability;
   const std::string objective_path = Member(path, "objective");
@@ -279,13 +289,16 @@ Spec ParseSpec(std::string_view json_text) {
   if (!BoxInside(spec.H, spec.K)) throw SpecError("$.sets.H", "the H box is not inside the K box");
   if (!BoxInside(spec.J, spec.K)) throw SpecError("$.sets.J", "the J box is not inside the K box");
 
-  if (const JsonNode* synthesis = root.Find("synthesis"))
+  if (const JsonNode* synthesis = root.Find("synthesis")) {
     spec.objective = ReadObjective(*synthesis, "$.synthesis");
+    spec.memory = ReadMemory(*synthesis, "$.synthesis");
+  }
 
   const CellRange k_cells = CellsOrError(spec.K, spec, "$.sets.K", true);
   if (k_cells.empty()) throw SpecError("$.sets.K", "the K box contains no complete output cell");
-  if (CellsOrError(spec.H, spec, "$.sets.H", true).empty())
-    throw SpecError("$.sets.H", "the H box contains no complete output cell");
+  // With memory a window's knowledge can lie in H while no cell does (an unmeasured velocity).
+  if (CellsOrError(spec.H, spec, "$.sets.H", true).empty() && spec.memory == 1)
+    throw SpecError("$.sets.H", "the H box contains no complete output cell (at memory 1)");
   CellsOrError(spec.J, spec, "$.sets.J", false);
   CheckSize(spec, k_cells);
   return spec;

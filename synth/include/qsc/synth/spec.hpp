@@ -28,6 +28,8 @@ struct Spec {
   RationalVector offset;
   Box K, H, J;
   Objective objective = Objective::kPracticalStability;
+  /// Output words of this many cells (synthesis.memory); 1: memoryless, cell → input.
+  unsigned memory = 1;
 
   std::size_t n() const { return A.size(); }
   std::size_t m() const { return B.empty() ? 0 : B.front().size(); }
@@ -51,6 +53,7 @@ class UnreadableInput : public std::runtime_error {
 };
 
 inline constexpr std::size_t kMaxDimension = 6;
+inline constexpr unsigned kMaxMemory = 8;
 using runtime::kMaxAlphabet;
 
 /// Parses and validates a spec text. Throws SpecError.
