@@ -11,6 +11,7 @@ add_library(qsc_synth
   src/meeting_condition.cpp
   src/polyhedron.cpp
   src/window_abstraction.cpp
+  src/memory_controller.cpp
   src/certify.cpp
   src/synthesis.cpp
   src/theory.cpp

@@ -52,11 +52,15 @@ fs::path TempDir(const std::string& name) {
 
 const fs::path kSpecs = fs::path(QSC_SOURCE_DIR) / "specs";
 
-std::vector<fs::path> ShippedSpecs() {
+// Problem specs (not the schema or the testbed config); memoryless only, or all.
+std::vector<fs::path> ShippedSpecs(bool with_memory = false) {
   std::vector<fs::path> specs;
-  for (const auto& entry : fs::directory_iterator(kSpecs))
-    if (entry.path().extension() == ".json" && nlohmann::json::parse(Slurp(entry.path())).contains("qsc"))
-      specs.push_back(entry.path());  // problem specs, not the schema or the testbed config
+  for (const auto& entry : fs::directory_iterator(kSpecs)) {
+    if (entry.path().extension() != ".json") continue;
+    const nlohmann::json spec = nlohmann::json::parse(Slurp(entry.path()));
+    const bool memory = spec.contains("synthesis") && spec["synthesis"].value("memory", 1) > 1;
+    if (spec.contains("qsc") && (with_memory || !memory)) specs.push_back(entry.path());
+  }
   std::sort(specs.begin(), specs.end());
   return specs;
 }
@@ -581,8 +585,34 @@ TEST(EndToEnd, JStickingOutOfKIsExplained) {
   fs::remove_all(out);
 }
 
+// Memory 2 on the scalar example: no memoryless controller exists, the memory-2 one covers J.
+// The counts are the independently computed ones (80 nodes, 878 transitions, 24 safe and
+// invariant nodes, every node in the basin).
+TEST(EndToEnd, MemoryControllerOfTheScalarExample) {
+  const fs::path out = TempDir("memory");
+  const std::string spec = (kSpecs / "memory_scalar.json").string();
+  const CommandResult run = Execute("synth " + spec + " -o " + out.string());
+  EXPECT_EQ(run.status, 0) << run.output;
+  const nlohmann::json report = nlohmann::json::parse(Slurp(out / "report.json"));
+  EXPECT_EQ(report["memory"], 2);
+  EXPECT_EQ(report["abstraction"]["nodes"], 80);
+  EXPECT_EQ(report["abstraction"]["transitions"], 878);
+  EXPECT_EQ(report["sets"]["safe_nodes"], 24);
+  EXPECT_EQ(report["invariant"]["nodes"], 24);
+  EXPECT_EQ(report["basin"]["nodes"], 80);
+  EXPECT_EQ(report["basin"]["memoryless_cells"], 0);
+  EXPECT_TRUE(report["practical_stability"]["holds"].get<bool>());
+  const nlohmann::json table = nlohmann::json::parse(Slurp(out / "controller.json"));
+  EXPECT_EQ(table["memory"], 2);
+  EXPECT_EQ(table["nodes"].size(), 80u);
+  const CommandResult memoryless = Execute("synth " + spec + " --memory 1 -o " + (out / "m1").string());
+  EXPECT_EQ(memoryless.status, 10) << memoryless.output;
+  EXPECT_EQ(Execute("synth " + spec + " --memory 2 --method rounding -o " + (out / "r").string()).status, 65);
+  fs::remove_all(out);
+}
+
 TEST(EndToEnd, AnalyzeRoundingAndSweep) {
-  for (const fs::path& spec : ShippedSpecs()) {
+  for (const fs::path& spec : ShippedSpecs(true)) {
     const CommandResult run = Execute("analyze " + spec.string());
     EXPECT_EQ(run.status, 0) << spec;
     EXPECT_NE(run.output.find("S = ||a||_1"), std::string::npos) << run.output;

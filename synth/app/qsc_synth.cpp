@@ -96,9 +96,12 @@ int RunAnalyze(const std::string& spec_path) {
 }
 
 synth::SynthesisResult SynthesizeSpec(const synth::Spec& spec, const synth::SynthesisOptions& options) {
-  if (options.method == synth::Method::kRounding)
+  if (options.method == synth::Method::kRounding) {
+    if (options.memory.value_or(spec.memory) > 1)
+      throw synth::SpecError("$.synthesis.memory", "the rounding controller is memoryless: memory 1 only (--method rounding)");
     if (auto reason = synth::RoundingUnavailable(synth::Analyze(spec)))
       throw synth::SpecError("$.system", *reason + " (--method rounding)");
+  }
   return synth::Synthesize(spec, options);
 }
 
@@ -119,6 +122,10 @@ int SynthesizeAndWrite(const synth::Spec& spec, synth::SynthesisOptions options,
   qsc::runtime::AtomicOutputs outputs(out_dir);
   std::future<void> staged = std::async(std::launch::async, [&] {
     // controller.json is streamed a megabyte at a time; each file exists only while written.
+    if (result.memory > 1) {  // the finite-state machine: JSON only so far
+      outputs.Stage({whole("controller.json", [&] { return qsc::runtime::MemoryControllerJson(result.memory_table); })});
+      return;
+    }
     outputs.Stage({{"controller.json", [&](const ByteSink& write) { qsc::runtime::WriteControllerJson(result.table, write); }},
                    whole("controller.qsct", [&] { return qsc::runtime::ControllerBinary(result.table); }),
                    whole("controller.h", [&] { return synth::ControllerHeader(result.table, "controller.qsct"); })});
@@ -371,6 +378,9 @@ int main(int argc, char** argv) {
   synth_cmd->add_option("SPEC", spec_path, "Spec file (qsc: 1)")->required();
   synth_cmd->add_option("-o,--output", out_dir, "Output directory")->required();
   synth_cmd->add_option("--threads", threads, "Threads for the abstraction (0: all cores)");
+  unsigned memory = 0;
+  synth_cmd->add_option("--memory", memory, "Output words of this many cells (0: the spec's synthesis.memory, default 1)")
+      ->check(CLI::Range(0u, synth::kMaxMemory));
   synth_cmd->add_flag("--no-certify", no_certify, "Skip the independent certificate");
 
   std::string method_name = "maximal";
@@ -418,6 +428,7 @@ int main(int argc, char** argv) {
     if (synth_cmd->parsed() || sweep->parsed() || bench->parsed()) output.emplace(out_dir, SayWaiting);
     synth::SynthesisOptions options;
     options.method = method_name == "rounding" ? synth::Method::kRounding : synth::Method::kMaximal;
+    if (memory > 0) options.memory = memory;
     options.abstraction.threads = threads;
     options.abstraction.storage = storage_name == "explicit" ? synth::Storage::kExplicit : synth::Storage::kAuto;
     options.certify = !no_certify;

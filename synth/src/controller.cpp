@@ -77,16 +77,15 @@ FixedFeedback EvaluateFeedback(const Abstraction& abstraction, const CellSet& h,
   return result;
 }
 
-runtime::ControllerTable MakeTable(const Spec& spec, const Abstraction& abstraction,
-                                   const FixpointResult& fixpoint, const ControllerChoice& choice) {
-  runtime::ControllerTable table;
-  table.spec_name = spec.name;
-  table.objective = std::string(ObjectiveName(spec.objective));
+runtime::TableHeader TableHeaderOf(const Spec& spec) {
+  runtime::TableHeader header;
+  header.spec_name = spec.name;
+  header.objective = std::string(ObjectiveName(spec.objective));
   for (std::size_t i = 0; i < spec.n(); ++i) {
-    table.step.push_back(ToDouble(spec.step[i]));
-    table.offset.push_back(ToDouble(spec.offset[i]));
-    table.step_exact.push_back(ToString(spec.step[i]));
-    table.offset_exact.push_back(ToString(spec.offset[i]));
+    header.step.push_back(ToDouble(spec.step[i]));
+    header.offset.push_back(ToDouble(spec.offset[i]));
+    header.step_exact.push_back(ToString(spec.step[i]));
+    header.offset_exact.push_back(ToString(spec.offset[i]));
   }
   for (const RationalVector& u : spec.inputs) {
     std::vector<double> value;
@@ -95,9 +94,16 @@ runtime::ControllerTable MakeTable(const Spec& spec, const Abstraction& abstract
       value.push_back(ToDouble(x));
       exact.push_back(ToString(x));
     }
-    table.inputs.push_back(std::move(value));
-    table.inputs_exact.push_back(std::move(exact));
+    header.inputs.push_back(std::move(value));
+    header.inputs_exact.push_back(std::move(exact));
   }
+  return header;
+}
+
+runtime::ControllerTable MakeTable(const Spec& spec, const Abstraction& abstraction,
+                                   const FixpointResult& fixpoint, const ControllerChoice& choice) {
+  runtime::ControllerTable table;
+  static_cast<runtime::TableHeader&>(table) = TableHeaderOf(spec);
   // Row-major cell ids are in lexicographic cell order, so the entries come sorted.
   const Grid& grid = abstraction.grid();
   table.Reserve(static_cast<std::size_t>(std::count(fixpoint.basin.begin(), fixpoint.basin.end(), std::uint8_t{1})));

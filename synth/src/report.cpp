@@ -23,11 +23,18 @@ std::string CellText(const CellIndex& cell) {
 
 std::string Verdict(const SynthesisResult& result) {
   const SetCounts& sets = result.sets;
-  const std::string controller = result.method == Method::kRounding ? "the rounding controller" : "the controller";
+  const std::string controller = result.method == Method::kRounding ? "the rounding controller"
+                                   : result.memory > 1 ? "the controller of memory " + std::to_string(result.memory)
+                                                       : "the controller";
+  const std::string basin = result.memory > 1
+                                ? std::to_string(result.memory_summary.basin_nodes) + " nodes (start nodes of " +
+                                      std::to_string(result.memory_summary.basin_start_cells) + " of " +
+                                      std::to_string(sets.k_cells) + " K cells)"
+                                : std::to_string(result.table.size()) + " of " + std::to_string(sets.k_cells) + " K cells";
   std::string text;
   if (result.table_covers_j) {
-    text = Status(result) + ": " + controller + " on its basin of " + std::to_string(result.table.size()) + " of " +
-           std::to_string(sets.k_cells) + " K cells covers all " + std::to_string(sets.j_cells) + " J cells";
+    text = Status(result) + ": " + controller + " on its basin of " + basin + " covers all " +
+           std::to_string(sets.j_cells) + " J cells";
   } else {
     const std::string missing = std::to_string(sets.j_cells_outside_table) + " of " + std::to_string(sets.j_cells) +
                                 " J cells have no entry" +
@@ -37,11 +44,16 @@ std::string Verdict(const SynthesisResult& result) {
                              : "unrealizable: " + missing;
     if (sets.j_cells_outside_k > 0)
       text += ", " + std::to_string(sets.j_cells_outside_k) + " of them outside K's cells";
-    text += "; " + controller + " on its basin of " + std::to_string(result.table.size()) + " cells";
+    text += "; " + controller + " on its basin of " +
+            (result.memory > 1 ? basin : std::to_string(result.table.size()) + " cells");
   }
   const Certificate& c = result.certificate;
-  if (!result.certificate_checked) return text + " is not certified (certificate not run)";
-  if (c.undecided) return text + " is not certified: the certificate " + c.failure;
+  const std::string is = result.table_covers_j ? "; it is" : " is";
+  if (!result.certificate_checked)
+    return text + is +
+           (result.memory > 1 ? " not certified (no independent certificate of memory controllers yet)"
+                              : " not certified (certificate not run)");
+  if (c.undecided) return text + is + " not certified: the certificate " + c.failure;
   if (!c.ok) return text + ": certificate FAILED: " + c.failure;
   return text + (result.table_covers_j ? ", certified" : " is certified") +
          (c.max_steps ? " (every run in H after at most " + std::to_string(*c.max_steps) + " steps)" : std::string());
@@ -159,8 +171,20 @@ std::string ReportJson(const Spec& spec, const SynthesisResult& result) {
                      {"outer_iterations", result.fixpoint.outer_iterations}};
   report["practical_stability"] = {{"holds", result.realizable},
                                    {"J_cells_outside_basin", result.sets.j_cells_outside_basin}};
+  report["memory"] = result.memory;
+  if (result.memory > 1) {  // the sets are over nodes (windows); the cell counts keep their meaning
+    const MemorySummary& m = result.memory_summary;
+    report["abstraction"]["cells"] = result.sets.k_cells;
+    report["abstraction"]["nodes"] = m.nodes;
+    report["sets"]["safe_nodes"] = m.safe_nodes;
+    report["invariant"] = {{"nodes", m.invariant_nodes}, {"cells", m.invariant_cells}};
+    report["basin"]["nodes"] = m.basin_nodes;
+    report["basin"]["cells"] = m.basin_start_cells;
+    report["basin"]["start_cells"] = m.basin_start_cells;
+    report["basin"]["memoryless_cells"] = m.memoryless_basin_cells;
+  }
   ordered_json controller = {{"method", result.method == Method::kRounding ? "rounding" : "maximal"},
-                             {"cells", result.table.size()},
+                             {"cells", result.memory > 1 ? result.memory_summary.basin_start_cells : result.table.size()},
                              {"covers_J", result.table_covers_j}};
   if (result.rounding) {
     const BasinSummary& r = result.rounding_summary;
@@ -200,6 +224,20 @@ std::string ReportJson(const Spec& spec, const SynthesisResult& result) {
   return report.dump(2) + "\n";
 }
 
+namespace {
+
+// The start nodes of a memory table as a cell table (for the cell map only).
+runtime::ControllerTable StartCells(const runtime::MemoryTable& memory) {
+  runtime::ControllerTable table;
+  static_cast<runtime::TableHeader&>(table) = memory;
+  for (const runtime::MemoryNode& node : memory.nodes)
+    if (node.inputs.empty()) table.Add(node.cells, node.input, node.steps);
+  table.SortCells();
+  return table;
+}
+
+}  // namespace
+
 std::string ReportHtml(const Spec& spec, const SynthesisResult& result) {
   const ordered_json r = ordered_json::parse(ReportJson(spec, result));
   const runtime::LinearSystem system = ToRuntimeSystem(spec);
@@ -217,10 +255,13 @@ std::string ReportHtml(const Spec& spec, const SynthesisResult& result) {
   for (const char* block : {"abstraction", "sets", "invariant", "basin", "controller", "timing"})
     for (const auto& [key, value] : r[block].items()) rows.emplace_back(std::string(block) + "." + key, text(value));
   body += "<h2>Figures</h2>\n";
-  // Closed-loop trajectories of the emitted table from the corners of J and a few more states.
+  // Closed-loop trajectories of the emitted table from the corners of J and a few more states. A
+  // memory controller is drawn by its start cells (the input and steps of their start nodes).
   runtime::SimulationOptions options;
-  options.trials = 12;
-  const runtime::SimulationResult simulation = runtime::Simulate(system, result.table, options);
+  options.trials = result.memory > 1 ? 0 : 12;
+  const runtime::ControllerTable start_cells = result.memory > 1 ? StartCells(result.memory_table) : runtime::ControllerTable();
+  const runtime::ControllerTable& drawn = result.memory > 1 ? start_cells : result.table;
+  const runtime::SimulationResult simulation = runtime::Simulate(system, drawn, options);
   const std::size_t n = spec.n();
   for (std::size_t axis = 0; axis + 1 < std::max<std::size_t>(n, 2) && axis < 3; ++axis) {
     runtime::CellMapOptions map;
@@ -229,7 +270,8 @@ std::string ReportHtml(const Spec& spec, const SynthesisResult& result) {
     map.title = n <= 2 ? "Controller cells: invariant set and worst-case steps"
                        : "Slice through the origin: x" + std::to_string(axis + 1) + " and x" + std::to_string(axis + 2);
     if (n == 1) map.y_axis = 0;
-    body += "<figure>" + runtime::CellMapSvg(system, result.table, map, simulation.trajectories) + "</figure>\n";
+    if (result.memory > 1) map.title = "Start cells of the memory-" + std::to_string(result.memory) + " controller: worst-case steps";
+    body += "<figure>" + runtime::CellMapSvg(system, drawn, map, simulation.trajectories) + "</figure>\n";
   }
   body += "<h2>Numbers (report.json)</h2>\n" + runtime::HtmlTable(rows);
   std::vector<std::pair<std::string, std::string>> theory;

@@ -1,8 +1,12 @@
 #include "qsc/synth/synthesis.hpp"
 
 #include <algorithm>
+#include <set>
 #include <chrono>
+#include <stdexcept>
 #include <type_traits>
+
+#include "qsc/synth/memory_controller.hpp"
 
 namespace qsc::synth {
 namespace {
@@ -41,7 +45,94 @@ CellSet CellsOf(const Grid& grid, const CellRange& range) {
   return set;
 }
 
+namespace {
+
+// Memory L > 1: the same fixed points and choice over the nodes of the window abstraction; the
+// J cells are judged by their start nodes.
+SynthesisResult SynthesizeWithMemory(const Spec& spec, const SynthesisOptions& options, unsigned memory) {
+  auto phase = [&](const char* name) {
+    if (options.phase) options.phase(name);
+  };
+  if (options.method == Method::kRounding)
+    throw std::invalid_argument("the rounding controller is memoryless (memory 1 only)");
+  SynthesisResult result;
+  result.memory = memory;
+  auto start = std::chrono::steady_clock::now();
+  phase("abstraction");
+  result.windows = BuildWindowAbstraction(spec, memory);
+  result.abstraction = std::move(result.windows.graph);
+  result.abstraction_seconds = SecondsSince(start);
+  result.abstraction_summary = result.abstraction.summary();
+
+  start = std::chrono::steady_clock::now();
+  phase("fixed points");
+  result.h = result.windows.safe;
+  result.fixpoint = Solve(result.abstraction, result.h, spec.objective);
+  result.fixpoint_seconds = SecondsSince(start);
+
+  start = std::chrono::steady_clock::now();
+  phase("controller");
+  result.choice = ChooseController(result.abstraction, result.fixpoint, result.h, spec.objective, InputPreference(spec));
+  result.memory_table = MakeMemoryTable(spec, result.windows, result.abstraction, result.fixpoint, result.choice);
+  result.theory = Analyze(spec);
+  result.controller_seconds = SecondsSince(start);
+
+  const Grid k_grid(InnerCells(spec.K, spec.step, spec.offset));
+  const CellRange h_cells = InnerCells(spec.H, spec.step, spec.offset);
+  SetCounts& sets = result.sets;
+  sets.k_cells = k_grid.size();
+  for (std::uint32_t c = 0; c < k_grid.size(); ++c) sets.h_cells += h_cells.Contains(k_grid.Index(c));
+  const CellRange j = OuterCells(spec.J, spec.step, spec.offset);
+  sets.j_cells = j.Count().get_ui();
+  for (CellIndex cell = j.lower;;) {
+    const bool in_k = k_grid.Contains(cell);
+    sets.j_cells_outside_k += !in_k;
+    if (!in_k || !result.fixpoint.basin[k_grid.Id(cell)]) {  // start nodes have the cells' grid ids
+      ++sets.j_cells_outside_basin;
+      if (!sets.first_j_cell_outside_table) sets.first_j_cell_outside_table = cell;
+    }
+    std::size_t i = cell.size();
+    while (i > 0 && cell[i - 1] == j.upper[i - 1]) cell[i - 1] = j.lower[i - 1], --i;
+    if (i == 0) break;
+    ++cell[i - 1];
+  }
+  sets.j_cells_outside_table = sets.j_cells_outside_basin;
+  result.realizable = sets.j_cells_outside_basin == 0;
+  result.table_covers_j = result.realizable;
+
+  MemorySummary& m = result.memory_summary;
+  const std::uint32_t nodes = static_cast<std::uint32_t>(result.windows.windows.size());
+  m.nodes = nodes;
+  std::set<CellIndex> invariant_cells;
+  for (std::uint32_t v = 0; v < nodes; ++v) {
+    m.safe_nodes += result.h[v];
+    m.basin_nodes += result.fixpoint.basin[v];
+    if (result.fixpoint.invariant[v]) {
+      ++m.invariant_nodes;
+      invariant_cells.insert(result.windows.CurrentCell(v));
+    }
+  }
+  m.invariant_cells = invariant_cells.size();
+  for (std::uint32_t c = 0; c < result.windows.start_nodes; ++c) m.basin_start_cells += result.fixpoint.basin[c];
+  result.invariant_cells = m.invariant_nodes;
+  result.maximal_summary = Summarize(result.fixpoint.basin, result.choice);
+  {  // the memoryless basin, for comparison
+    const Abstraction cells = BuildAbstraction(spec, options.abstraction);
+    const FixpointResult memoryless = Solve(cells, CellsOf(cells.grid(), h_cells), spec.objective);
+    m.memoryless_basin_cells = static_cast<std::uint64_t>(std::count(memoryless.basin.begin(), memoryless.basin.end(), 1));
+  }
+  if (options.certify) {
+    phase("certificate");
+    CertifyTable(spec, result);
+  }
+  return result;
+}
+
+}  // namespace
+
 SynthesisResult Synthesize(const Spec& spec, const SynthesisOptions& options) {
+  const unsigned memory = options.memory.value_or(spec.memory);
+  if (memory > 1) return SynthesizeWithMemory(spec, options, memory);
   auto phase = [&](const char* name) {
     if (options.phase) options.phase(name);
   };
@@ -122,6 +213,7 @@ SynthesisResult Synthesize(const Spec& spec, const SynthesisOptions& options) {
 }
 
 void CertifyTable(const Spec& spec, SynthesisResult& result) {
+  if (result.memory > 1) return;  // the certificate of memory tables is not there yet
   const auto start = std::chrono::steady_clock::now();
   result.certificate = Certify(spec, result.table);
   result.certificate_checked = true;

@@ -35,6 +35,9 @@ struct FixedFeedback {
 FixedFeedback EvaluateFeedback(const Abstraction& abstraction, const CellSet& h, Objective objective,
                                const std::vector<std::uint32_t>& inputs);
 
+/// The spec's name, objective, grid and alphabet, as every table carries them.
+runtime::TableHeader TableHeaderOf(const Spec& spec);
+
 /// The table of the basin cells, with the spec's grid and alphabet.
 runtime::ControllerTable MakeTable(const Spec& spec, const Abstraction& abstraction,
                                    const FixpointResult& fixpoint, const ControllerChoice& choice);

@@ -4,6 +4,7 @@
 #include <functional>
 #include <string>
 
+#include "qsc/runtime/memory_table.hpp"
 #include "qsc/runtime/system.hpp"
 #include "qsc/runtime/table.hpp"
 #include "qsc/synth/abstraction.hpp"
@@ -12,6 +13,7 @@
 #include "qsc/synth/fixpoint.hpp"
 #include "qsc/synth/spec.hpp"
 #include "qsc/synth/theory.hpp"
+#include "qsc/synth/window_abstraction.hpp"
 
 namespace qsc::synth {
 
@@ -22,6 +24,8 @@ enum class Method {
 
 struct SynthesisOptions {
   AbstractionOptions abstraction;
+  /// Output words of this many cells instead of the spec's synthesis.memory.
+  std::optional<unsigned> memory;
   Method method = Method::kMaximal;
   bool certify = true;
   /// false: once the table is built (it holds the chosen inputs and steps), release the
@@ -48,7 +52,20 @@ struct BasinSummary {
 
 BasinSummary Summarize(const CellSet& basin, const ControllerChoice& choice);
 
+/// What a memory-L synthesis found, in nodes (windows) and cells.
+struct MemorySummary {
+  std::uint64_t nodes = 0, safe_nodes = 0, invariant_nodes = 0, basin_nodes = 0;
+  std::uint64_t invariant_cells = 0;    // distinct current cells of invariant nodes
+  std::uint64_t basin_start_cells = 0;  // K cells whose start node is in the basin
+  std::uint64_t memoryless_basin_cells = 0;  // the memory-1 basin, for comparison
+};
+
 struct SynthesisResult {
+  unsigned memory = 1;
+  /// Memory > 1: the abstraction below is the node graph, and the sets are over nodes.
+  WindowAbstraction windows;
+  MemorySummary memory_summary;
+  runtime::MemoryTable memory_table;  // the emitted controller at memory > 1
   Abstraction abstraction;
   AbstractionSummary abstraction_summary;
   CellSet h;

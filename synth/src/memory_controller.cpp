@@ -1,0 +1,41 @@
+#include "qsc/synth/memory_controller.hpp"
+
+#include <algorithm>
+
+namespace qsc::synth {
+
+runtime::MemoryTable MakeMemoryTable(const Spec& spec, const WindowAbstraction& windows, const Abstraction& graph,
+                                     const FixpointResult& fixpoint, const ControllerChoice& choice) {
+  runtime::MemoryTable table;
+  static_cast<runtime::TableHeader&>(table) = TableHeaderOf(spec);
+  table.memory = windows.memory;
+  const std::uint32_t nodes = static_cast<std::uint32_t>(windows.windows.size());
+  std::vector<std::uint32_t> renumber(nodes, runtime::MemoryTable::kNone);
+  for (std::uint32_t v = 0, next = 0; v < nodes; ++v)
+    if (fixpoint.basin[v]) renumber[v] = next++;
+  const std::size_t n = windows.n;
+  for (std::uint32_t v = 0; v < nodes; ++v) {
+    if (!fixpoint.basin[v]) continue;
+    runtime::MemoryNode node;
+    const Window& w = windows.windows[v];
+    for (std::size_t k = 0; k < w.size(); ++k) {
+      if (k % (n + 1) == n) {
+        node.inputs.push_back(static_cast<std::int32_t>(w[k]));
+      } else {
+        node.cells.push_back(w[k]);
+      }
+    }
+    node.input = choice.input[v];
+    if (choice.steps[v] != kUnreached) node.steps = choice.steps[v];
+    if (node.input >= 0)
+      graph.cell(v).ForEachSuccessor(static_cast<std::uint32_t>(node.input), [&](std::uint32_t t) {
+        node.next.emplace_back(windows.CurrentCell(t), renumber[t]);
+      });
+    std::sort(node.next.begin(), node.next.end());
+    table.nodes.push_back(std::move(node));
+  }
+  table.Index();
+  return table;
+}
+
+}  // namespace qsc::synth
