@@ -181,6 +181,13 @@ Polyhedron Polyhedron::Image(const RationalMatrix& a, const RationalVector& b, c
   return image;
 }
 
+Polyhedron Polyhedron::Translated(const RationalVector& shift) const {
+  Polyhedron moved = *this;
+  for (LinearRow& r : moved.rows_)
+    for (std::size_t i = 0; i < dimension_; ++i) r.b += r.a[i] * shift[i];
+  return moved;
+}
+
 void Polyhedron::RemoveRedundant() {
   if (infeasible_) {
     rows_.clear();

@@ -47,13 +47,21 @@ class Builder {
     for (std::uint32_t node = 0; node < windows_.size(); ++node) {
       const Polyhedron knowledge = knowledge_[node];
       result.safe.push_back(InsideH(knowledge));
+      // One image per node: under input u it is translated by B·u, and so are its ranges.
+      const Polyhedron unforced = knowledge.Image(spec_.A, RationalVector(n_, Rational(0)), spec_.disturbance);
+      std::vector<CoordinateRange> unforced_ranges;
+      for (std::size_t i = 0; i < n_; ++i) unforced_ranges.push_back(unforced.Range(i));
       for (std::uint32_t u = 0; u < inputs; ++u) {
         std::vector<std::uint32_t> list;
-        const Polyhedron image = knowledge.Image(spec_.A, input_shift_[u], spec_.disturbance);
-        const bool leaves = Leaves(image);
+        std::vector<CoordinateRange> ranges = unforced_ranges;
+        for (std::size_t i = 0; i < n_; ++i) {
+          if (ranges[i].lower) *ranges[i].lower += input_shift_[u][i];
+          if (ranges[i].upper) *ranges[i].upper += input_shift_[u][i];
+        }
+        const bool leaves = Leaves(ranges);
         out.push_back(leaves);
         if (!leaves) {
-          ForEachMetCell(image, [&](const CellIndex& cell, Polyhedron met) {
+          ForEachMetCell(unforced.Translated(input_shift_[u]), ranges, [&](const CellIndex& cell, Polyhedron met) {
             Window next = windows_[node];
             next.push_back(u);
             next.insert(next.end(), cell.begin(), cell.end());
@@ -105,11 +113,11 @@ class Builder {
     return p;
   }
 
-  // Some point outside the half-open box of K's cells: below the lower face of its first cell,
+  // Some point of the image (its coordinate ranges) outside the half-open box of K's cells: below the lower face of its first cell,
   // or on or above the upper face of its last.
-  bool Leaves(const Polyhedron& image) const {
+  bool Leaves(const std::vector<CoordinateRange>& ranges) const {
     for (std::size_t i = 0; i < n_; ++i) {
-      const CoordinateRange r = image.Range(i);
+      const CoordinateRange& r = ranges[i];
       if (!r.lower || !r.upper) return true;
       if (*r.lower < Face(spec_, i, k_.lower[i], Rational(-1, 2))) return true;
       const Rational top = Face(spec_, i, k_.upper[i], Rational(1, 2));
@@ -127,11 +135,11 @@ class Builder {
     return true;
   }
 
-  // f(cell, image ∩ cell) for every cell the image meets, in lexicographic order.
+  // f(cell, image ∩ cell) for every cell the image (with these ranges) meets, in lexicographic order.
   template <class F>
-  void ForEachMetCell(const Polyhedron& image, F&& f) const {
+  void ForEachMetCell(const Polyhedron& image, const std::vector<CoordinateRange>& ranges, F&& f) const {
     CellIndex lo(n_), hi(n_);
-    for (std::size_t i = 0; i < n_; ++i) CandidateCells(spec_, i, image.Range(i), lo[i], hi[i]);
+    for (std::size_t i = 0; i < n_; ++i) CandidateCells(spec_, i, ranges[i], lo[i], hi[i]);
     for (CellIndex cell = lo;;) {
       Polyhedron met = image;
       met.Intersect(Polyhedron::Cell(spec_, cell));

@@ -44,6 +44,8 @@ class Polyhedron {
   CoordinateRange Range(std::size_t axis) const;
   /// {A x + b + w : x in this polyhedron, w in W} (W closed; none: w = 0).
   Polyhedron Image(const RationalMatrix& a, const RationalVector& b, const std::optional<Box>& w) const;
+  /// The polyhedron moved by `shift`.
+  Polyhedron Translated(const RationalVector& shift) const;
   /// Drops rows that the others imply (exact: each is tested against the rest).
   void RemoveRedundant();
 
