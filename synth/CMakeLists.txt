@@ -11,7 +11,9 @@ add_library(qsc_synth
   src/meeting_condition.cpp
   src/polyhedron.cpp
   src/window_abstraction.cpp
+  src/closed_loop_checks.cpp
   src/certify.cpp
+  src/certify_memory.cpp
   src/synthesis.cpp
   src/theory.cpp
   src/sweep.cpp

@@ -1,9 +1,5 @@
 #include "qsc/synth/certify.hpp"
 
-#include <boost/graph/compressed_sparse_row_graph.hpp>
-#include <boost/graph/strong_components.hpp>
-#include <boost/property_map/property_map.hpp>
-
 #include <array>
 #include <chrono>
 #include <iterator>
@@ -14,84 +10,16 @@
 #include <sstream>
 #include <unordered_map>
 
+#include "closed_loop_checks.hpp"
 #include "meeting_condition.hpp"
+#include "table_checks.hpp"
 
 namespace qsc::synth {
 namespace {
 
+using namespace certificate;
+
 constexpr std::uint32_t kNone = std::numeric_limits<std::uint32_t>::max();
-
-std::string CellText(std::span<const std::int64_t> cell) {
-  std::ostringstream out;
-  out << "[";
-  for (std::size_t i = 0; i < cell.size(); ++i) out << (i ? ", " : "") << cell[i];
-  out << "]";
-  return out.str();
-}
-
-std::vector<std::int64_t> Copy(std::span<const std::int64_t> cell) { return {cell.begin(), cell.end()}; }
-
-// Why a check did not pass: refuted (a named cell where known), or not decided at all.
-struct Failure {
-  std::string what;
-  std::optional<std::vector<std::int64_t>> cell;
-  bool undecided = false;
-};
-using Check = std::optional<Failure>;
-
-Failure Undecided(std::string why) { return Failure{"could not decide: " + std::move(why), std::nullopt, true}; }
-
-// K and H by their inner cells, J by its outer cells, as index ranges from the boxes directly.
-struct CellRanges {
-  std::vector<std::int64_t> k_lo, k_hi, h_lo, h_hi, j_lo, j_hi;
-
-  explicit CellRanges(const Spec& spec) {
-    for (std::size_t i = 0; i < spec.n(); ++i) {
-      auto grid = [&](const Rational& x) -> Rational { return (x - spec.offset[i]) / spec.step[i]; };
-      k_lo.push_back(Ceil(grid(spec.K.lower[i]) + Rational(1, 2)).get_si());
-      k_hi.push_back(Floor(grid(spec.K.upper[i]) - Rational(1, 2)).get_si());
-      h_lo.push_back(Ceil(grid(spec.H.lower[i]) + Rational(1, 2)).get_si());
-      h_hi.push_back(Floor(grid(spec.H.upper[i]) - Rational(1, 2)).get_si());
-      j_lo.push_back(Floor(grid(spec.J.lower[i]) - Rational(1, 2)).get_si() + 1);
-      j_hi.push_back(Floor(grid(spec.J.upper[i]) + Rational(1, 2)).get_si());
-    }
-  }
-};
-
-bool InRange(const std::int64_t* cell, const std::vector<std::int64_t>& lo, const std::vector<std::int64_t>& hi) {
-  for (std::size_t i = 0; i < lo.size(); ++i)
-    if (cell[i] < lo[i] || cell[i] > hi[i]) return false;
-  return true;
-}
-
-bool SameText(const std::vector<std::string>& text, const RationalVector& values) {
-  if (text.size() != values.size()) return false;
-  for (std::size_t i = 0; i < values.size(); ++i) {
-    std::optional<Rational> parsed = ParseRational(text[i]);
-    if (!parsed || *parsed != values[i]) return false;
-  }
-  return true;
-}
-
-// The table is for this spec: its grid is the output quantizer, its alphabet the spec's, in order.
-Check CheckTableMatchesSpec(const Spec& spec, const runtime::ControllerTable& table) {
-  if (table.step.size() != spec.n()) return Failure{"the table's cells have the wrong dimension", std::nullopt};
-  if (!SameText(table.step_exact, spec.step) || !SameText(table.offset_exact, spec.offset))
-    return Failure{"the table's grid (step/offset) differs from the spec's output quantizer", std::nullopt};
-  if (table.inputs_exact.size() != spec.inputs.size())
-    return Failure{"the table's alphabet has " + std::to_string(table.inputs_exact.size()) + " inputs, the spec's " +
-                       std::to_string(spec.inputs.size()),
-                   std::nullopt};
-  for (std::size_t u = 0; u < spec.inputs.size(); ++u)
-    if (!SameText(table.inputs_exact[u], spec.inputs[u]))
-      return Failure{"input " + std::to_string(u) + " of the table differs from the spec's alphabet", std::nullopt};
-  try {
-    runtime::CheckExactFields(table);  // the doubles the runtime runs are the exact values, rounded
-  } catch (const runtime::TableError& e) {
-    return Failure{e.what(), std::nullopt};
-  }
-  return std::nullopt;
-}
 
 // Every cell inside K first: then the lookup's bounding box has at most K's cells.
 Check CheckCellsInK(const runtime::ControllerTable& table, const CellRanges& ranges) {
@@ -351,9 +279,6 @@ class GeneratedEdges {
   value_type edge_{};
 };
 
-using Graph = boost::compressed_sparse_row_graph<boost::directedS, boost::no_property, boost::no_property,
-                                                 boost::no_property, std::uint32_t, std::uint32_t>;
-
 // Pass 2, inside the graph's construction: every successor of every entry, in entry order, is
 // checked to be a table entry inside K; the first that is not stops the construction.
 // When all of an entry's successors q + δ lie in the box (so in K), each one's slot is the
@@ -419,106 +344,6 @@ Check BuildClosedLoop(const Spec& spec, const runtime::ControllerTable& table, c
                 GeneratedEdges<decltype(next_edge)>(), static_cast<std::uint32_t>(count),
                 static_cast<std::uint32_t>(decisions.graph_edges));
   return failed;
-}
-
-// The strong components of the closed loop, numbered in reverse topological order, with the
-// entries grouped by component.
-struct Condensation {
-  std::vector<std::uint32_t> component, order, first;
-  std::vector<std::uint8_t> self_loop;
-  std::uint32_t components = 0;
-  std::uint32_t size(std::uint32_t c) const { return first[c + 1] - first[c]; }
-  bool on_cycle(std::uint32_t e) const { return size(component[e]) > 1 || self_loop[e]; }
-};
-
-Check Condense(const Graph& graph, std::uint32_t count, Condensation& out) {
-  out.component.assign(count, 0);
-  out.components =
-      count ? boost::strong_components(
-                  graph, boost::make_iterator_property_map(out.component.begin(), boost::get(boost::vertex_index, graph)))
-            : 0;
-  // Tarjan's algorithm completes a component after every component it reaches, so the numbering is
-  // a reverse topological order of the condensation; checked here rather than assumed.
-  out.self_loop.assign(count, 0);
-  for (std::uint32_t e = 0; e < count; ++e) {
-    for (auto [t, end] = boost::adjacent_vertices(e, graph); t != end; ++t) {
-      if (out.component[*t] > out.component[e])
-        return Failure{"internal: strong components not in reverse topological order", std::nullopt};
-      out.self_loop[e] = out.self_loop[e] || *t == e;
-    }
-  }
-  out.order.assign(count, 0);
-  out.first.assign(out.components + 1, 0);
-  for (std::uint32_t e = 0; e < count; ++e) ++out.first[out.component[e] + 1];
-  for (std::uint32_t c = 0; c < out.components; ++c) out.first[c + 1] += out.first[c];
-  std::vector<std::uint32_t> fill(out.first.begin(), out.first.end() - 1);
-  for (std::uint32_t e = 0; e < count; ++e) out.order[fill[out.component[e]]++] = e;
-  return std::nullopt;
-}
-
-// For practical stability / invariance every closed-loop cycle lies in H; for reach there is none
-// before H is reached.
-Check CheckCycles(const runtime::ControllerTable& table, const Condensation& loop, const std::vector<std::uint8_t>& in_h,
-                  bool reach) {
-  for (std::uint32_t e = 0; e < table.size(); ++e) {
-    if (!loop.on_cycle(e)) continue;
-    if (reach || !in_h[e])
-      return Failure{"cell " + CellText(table.cell(e)) + " lies on a closed-loop cycle " +
-                         (reach ? "that never visits H" : "that leaves H"),
-                     Copy(table.cell(e))};
-  }
-  return std::nullopt;
-}
-
-// Worst-case steps: the longest closed-loop path into the region F the loop never leaves again
-// (H itself for reach; else the largest successor-closed set of H cells), compared with every
-// claim. Cells that can reach a cycle outside F have no bound. Components in increasing number
-// come successors first.
-Check CheckSteps(const runtime::ControllerTable& table, const Graph& graph, const Condensation& loop,
-                 const std::vector<std::uint8_t>& in_h, bool reach, Certificate& result) {
-  constexpr std::uint32_t kUnbounded = std::numeric_limits<std::uint32_t>::max();
-  const std::size_t count = table.size();
-  std::vector<std::uint8_t> in_f(count, 0);
-  std::vector<std::uint32_t> steps(count, kUnbounded);
-  for (std::uint32_t c = 0; c < loop.components; ++c) {
-    const std::uint32_t* begin = loop.order.data() + loop.first[c];
-    const std::uint32_t* end = loop.order.data() + loop.first[c + 1];
-    bool closed = true;  // every member in H with every successor in the component or in F
-    for (const std::uint32_t* v = begin; v != end && closed; ++v) {
-      closed = in_h[*v] != 0;
-      for (auto [t, t_end] = boost::adjacent_vertices(*v, graph); t != t_end && closed; ++t)
-        closed = loop.component[*t] == c || in_f[*t];
-    }
-    if (reach) closed = in_h[*begin] != 0;
-    if (closed) {
-      for (const std::uint32_t* v = begin; v != end; ++v) in_f[*v] = 1, steps[*v] = 0;
-      continue;
-    }
-    if (loop.on_cycle(*begin)) continue;  // a cycle outside F: unbounded
-    const std::uint32_t v = *begin;
-    std::uint32_t longest = 0;
-    bool bounded = boost::out_degree(v, graph) > 0;
-    for (auto [t, t_end] = boost::adjacent_vertices(v, graph); t != t_end && bounded; ++t) {
-      bounded = steps[*t] != kUnbounded;
-      longest = std::max(longest, steps[*t]);
-    }
-    if (bounded) steps[v] = longest + 1;
-  }
-  for (std::size_t e = 0; e < count; ++e) {
-    const std::optional<std::uint32_t> claim = table.steps(e);
-    const bool bounded = steps[e] != kUnbounded;
-    if (bounded) {
-      result.max_steps = std::max(result.max_steps.value_or(0), steps[e]);
-    } else {
-      ++result.unbounded_entries;
-    }
-    if (bounded ? claim != steps[e] : claim.has_value())
-      return Failure{"cell " + CellText(table.cell(e)) + " claims steps " +
-                         (claim ? std::to_string(*claim) : std::string("null")) + ", the closed loop needs " +
-                         (bounded ? std::to_string(steps[e]) : std::string("unbounded")),
-                     Copy(table.cell(e))};
-  }
-  return std::nullopt;
 }
 
 }  // namespace
@@ -595,8 +420,14 @@ Certificate Certify(const Spec& spec, const runtime::ControllerTable& table) {
   const bool reach = spec.objective == Objective::kReach;
   Condensation loop;
   if (Check failed = Condense(graph, static_cast<std::uint32_t>(table.size()), loop)) return finish(*failed);
-  if (Check failed = CheckCycles(table, loop, in_h, reach)) return finish(*failed);
-  if (Check failed = CheckSteps(table, graph, loop, in_h, reach, result)) return finish(*failed);
+  const LoopSubject subject{
+      [&](std::uint32_t e) { return "cell " + CellText(table.cell(e)); },
+      [&](std::uint32_t e) { return Copy(table.cell(e)); },
+      [&](std::uint32_t e) { return table.steps(e); },
+      "H"};
+  const auto count = static_cast<std::uint32_t>(table.size());
+  if (Check failed = CheckCycles(count, loop, in_h, reach, subject)) return finish(*failed);
+  if (Check failed = CheckSteps(count, graph, loop, in_h, reach, subject, result)) return finish(*failed);
 
   result.ok = true;
   result.j_covered = !first_uncovered;

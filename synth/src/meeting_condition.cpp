@@ -85,6 +85,124 @@ bool LpMeetsAtOffset(const Spec& spec, const RationalVector& d) {
   return system.PositiveSlackFeasible();
 }
 
+namespace {
+
+Rational Centre(const Spec& spec, std::size_t axis, std::int64_t k) {
+  return spec.offset[axis] + Rational(Integer(static_cast<long>(k))) * spec.step[axis];
+}
+
+// The lifted system of a window's knowledge: variables ξ_1..ξ_l (x_s − centre(c_s)), then
+// w_1..w_{l−1} and, with `next_w`, w_l (only with a disturbance), then s. Rows: every ξ_s in
+// [−Δ/2, Δ/2) (strict upper face through s), every w_s in W, and the dynamics
+// ξ_{s+1} − A ξ_s − w_s = A centre(c_s) + B u_s − centre(c_{s+1}) as two rows.
+struct LiftedWindow {
+  std::size_t n = 0, l = 0, w0 = 0, s = 0, vars = 0;
+  bool has_w = false;
+
+  LiftedWindow(const Spec& spec, const WindowLp& window, bool next_w)
+      : n(spec.n()), l(window.cells.size() / spec.n()), has_w(spec.disturbance.has_value()) {
+    w0 = l * n;
+    s = w0 + (has_w ? (l - 1 + (next_w ? 1 : 0)) * n : 0);
+    vars = s + 1;
+  }
+  std::size_t x(std::size_t step, std::size_t i) const { return step * n + i; }
+  std::size_t w(std::size_t step, std::size_t i) const { return w0 + step * n + i; }
+  std::vector<Rational> Zero() const { return std::vector<Rational>(vars, Rational(0)); }
+};
+
+// A·centre(c_s) + B·u (one row per axis).
+RationalVector ImageCentre(const Spec& spec, std::span<const std::int64_t> cell, std::size_t input) {
+  const std::size_t n = spec.n();
+  RationalVector d(n, Rational(0));
+  for (std::size_t i = 0; i < n; ++i) {
+    for (std::size_t j = 0; j < n; ++j) d[i] += spec.A[i][j] * Centre(spec, j, cell[j]);
+    for (std::size_t j = 0; j < spec.m(); ++j) d[i] += spec.B[i][j] * spec.inputs[input][j];
+  }
+  return d;
+}
+
+void AddDisturbance(const Spec& spec, const LiftedWindow& v, std::size_t step, LinearSystem& system) {
+  for (std::size_t i = 0; i < v.n; ++i) {
+    auto lower = v.Zero(), upper = v.Zero();
+    lower[v.w(step, i)] = -1;
+    upper[v.w(step, i)] = 1;
+    system.Add(std::move(lower), -spec.disturbance->lower[i]);
+    system.Add(std::move(upper), spec.disturbance->upper[i]);
+  }
+}
+
+void AddKnowledge(const Spec& spec, const WindowLp& window, const LiftedWindow& v, LinearSystem& system) {
+  const std::size_t n = v.n;
+  for (std::size_t t = 0; t < v.l; ++t)
+    for (std::size_t i = 0; i < n; ++i) {
+      const Rational half = spec.step[i] / 2;
+      auto lower = v.Zero(), upper = v.Zero();
+      lower[v.x(t, i)] = -1;  // ξ_t,i >= −Δ_i/2
+      upper[v.x(t, i)] = 1;   // ξ_t,i + s <= Δ_i/2
+      upper[v.s] = 1;
+      system.Add(std::move(lower), half);
+      system.Add(std::move(upper), half);
+    }
+  for (std::size_t t = 0; t + 1 < v.l; ++t) {
+    if (v.has_w) AddDisturbance(spec, v, t, system);
+    const auto cell = window.cells.subspan(t * n, n), next = window.cells.subspan((t + 1) * n, n);
+    const RationalVector image = ImageCentre(spec, cell, static_cast<std::size_t>(window.inputs[t]));
+    for (std::size_t i = 0; i < n; ++i) {
+      auto row = v.Zero();
+      row[v.x(t + 1, i)] = 1;
+      for (std::size_t j = 0; j < n; ++j) row[v.x(t, j)] -= spec.A[i][j];
+      if (v.has_w) row[v.w(t, i)] = -1;
+      const Rational rhs = image[i] - Centre(spec, i, next[i]);
+      auto negated = row;
+      for (Rational& a : negated) a = -a;
+      system.Add(std::move(row), rhs);
+      system.Add(std::move(negated), -rhs);
+    }
+  }
+  auto bounded = v.Zero(), positive = v.Zero();
+  bounded[v.s] = 1;  // s <= 1: a bounded objective
+  positive[v.s] = -1;  // s >= 0
+  system.Add(std::move(bounded), 1);
+  system.Add(std::move(positive), 0);
+}
+
+}  // namespace
+
+bool LpWindowMeets(const Spec& spec, const WindowLp& window, std::size_t input, std::span<const std::int64_t> target) {
+  const LiftedWindow v(spec, window, true);
+  const std::size_t n = v.n;
+  LinearSystem system(v.vars);
+  AddKnowledge(spec, window, v, system);
+  if (v.has_w) AddDisturbance(spec, v, v.l - 1, system);
+  // η_i = (A ξ_l)_i + w_l,i + d_i, d = A·centre(c_l) + B·u − centre(target): −Δ_i/2 <= η_i, η_i + s <= Δ_i/2.
+  const RationalVector image = ImageCentre(spec, window.cells.subspan((v.l - 1) * n, n), input);
+  for (std::size_t i = 0; i < n; ++i) {
+    const Rational half = spec.step[i] / 2, d = image[i] - Centre(spec, i, target[i]);
+    auto eta = v.Zero();
+    for (std::size_t j = 0; j < n; ++j) eta[v.x(v.l - 1, j)] = spec.A[i][j];
+    if (v.has_w) eta[v.w(v.l - 1, i)] = 1;
+    auto minus_eta = eta;
+    for (Rational& a : minus_eta) a = -a;
+    system.Add(std::move(minus_eta), half + d);
+    eta[v.s] = 1;
+    system.Add(std::move(eta), half - d);
+  }
+  return system.PositiveSlackFeasible();
+}
+
+bool LpWindowBeyond(const Spec& spec, const WindowLp& window, std::size_t axis, const Rational& bound, bool above) {
+  const LiftedWindow v(spec, window, false);
+  LinearSystem system(v.vars);
+  AddKnowledge(spec, window, v, system);
+  // x = centre + ξ: above, ξ > bound − centre as −ξ + s <= centre − bound; below, ξ + s <= bound − centre.
+  const Rational relative = bound - Centre(spec, axis, window.cells[(v.l - 1) * v.n + axis]);
+  auto row = v.Zero();
+  row[v.x(v.l - 1, axis)] = above ? -1 : 1;
+  row[v.s] = 1;
+  system.Add(std::move(row), above ? -relative : relative);
+  return system.PositiveSlackFeasible();
+}
+
 ProjectedCondition::ProjectedCondition(const Spec& spec, const RationalMatrix& grid_a, const Integer& denominator)
     : n_(spec.n()) {
   const std::size_t n = n_;

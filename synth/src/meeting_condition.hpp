@@ -12,6 +12,7 @@
 
 #include <cstdint>
 #include <optional>
+#include <span>
 #include <vector>
 
 #include "qsc/synth/exact.hpp"
@@ -22,6 +23,24 @@ namespace qsc::synth::meeting {
 /// Whether the half-open target cell at offset d = A·centre(cell) + B·u − centre(target) meets the
 /// image of the half-open source cell (and W): one exact LP (CGAL, strict faces by a slack).
 bool LpMeetsAtOffset(const Spec& spec, const RationalVector& d);
+
+/// A window of the memory-L semantics: l cells (n indices each, flattened, oldest first) and the
+/// l − 1 alphabet indices between them. Its knowledge is the set of x_l with x_1..x_{l−1} and
+/// w_1..w_{l−1} in W such that x_s lies in the half-open cell c_s and x_{s+1} = A x_s + B u_s + w_s.
+struct WindowLp {
+  std::span<const std::int64_t> cells;
+  std::span<const std::int32_t> inputs;
+};
+
+/// Whether some state of the window's knowledge, under `input` and some w in W, lands in the
+/// half-open target cell: one exact LP over the lifted variables (ξ_1..ξ_l, w_1..w_l, s), ξ_s the
+/// state relative to its cell's centre, strict faces through the slack s (0 <= s <= 1, maximised).
+bool LpWindowMeets(const Spec& spec, const WindowLp& window, std::size_t input, std::span<const std::int64_t> target);
+
+/// Whether some state of the window's knowledge has x_l,axis > bound (`above`) or < bound: one
+/// exact LP as above. The knowledge's closure lies in the closed box [lower, upper] iff neither
+/// x_l,i > upper_i nor x_l,i < lower_i is feasible on any axis.
+bool LpWindowBeyond(const Spec& spec, const WindowLp& window, std::size_t axis, const Rational& bound, bool above);
 
 /// The meeting condition projected onto the offset g (grid units, target centre relative to the
 /// image centre) as integer rows c·g ≤ b (or <) over g = numerator / D.
