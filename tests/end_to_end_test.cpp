@@ -543,7 +543,7 @@ TEST(EndToEnd, FullPrecisionDataAreCertified) {
 // What synth and certify say agrees with their exit codes: 0 only with a table covering J, 10 with
 // the J cells that have no entry named, and the same verdict from certify on the written table.
 TEST(EndToEnd, MessagesAgreeWithTheExitCode) {
-  std::vector<fs::path> specs = ShippedSpecs();
+  std::vector<fs::path> specs = ShippedSpecs(true);
   specs.push_back(kTestData / "expm_two_input.json");
   for (const fs::path& spec : specs)
     for (const char* method : {"maximal", "rounding"}) {
@@ -602,6 +602,8 @@ TEST(EndToEnd, MemoryControllerOfTheScalarExample) {
   EXPECT_EQ(report["basin"]["nodes"], 80);
   EXPECT_EQ(report["basin"]["memoryless_cells"], 0);
   EXPECT_TRUE(report["practical_stability"]["holds"].get<bool>());
+  EXPECT_TRUE(report["certificate"]["ok"].get<bool>()) << run.output;
+  EXPECT_EQ(Execute("certify " + spec + " " + (out / "controller.json").string()).status, 0);
   const nlohmann::json table = nlohmann::json::parse(Slurp(out / "controller.json"));
   EXPECT_EQ(table["memory"], 2);
   EXPECT_EQ(table["nodes"].size(), 80u);

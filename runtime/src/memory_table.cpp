@@ -162,12 +162,23 @@ std::string MemoryControllerJson(const MemoryTable& table) {
   return text;
 }
 
-MemoryTable ReadMemoryController(const std::filesystem::path& path) {
+namespace {
+
+std::string ReadText(const std::filesystem::path& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in || std::filesystem::is_directory(path)) throw TableUnreadable("cannot open " + path.string());
   std::ostringstream content;
   content << in.rdbuf();
-  return ParseMemoryControllerJson(content.str());
+  return content.str();
 }
+
+}  // namespace
+
+bool IsMemoryController(const std::filesystem::path& path) {
+  const std::string text = ReadText(path);
+  return text.rfind("QSCT", 0) != 0 && ControllerMemory(text) > 1;
+}
+
+MemoryTable ReadMemoryController(const std::filesystem::path& path) { return ParseMemoryControllerJson(ReadText(path)); }
 
 }  // namespace qsc::runtime

@@ -25,6 +25,7 @@
 #include "qsc/runtime/exit_codes.hpp"
 #include "qsc/runtime/table_binary.hpp"
 #include "qsc/synth/c_header.hpp"
+#include "qsc/synth/certify_memory.hpp"
 #include "qsc/synth/report.hpp"
 #include "qsc/synth/sweep.hpp"
 #include "qsc/synth/synthesis.hpp"
@@ -309,9 +310,14 @@ int RunSweep(const std::string& spec_path, const std::string& h_range, const std
 
 int RunCertify(const std::string& spec_path, const std::string& controller_path) {
   const synth::Spec spec = synth::ReadSpec(spec_path);
-  qsc::runtime::ControllerTable table;
+  synth::Certificate certificate;
   try {
-    table = qsc::runtime::ReadController(controller_path);
+    if (qsc::runtime::IsMemoryController(controller_path)) {
+      const qsc::runtime::MemoryTable table = qsc::runtime::ReadMemoryController(controller_path);
+      certificate = synth::CertifyMemory(spec, table, table.memory);
+    } else {
+      certificate = synth::Certify(spec, qsc::runtime::ReadController(controller_path));
+    }
   } catch (const qsc::runtime::TableUnreadable& e) {
     std::cerr << "qsc-synth: " << e.what() << "\n";
     return kUnreadable;
@@ -319,7 +325,6 @@ int RunCertify(const std::string& spec_path, const std::string& controller_path)
     std::cerr << "qsc-synth: invalid controller " << controller_path << ": " << e.what() << "\n";
     return kInvalidInput;
   }
-  const synth::Certificate certificate = synth::Certify(spec, table);
   if (certificate.undecided) {
     std::cout << "certificate " << certificate.failure << "\n";
     return kUndecided;

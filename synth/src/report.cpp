@@ -51,8 +51,7 @@ std::string Verdict(const SynthesisResult& result) {
   const std::string is = result.table_covers_j ? "; it is" : " is";
   if (!result.certificate_checked)
     return text + is +
-           (result.memory > 1 ? " not certified (no independent certificate of memory controllers yet)"
-                              : " not certified (certificate not run)");
+           " not certified (certificate not run)";
   if (c.undecided) return text + is + " not certified: the certificate " + c.failure;
   if (!c.ok) return text + ": certificate FAILED: " + c.failure;
   return text + (result.table_covers_j ? ", certified" : " is certified") +

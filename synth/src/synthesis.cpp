@@ -6,6 +6,7 @@
 #include <stdexcept>
 #include <type_traits>
 
+#include "qsc/synth/certify_memory.hpp"
 #include "qsc/synth/memory_controller.hpp"
 
 namespace qsc::synth {
@@ -213,9 +214,9 @@ SynthesisResult Synthesize(const Spec& spec, const SynthesisOptions& options) {
 }
 
 void CertifyTable(const Spec& spec, SynthesisResult& result) {
-  if (result.memory > 1) return;  // the certificate of memory tables is not there yet
   const auto start = std::chrono::steady_clock::now();
-  result.certificate = Certify(spec, result.table);
+  result.certificate =
+      result.memory > 1 ? CertifyMemory(spec, result.memory_table, result.memory) : Certify(spec, result.table);
   result.certificate_checked = true;
   result.certify_seconds = SecondsSince(start);
 }

@@ -49,6 +49,9 @@ unsigned ControllerMemory(const std::string& text);
 MemoryTable ParseMemoryControllerJson(const std::string& text);
 /// The controller.json text of a memory table: one line per node.
 std::string MemoryControllerJson(const MemoryTable& table);
+/// Whether a controller file is a memory table (a controller.json with "memory" > 1); false for
+/// .qsct files. Throws TableUnreadable / TableError like the readers.
+bool IsMemoryController(const std::filesystem::path& path);
 /// Reads a memory controller.json file (TableUnreadable when it cannot be read).
 MemoryTable ReadMemoryController(const std::filesystem::path& path);
 
