@@ -76,5 +76,28 @@ TEST(WindowAbstraction, MemoryOneIsTheMemorylessAbstraction) {
   }
 }
 
+// A longer memory never loses a start cell: what a shorter window forces, a longer one forces too.
+TEST(WindowAbstraction, LongerMemoryKeepsEveryBasinStartCell) {
+  std::mt19937 rng(5);
+  int grew = 0;
+  for (int trial = 0; trial < 12; ++trial) {
+    const Spec spec = testing::RandomSpec(rng, 1);
+    SynthesisOptions options = testing::WithoutCertificate();
+    std::vector<std::uint8_t> previous;
+    for (unsigned memory = 1; memory <= 3; ++memory) {
+      options.memory = memory;
+      const SynthesisResult r = Synthesize(spec, options);
+      std::vector<std::uint8_t> start(r.sets.k_cells);
+      for (std::uint32_t c = 0; c < start.size(); ++c) start[c] = r.fixpoint.basin[c];  // start nodes come first
+      if (!previous.empty()) {
+        for (std::size_t c = 0; c < start.size(); ++c) EXPECT_LE(previous[c], start[c]) << "trial " << trial << " cell " << c;
+        grew += start != previous;
+      }
+      previous = start;
+    }
+  }
+  EXPECT_GT(grew, 0);  // memory helps somewhere
+}
+
 }  // namespace
 }  // namespace qsc::synth
