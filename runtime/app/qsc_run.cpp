@@ -2,14 +2,19 @@
 
 #include <CLI/CLI.hpp>
 #include <chrono>
+#include <filesystem>
+#include <fstream>
 #include <iostream>
 #include <optional>
+#include <sstream>
+#include <variant>
 
 #include "qsc/runtime/atomic_write.hpp"
 #include "qsc/runtime/closed_loop.hpp"
 #include "qsc/runtime/command_line.hpp"
 #include "qsc/runtime/exit_codes.hpp"
 #include "qsc/runtime/friction/testbed.hpp"
+#include "qsc/runtime/memory_table.hpp"
 #include "qsc/runtime/simulation_report.hpp"
 #include "qsc/runtime/table_binary.hpp"
 
@@ -21,6 +26,21 @@ using namespace runtime::exit_code;
 
 void SayWaiting(const std::string& message) { std::cerr << "qsc-run: " << message << std::endl; }
 
+/// A memoryless table (controller.json or .qsct), or a memory table (controller.json with
+/// "memory" > 1), by content.
+std::variant<runtime::ControllerTable, runtime::MemoryTable> ReadAnyController(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in || std::filesystem::is_directory(path)) throw runtime::TableUnreadable("cannot open " + path);
+  std::ostringstream content;
+  content << in.rdbuf();
+  const std::string bytes = content.str();
+  if (bytes.rfind("QSCT", 0) == 0) return runtime::ParseControllerBinary(bytes);
+  // Without the key (as text) the table is memoryless: no second parse of a large table.
+  if (bytes.find("\"memory\"") != std::string::npos && runtime::ControllerMemory(bytes) > 1)
+    return runtime::ParseMemoryControllerJson(bytes);
+  return runtime::ParseControllerJson(bytes);
+}
+
 int RunSimulate(const std::string& spec_path, const std::string& controller_path, const runtime::SimulationOptions& options,
                 const std::string& out_dir) {
   runtime::LinearSystem system;
@@ -30,11 +50,21 @@ int RunSimulate(const std::string& spec_path, const std::string& controller_path
     std::cerr << "qsc-run: " << spec_path << ": " << e.what() << "\n";
     return std::string(e.what()).rfind("cannot open", 0) == 0 ? kUnreadable : kInvalidInput;
   }
-  const runtime::ControllerTable table = runtime::ReadController(controller_path);
-  for (const std::string& warning : runtime::CheckTableFitsSystem(system, table)) std::cerr << "qsc-run: warning: " << warning << "\n";
-  const runtime::SimulationResult result = runtime::Simulate(system, table, options);
-  runtime::WriteFilesAtomically(out_dir, {{"simulation.json", runtime::SimulationJson(system, table, result)},
-                                          {"simulation.html", runtime::SimulationHtml(system, table, result)}});
+  const auto table = ReadAnyController(controller_path);
+  const runtime::SimulationResult result = std::visit(
+      [&](const auto& t) {
+        for (const std::string& warning : runtime::CheckTableFitsSystem(system, t))
+          std::cerr << "qsc-run: warning: " << warning << "\n";
+        runtime::SimulationResult r;
+        if constexpr (std::is_same_v<std::decay_t<decltype(t)>, runtime::MemoryTable>)
+          r = runtime::SimulateMemory(system, t, options);
+        else
+          r = runtime::Simulate(system, t, options);
+        runtime::WriteFilesAtomically(out_dir, {{"simulation.json", runtime::SimulationJson(system, t, r)},
+                                                {"simulation.html", runtime::SimulationHtml(system, t, r)}});
+        return r;
+      },
+      table);
   if (result.trials == 0) {
     std::cout << "no initial state of J has an entry in the table: 0 runs (" << result.skipped_outside_table
               << " initial states skipped)\n";
@@ -118,7 +148,7 @@ int main(int argc, char** argv) {
   runtime::SimulationOptions options;
   CLI::App* simulate = app.add_subcommand("simulate", "Closed-loop simulation of a controller table on its spec");
   simulate->add_option("SPEC", spec_path, "Spec file (qsc: 1)")->required();
-  simulate->add_option("CONTROLLER", controller_path, "controller.json or controller.qsct")->required();
+  simulate->add_option("CONTROLLER", controller_path, "controller.json (memoryless or memory L) or controller.qsct")->required();
   simulate->add_option("--trials", options.trials, "Initial states drawn in J (corners, lower cell faces, random)")
       ->check(CLI::Range(std::uint64_t{1}, std::uint64_t{100000000}));
   // CLI11 would wrap a negative number into the unsigned range (--seed -1 as 2^64 - 1).

@@ -4,11 +4,53 @@
 #include <cmath>
 #include <limits>
 #include <random>
+#include <span>
 
 #include "qsc/runtime/quantizer.hpp"
 
 namespace qsc::runtime {
 namespace {
+
+// The controller behind a run, for RunTrial: Reset(cell) at step 0, Step(cell) at every later step
+// (the cell observed then); each is false when the table has no entry for it (outside its domain),
+// else input() and steps() are those of the current entry. A policy holds the state of one run.
+class TablePolicy {
+ public:
+  explicit TablePolicy(const ControllerTable& table) : table_(&table) {}
+  bool Reset(std::span<const std::int64_t> cell) { return Find(cell); }
+  bool Step(std::span<const std::int64_t> cell) { return Find(cell); }
+  std::int32_t input() const { return table_->input(entry_); }
+  std::optional<std::uint32_t> steps() const { return table_->steps(entry_); }
+
+ private:
+  bool Find(std::span<const std::int64_t> cell) {
+    entry_ = table_->Find(cell);
+    return entry_ != ControllerTable::kNotFound;
+  }
+  const ControllerTable* table_;
+  std::size_t entry_ = ControllerTable::kNotFound;
+};
+
+// The finite-state machine of a memory table: the start node of the first cell, then the next
+// node for each cell observed.
+class MemoryPolicy {
+ public:
+  explicit MemoryPolicy(const MemoryTable& table) : table_(&table) {}
+  bool Reset(std::span<const std::int64_t> cell) {
+    node_ = table_->Start(cell);
+    return node_ != MemoryTable::kNone;
+  }
+  bool Step(std::span<const std::int64_t> cell) {
+    node_ = table_->Next(node_, cell);
+    return node_ != MemoryTable::kNone;
+  }
+  std::int32_t input() const { return table_->nodes[node_].input; }
+  std::optional<std::uint32_t> steps() const { return table_->nodes[node_].steps; }
+
+ private:
+  const MemoryTable* table_;
+  std::uint32_t node_ = MemoryTable::kNone;
+};
 
 struct TrialEnd {
   std::optional<Violation> violation;        // trajectory left empty
@@ -20,22 +62,21 @@ struct TrialEnd {
 // The decisions of one run, the same for double and exact states. `cell_of(x)` is the cell of a
 // state, `in_k`/`in_h` the box tests, `advance(x, input, t)` moves x to step t + 1 (false: stop
 // here), `visit(t, x)` sees every state. On return x is the final state.
-template <class State, class CellOf, class InK, class InH, class Advance, class Visit>
-TrialEnd RunTrial(const ControllerTable& table, std::uint64_t trial, std::uint32_t steps, State& x, CellOf cell_of,
-                  InK in_k, InH in_h, Advance advance, Visit visit) {
-  const bool reach = table.objective == "reach";
-  // Every visited cell promises: in H from (now + its steps) on (reach: H reached by then).
+template <class Policy, class State, class CellOf, class InK, class InH, class Advance, class Visit>
+TrialEnd RunTrial(Policy& policy, bool reach, std::uint64_t trial, std::uint32_t steps, State& x, CellOf cell_of, InK in_k,
+                  InH in_h, Advance advance, Visit visit) {
+  // Every visited entry promises: in H from (now + its steps) on (reach: H reached by then).
   std::optional<std::uint32_t> deadline;
   TrialEnd end;
   for (std::uint32_t t = 0;; ++t) {
     end.last_step = t;
     visit(t, x);
-    const std::size_t entry = table.Find(cell_of(x));
-    if (entry == ControllerTable::kNotFound) {
+    const std::vector<std::int64_t> cell = cell_of(x);
+    if (!(t == 0 ? policy.Reset(cell) : policy.Step(cell))) {
       end.violation = Violation{trial, t, in_k(x) ? "left the controller's domain" : "left K", {}};
       break;
     }
-    if (const auto bound = table.steps(entry)) deadline = std::min(deadline.value_or(t + *bound), t + *bound);
+    if (const auto bound = policy.steps()) deadline = std::min(deadline.value_or(t + *bound), t + *bound);
     const bool inside_h = in_h(x);
     if (!inside_h) end.last_outside_h = t;
     if (reach) {
@@ -49,11 +90,11 @@ TrialEnd RunTrial(const ControllerTable& table, std::uint64_t trial, std::uint32
       break;
     }
     if (t == steps) break;
-    if (table.input(entry) < 0) {
+    if (policy.input() < 0) {
       end.violation = Violation{trial, t, "no input outside H", {}};
       break;
     }
-    if (!advance(x, static_cast<std::size_t>(table.input(entry)), t)) {
+    if (!advance(x, static_cast<std::size_t>(policy.input()), t)) {
       end.stopped = true;
       break;
     }
@@ -90,7 +131,7 @@ std::size_t Bits(const Rational& v) {
 
 }  // namespace
 
-std::vector<std::string> CheckTableFitsSystem(const LinearSystem& system, const ControllerTable& table) {
+std::vector<std::string> CheckTableFitsSystem(const LinearSystem& system, const TableHeader& table) {
   if (table.step.size() != system.n() || (!table.inputs.empty() && table.inputs[0].size() != system.m()))
     throw TableError("the controller's grid or alphabet does not fit the spec's dimensions");
   const ExactSystem& s = system.exact;
@@ -119,7 +160,13 @@ std::vector<std::string> CheckTableFitsSystem(const LinearSystem& system, const 
   return warnings;
 }
 
-SimulationResult Simulate(const LinearSystem& system, const ControllerTable& table, const SimulationOptions& options) {
+namespace {
+
+// The trials of both table kinds: `policy` is the table's controller (a copy runs each replay),
+// `certified_max_steps` its largest bounded steps.
+template <class Policy>
+SimulationResult SimulateWith(const LinearSystem& system, const TableHeader& table, const Policy& policy,
+                              std::uint32_t certified_max_steps, unsigned memory, const SimulationOptions& options) {
   const std::size_t n = system.n(), m = system.m();
   const ExactSystem& exact = system.exact;
   if (exact.A.size() != n || exact.B.size() != n)
@@ -128,9 +175,10 @@ SimulationResult Simulate(const LinearSystem& system, const ControllerTable& tab
   const RationalVector step = ParsedExact(table.step_exact, "step"), offset = ParsedExact(table.offset_exact, "offset");
   RationalMatrix inputs;
   for (const auto& u : table.inputs_exact) inputs.push_back(ParsedExact(u, "input"));
+  const bool reach = table.objective == "reach";
   SimulationResult result;
-  for (std::size_t e = 0; e < table.size(); ++e)
-    result.certified_max_steps = std::max(result.certified_max_steps, table.steps(e).value_or(0));
+  result.memory = memory;
+  result.certified_max_steps = certified_max_steps;
   result.steps = options.steps != 0 ? options.steps : result.certified_max_steps + 20;
   const std::uint64_t states = static_cast<std::uint64_t>(result.steps) + 1;
   const std::uint64_t per_plot = std::max<std::uint64_t>(options.max_trajectory_states, 1);
@@ -216,8 +264,9 @@ SimulationResult Simulate(const LinearSystem& system, const ControllerTable& tab
     auto visit = [&](std::uint32_t t, const RationalVector& state) {
       if (record != nullptr && t % stride == 0) push(t, state);
     };
+    Policy exact_policy = policy;
     TrialEnd end = RunTrial(
-        table, trial, result.steps, x, [&](const RationalVector& s) { return ExactCell(s, step, offset); },
+        exact_policy, reach, trial, result.steps, x, [&](const RationalVector& s) { return ExactCell(s, step, offset); },
         [&](const RationalVector& s) { return exact.K.Contains(s); }, [&](const RationalVector& s) { return exact.H.Contains(s); },
         advance, visit);
     if (record != nullptr && end.last_step % stride != 0) push(end.last_step, x);
@@ -226,7 +275,8 @@ SimulationResult Simulate(const LinearSystem& system, const ControllerTable& tab
 
   for (std::uint64_t trial = 0; trial < options.trials; ++trial) {
     const std::vector<double> x0 = initial_state(trial);
-    if (table.Find(quantizer.Cell(x0)) == ControllerTable::kNotFound) {
+    Policy run_policy = policy;
+    if (!run_policy.Reset(quantizer.Cell(x0))) {
       ++result.skipped_outside_table;
       continue;
     }
@@ -240,7 +290,7 @@ SimulationResult Simulate(const LinearSystem& system, const ControllerTable& tab
       trajectory.states.push_back(x);
     };
     std::vector<double> x = x0;
-    TrialEnd end = RunTrial(table, trial, result.steps, x, double_cell, double_in_k, double_in_h, double_advance, visit);
+    TrialEnd end = RunTrial(run_policy, reach, trial, result.steps, x, double_cell, double_in_k, double_in_h, double_advance, visit);
     if (keep && end.last_step % stride != 0) {
       trajectory.steps.push_back(end.last_step);
       trajectory.states.push_back(x);
@@ -266,6 +316,20 @@ SimulationResult Simulate(const LinearSystem& system, const ControllerTable& tab
     if (keep) result.trajectories.push_back(std::move(trajectory));
   }
   return result;
+}
+
+}  // namespace
+
+SimulationResult Simulate(const LinearSystem& system, const ControllerTable& table, const SimulationOptions& options) {
+  std::uint32_t certified_max_steps = 0;
+  for (std::size_t e = 0; e < table.size(); ++e) certified_max_steps = std::max(certified_max_steps, table.steps(e).value_or(0));
+  return SimulateWith(system, table, TablePolicy(table), certified_max_steps, 1, options);
+}
+
+SimulationResult SimulateMemory(const LinearSystem& system, const MemoryTable& table, const SimulationOptions& options) {
+  std::uint32_t certified_max_steps = 0;
+  for (const MemoryNode& node : table.nodes) certified_max_steps = std::max(certified_max_steps, node.steps.value_or(0));
+  return SimulateWith(system, table, MemoryPolicy(table), certified_max_steps, table.memory, options);
 }
 
 }  // namespace qsc::runtime

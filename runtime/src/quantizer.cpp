@@ -58,7 +58,7 @@ std::optional<int> CompareExact(double x, Int128 P, Int128 Q) {
 Quantizer::Quantizer(std::vector<double> step, std::vector<double> offset)
     : step_(std::move(step)), offset_(std::move(offset)), exact_(step_.size()) {}
 
-Quantizer Quantizer::FromTable(const ControllerTable& table) {
+Quantizer Quantizer::FromTable(const TableHeader& table) {
   Quantizer q(table.step, table.offset);
   for (std::size_t i = 0; i < table.step.size() && i < table.step_exact.size() && i < table.offset_exact.size(); ++i) {
     const auto s = ParseFraction(table.step_exact[i]);

@@ -9,12 +9,14 @@
 #include "qsc/runtime/svg.hpp"
 
 namespace qsc::runtime {
+namespace {
 
-std::string SimulationJson(const LinearSystem& system, const ControllerTable& table, const SimulationResult& r) {
+std::string Json(const LinearSystem& system, const TableHeader& table, const SimulationResult& r) {
   nlohmann::ordered_json j;
   j["qsc_simulation"] = 1;
   j["spec"] = system.name;
   j["controller_spec"] = table.spec_name;
+  j["memory"] = r.memory;
   j["trials"] = r.trials;
   j["steps_per_trial"] = r.steps;
   j["initial_states"] = {{"corners_of_J", r.from_corners},
@@ -52,7 +54,8 @@ std::string SimulationJson(const LinearSystem& system, const ControllerTable& ta
   return j.dump(2) + "\n";
 }
 
-std::string SimulationHtml(const LinearSystem& system, const ControllerTable& table, const SimulationResult& r) {
+// `table` is drawn on the cell map (for a memory table: its start nodes).
+std::string Html(const LinearSystem& system, const ControllerTable& table, const SimulationResult& r) {
   std::string body;
   body += r.trials == 0 ? "<p class=\"bad\">No initial state of J has an entry in the table: nothing was run.</p>\n"
           : r.violations == 0
@@ -65,6 +68,9 @@ std::string SimulationHtml(const LinearSystem& system, const ControllerTable& ta
             "same disturbances) does not violate.</p>\n";
   std::vector<std::pair<std::string, std::string>> rows = {
       {"spec", system.name},
+      {"controller memory", r.memory == 1 ? std::string("1 (memoryless: cell → input)")
+                                          : std::to_string(r.memory) + " (a machine over windows of up to " +
+                                                std::to_string(r.memory) + " cells)"},
       {"trials (runs from cells of the table)", std::to_string(r.trials)},
       {"steps per run", std::to_string(r.steps)},
       {"initial states: corners of J / lower cell faces / random", std::to_string(r.from_corners) + " / " +
@@ -91,6 +97,7 @@ std::string SimulationHtml(const LinearSystem& system, const ControllerTable& ta
   CellMapOptions map;
   map.title = system.n() > 2 ? "Trajectories projected on (x1, x2), cells of the slice through the origin"
                              : "Closed-loop trajectories over the controller's cells";
+  if (r.memory > 1) map.title += " (memory " + std::to_string(r.memory) + ": the start nodes' inputs and steps)";
   body += "<figure>" + CellMapSvg(system, table, map, shown) + "</figure>\n";
   // max_i |x_i| / H half-width against time: below 1 means inside H.
   PlotOptions plot;
@@ -116,6 +123,31 @@ std::string SimulationHtml(const LinearSystem& system, const ControllerTable& ta
   }
   body += "<figure>" + LinePlot(plot, series) + "</figure>\n";
   return HtmlPage("qsc closed-loop simulation: " + system.name, body);
+}
+
+// The start nodes (one-cell windows) of a memory table as a memoryless table, for the cell map.
+ControllerTable StartNodes(const MemoryTable& table) {
+  ControllerTable starts;
+  static_cast<TableHeader&>(starts) = table;
+  for (const MemoryNode& node : table.nodes)
+    if (node.cells.size() == table.step.size()) starts.Add(node.cells, node.input, node.steps);
+  starts.SortCells();
+  return starts;
+}
+
+}  // namespace
+
+std::string SimulationJson(const LinearSystem& system, const ControllerTable& table, const SimulationResult& r) {
+  return Json(system, table, r);
+}
+std::string SimulationJson(const LinearSystem& system, const MemoryTable& table, const SimulationResult& r) {
+  return Json(system, table, r);
+}
+std::string SimulationHtml(const LinearSystem& system, const ControllerTable& table, const SimulationResult& r) {
+  return Html(system, table, r);
+}
+std::string SimulationHtml(const LinearSystem& system, const MemoryTable& table, const SimulationResult& r) {
+  return Html(system, StartNodes(table), r);
 }
 
 }  // namespace qsc::runtime

@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "qsc/runtime/memory_table.hpp"
 #include "qsc/runtime/system.hpp"
 #include "qsc/runtime/table.hpp"
 
@@ -46,16 +47,17 @@ struct NumericalArtefact {
 };
 
 struct SimulationResult {
+  unsigned memory = 1;  // of the table run (1: memoryless)
   std::uint64_t trials = 0;
   std::uint32_t steps = 0;
   std::uint64_t from_corners = 0, from_lower_faces = 0, from_random = 0;
-  std::uint64_t skipped_outside_table = 0;  // initial states in J whose cell has no entry
+  std::uint64_t skipped_outside_table = 0;  // initial states in J whose cell has no entry (no start node)
   std::uint64_t violations = 0;             // confirmed by the exact replay
   std::uint64_t numerical_artefacts = 0;    // flagged in double, not confirmed exactly
   std::uint64_t partial_replays = 0;        // artefacts whose replay stopped early (see kReplayBits)
   std::optional<Violation> first_violation;
   std::optional<NumericalArtefact> first_artefact;
-  std::uint32_t certified_max_steps = 0;  // the table's largest bounded steps
+  std::uint32_t certified_max_steps = 0;  // the table's largest bounded steps (over its nodes)
   std::uint32_t max_steps_seen = 0;       // latest step after which a trajectory stayed in H
   std::uint32_t trajectory_stride = 1;    // of the kept and the violation trajectories
   std::vector<Trajectory> trajectories;
@@ -66,10 +68,18 @@ struct SimulationResult {
 inline constexpr std::size_t kReplayBits = 4096;
 
 /// Throws TableError when the table is for another grid (exact step and offset) or alphabet (exact
-/// inputs, in order) than the system's; returns warnings (the table names another spec).
-std::vector<std::string> CheckTableFitsSystem(const LinearSystem& system, const ControllerTable& table);
+/// inputs, in order) than the system's; returns warnings (the table names another spec). For both
+/// table kinds (memoryless and memory tables).
+std::vector<std::string> CheckTableFitsSystem(const LinearSystem& system, const TableHeader& table);
 
 /// The system needs its exact data (ReadSystem, FromExact); the table its exact fields.
 SimulationResult Simulate(const LinearSystem& system, const ControllerTable& table, const SimulationOptions& options);
+
+/// The same trials (initial states, disturbances, exact replay, thinning) for a memory table: at
+/// step 0 the node is the start node of the observed cell (none: the initial state is skipped,
+/// `skipped_outside_table`), then the next node for each cell observed (none: "left the
+/// controller's domain", or "left K"); the exact replay runs the same machine on exact cells.
+/// Every visited node promises H from (now + its steps) on, as a cell does for Simulate.
+SimulationResult SimulateMemory(const LinearSystem& system, const MemoryTable& table, const SimulationOptions& options);
 
 }  // namespace qsc::runtime

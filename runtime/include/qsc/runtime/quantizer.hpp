@@ -7,7 +7,7 @@
 
 namespace qsc::runtime {
 
-struct ControllerTable;
+struct TableHeader;
 
 class Quantizer {
  public:
@@ -16,7 +16,7 @@ class Quantizer {
   /// Exact: a double state is a dyadic rational, the faces are rationals from `step_exact` and
   /// `offset_exact` ("p/q"); boundary cases are decided in 128-bit integers (double precision only
   /// where a value is too large for that, far outside any grid).
-  static Quantizer FromTable(const ControllerTable& table);
+  static Quantizer FromTable(const TableHeader& table);
 
   /// The cell index of x (rounds half up, so a lower face belongs to its cell).
   std::vector<std::int64_t> Cell(const std::vector<double>& x) const;
