@@ -2,7 +2,7 @@ find_package(GTest REQUIRED)
 include(GoogleTest)
 
 set(QSC_TESTS rational json_tree exact spec grid image_shape successor_patterns abstraction fixpoint controller certify table table_binary c_header
-    theory sweep svg system quantizer closed_loop report_page atomic_write friction end_to_end memory_reference window_abstraction)
+    theory sweep svg system quantizer closed_loop report_page atomic_write friction end_to_end memory_reference window_abstraction memory_table)
 foreach(name IN LISTS QSC_TESTS)
   add_executable(${name}_test ${name}_test.cpp)
   target_link_libraries(${name}_test PRIVATE qsc::synth GTest::gtest_main nlohmann_json::nlohmann_json)
@@ -16,4 +16,7 @@ endforeach()
 add_dependencies(end_to_end_test qsc-synth qsc-run)
 add_dependencies(c_header_test embedded_lookup)
 # The memory reference decides with CGAL's exact LP solver directly (qsc::synth keeps CGAL private).
-target_link_libraries(memory_reference_test PRIVATE CGAL::CGAL)
+# So do the tests that build memory tables from it (memory_table_builder.hpp).
+foreach(name IN ITEMS memory_reference memory_table closed_loop end_to_end)
+  target_link_libraries(${name}_test PRIVATE CGAL::CGAL)
+endforeach()
