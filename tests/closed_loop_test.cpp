@@ -4,6 +4,7 @@
 
 #include <algorithm>
 
+#include "memory_table_builder.hpp"
 #include "qsc/synth/synthesis.hpp"
 #include "test_support.hpp"
 
@@ -200,6 +201,171 @@ TEST(Simulate, IsDeterministicForASeed) {
   const SimulationResult a = Simulate(c.system, c.table, options), b = Simulate(c.system, c.table, options);
   ASSERT_EQ(a.trajectories.size(), b.trajectories.size());
   for (std::size_t i = 0; i < a.trajectories.size(); ++i) EXPECT_EQ(a.trajectories[i], b.trajectories[i]);
+}
+
+// ---------------------------------------------------------------- memory tables
+
+synth::Spec MemoryScalar() { return synth::ReadSpec(std::string(QSC_SOURCE_DIR) + "/specs/memory_scalar.json"); }
+
+// memory_scalar with A = -2, w in [0, 1/4] and H = [-5/4, 5/4].
+synth::Spec MemoryScalarNegativeDisturbed() {
+  synth::Spec spec = MemoryScalar();
+  spec.name = "memory_scalar_negative";
+  spec.A = {{synth::Rational(-2)}};
+  spec.disturbance = synth::Box{{synth::Rational(0)}, {synth::Rational(1, 4)}};
+  spec.H = synth::Box{{synth::Rational(-5, 4)}, {synth::Rational(5, 4)}};
+  return spec;
+}
+
+// A memoryless table as a memory-1 machine: one start node per entry, and from every node the
+// next node of every cell of the table (its start node), so that Next finds what Find finds.
+MemoryTable AsMemoryOne(const ControllerTable& table) {
+  MemoryTable memory;
+  static_cast<TableHeader&>(memory) = table;
+  memory.memory = 1;
+  std::vector<std::pair<std::vector<std::int64_t>, std::uint32_t>> all;
+  for (std::size_t e = 0; e < table.size(); ++e)
+    all.emplace_back(std::vector<std::int64_t>(table.cell(e).begin(), table.cell(e).end()), static_cast<std::uint32_t>(e));
+  for (std::size_t e = 0; e < table.size(); ++e)
+    memory.nodes.push_back(MemoryNode{all[e].first, {}, table.input(e), table.steps(e), all});
+  EXPECT_TRUE(memory.Index());
+  return memory;
+}
+
+void ExpectSameResult(const SimulationResult& a, const SimulationResult& b) {
+  EXPECT_EQ(a.trials, b.trials);
+  EXPECT_EQ(a.steps, b.steps);
+  EXPECT_EQ(a.from_corners, b.from_corners);
+  EXPECT_EQ(a.from_lower_faces, b.from_lower_faces);
+  EXPECT_EQ(a.from_random, b.from_random);
+  EXPECT_EQ(a.skipped_outside_table, b.skipped_outside_table);
+  EXPECT_EQ(a.violations, b.violations);
+  EXPECT_EQ(a.numerical_artefacts, b.numerical_artefacts);
+  EXPECT_EQ(a.partial_replays, b.partial_replays);
+  EXPECT_EQ(a.certified_max_steps, b.certified_max_steps);
+  EXPECT_EQ(a.max_steps_seen, b.max_steps_seen);
+  EXPECT_EQ(a.trajectory_stride, b.trajectory_stride);
+  EXPECT_EQ(a.trajectories, b.trajectories);
+  ASSERT_EQ(a.first_violation.has_value(), b.first_violation.has_value());
+  if (a.first_violation) {
+    EXPECT_EQ(a.first_violation->trial, b.first_violation->trial);
+    EXPECT_EQ(a.first_violation->step, b.first_violation->step);
+    EXPECT_EQ(a.first_violation->what, b.first_violation->what);
+    EXPECT_EQ(a.first_violation->trajectory, b.first_violation->trajectory);
+  }
+  ASSERT_EQ(a.first_artefact.has_value(), b.first_artefact.has_value());
+  if (a.first_artefact) {
+    EXPECT_EQ(a.first_artefact->trial, b.first_artefact->trial);
+    EXPECT_EQ(a.first_artefact->step, b.first_artefact->step);
+    EXPECT_EQ(a.first_artefact->what, b.first_artefact->what);
+    EXPECT_EQ(a.first_artefact->exact_steps, b.first_artefact->exact_steps);
+  }
+}
+
+// Memory tables built from the independent reference, at memory 2 and 3, of memory_scalar (no
+// memoryless controller covers its J) and of its disturbed negative-A variant: 10^4 runs each
+// from J, none skipped, no confirmed violation, H within the certified steps.
+TEST(SimulateMemory, ReferenceTablesHaveNoViolations) {
+  for (const synth::Spec& spec : {MemoryScalar(), MemoryScalarNegativeDisturbed()})
+    for (const unsigned memory : {2u, 3u}) {
+      SCOPED_TRACE(spec.name + " memory " + std::to_string(memory));
+      const MemoryTable table = synth::testing::ReferenceMemoryTable(spec, memory);
+      const LinearSystem system = synth::ToRuntimeSystem(spec);
+      EXPECT_TRUE(CheckTableFitsSystem(system, table).empty());
+      SimulationOptions options;
+      options.trials = 10000;
+      options.seed = 3;
+      const SimulationResult r = SimulateMemory(system, table, options);
+      EXPECT_EQ(r.memory, memory);
+      EXPECT_EQ(r.skipped_outside_table, 0u);
+      EXPECT_EQ(r.trials, 10000u);
+      EXPECT_EQ(r.violations, 0u) << (r.first_violation ? r.first_violation->what : "");
+      EXPECT_GT(r.certified_max_steps, 0u);
+      EXPECT_LE(r.max_steps_seen, r.certified_max_steps);
+      EXPECT_EQ(r.from_corners, 2u);
+      EXPECT_GT(r.from_lower_faces, 0u);
+      EXPECT_EQ(r.partial_replays, 0u);
+    }
+}
+
+// The start node of cell 0 gets u = 3: from [-1/2, 1/2) the state goes to 2x + 3 (-2x + 3 + w), out
+// of K = [-5/2, 5/2] from x >= -1/4 (x <= 1/4), else to a cell the node has no next node for. The
+// simulation finds it as a violation its exact replay confirms.
+TEST(SimulateMemory, FindsTheViolationOfATamperedTable) {
+  for (const synth::Spec& spec : {MemoryScalar(), MemoryScalarNegativeDisturbed()})
+    for (const unsigned memory : {2u, 3u}) {
+      SCOPED_TRACE(spec.name + " memory " + std::to_string(memory));
+      MemoryTable table = synth::testing::ReferenceMemoryTable(spec, memory);
+      const std::uint32_t start = table.Start(std::vector<std::int64_t>{0});
+      ASSERT_NE(start, MemoryTable::kNone);
+      ASSERT_NE(table.nodes[start].input, 12);
+      table.nodes[start].input = 12;  // u = 3, the largest input
+      SimulationOptions options;
+      options.trials = 2000;
+      const SimulationResult r = SimulateMemory(synth::ToRuntimeSystem(spec), table, options);
+      ASSERT_GT(r.violations, 0u);
+      ASSERT_TRUE(r.first_violation.has_value());
+      const Violation& v = *r.first_violation;
+      EXPECT_EQ(v.step, 1u);
+      EXPECT_TRUE(v.what == "left K" || v.what == "left the controller's domain") << v.what;
+      ASSERT_EQ(v.trajectory.states.size(), 2u);
+      EXPECT_EQ(v.trajectory.steps.back(), v.step);
+      const double x0 = v.trajectory.states[0][0], x1 = v.trajectory.states[1][0];
+      EXPECT_TRUE(-0.5 <= x0 && x0 < 0.5) << x0;
+      EXPECT_EQ(v.what == "left K", x1 > 2.5) << x1;
+      // Without a disturbance the exact successor is known: 2 x0 + 3.
+      if (!spec.disturbance) EXPECT_EQ(x1, 2 * x0 + 3);
+    }
+}
+
+// At memory 1 the machine is the memoryless table: the same trials, violations, artefacts and
+// trajectories as Simulate, for certified tables, an edited one and flagged runs replayed exactly.
+TEST(SimulateMemory, AtMemoryOneReproducesSimulate) {
+  struct Run {
+    std::string spec;
+    bool edited;
+    std::uint64_t trials;
+  };
+  for (const Run& run : {Run{"specs/canon_unstable.json", false, 3000}, Run{"specs/canon_unstable.json", true, 3000},
+                         Run{"specs/double_integrator.json", false, 2000}, Run{"tests/data/canon_unstable_milli.json", false, 3000}}) {
+    SCOPED_TRACE(run.spec + (run.edited ? " (edited)" : ""));
+    const synth::Spec spec = synth::ReadSpec(std::string(QSC_SOURCE_DIR) + "/" + run.spec);
+    ControllerTable table = synth::Synthesize(spec, synth::testing::WithoutCertificate()).table;
+    if (run.edited)
+      for (std::size_t e = 0; e < table.size(); ++e)
+        if (std::abs(table.cell(e)[0]) <= 1 && std::abs(table.cell(e)[1]) <= 1)
+          table.set_input(e, static_cast<std::int32_t>(table.inputs.size()) - 1);
+    const LinearSystem system = synth::ToRuntimeSystem(spec);
+    SimulationOptions options;
+    options.trials = run.trials;
+    options.seed = 11;
+    const SimulationResult expected = Simulate(system, table, options);
+    const SimulationResult r = SimulateMemory(system, AsMemoryOne(table), options);
+    EXPECT_EQ(r.memory, 1u);
+    ExpectSameResult(r, expected);
+    if (run.edited) EXPECT_GT(r.violations, 0u);
+    if (run.spec.find("milli") != std::string::npos) EXPECT_GT(r.numerical_artefacts, 0u);  // replayed exactly
+  }
+}
+
+TEST(SimulateMemory, RunsNothingWithoutStartNodesAndRefusesAnotherGrid) {
+  const synth::Spec spec = MemoryScalar();
+  MemoryTable table = synth::testing::ReferenceMemoryTable(spec, 2);
+  // Only windows of two cells: no initial state has a node.
+  std::erase_if(table.nodes, [](const MemoryNode& node) { return node.cells.size() == 1; });
+  for (MemoryNode& node : table.nodes) node.next.clear();
+  ASSERT_TRUE(table.Index());
+  SimulationOptions options;
+  options.trials = 100;
+  const SimulationResult r = SimulateMemory(synth::ToRuntimeSystem(spec), table, options);
+  EXPECT_EQ(r.trials, 0u);
+  EXPECT_EQ(r.skipped_outside_table, 100u);
+  synth::Spec shifted = spec;
+  shifted.offset[0] = synth::Rational(1, 2);
+  EXPECT_THROW(CheckTableFitsSystem(synth::ToRuntimeSystem(shifted), table), TableError);
+  synth::Spec renamed = spec;
+  renamed.name = "other";
+  EXPECT_EQ(CheckTableFitsSystem(synth::ToRuntimeSystem(renamed), table).size(), 1u);
 }
 
 }  // namespace

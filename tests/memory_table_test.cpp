@@ -77,7 +77,7 @@ TEST(MemoryTable, JsonRoundTrip) {
   ExpectSameTable(parsed, hand);
   EXPECT_EQ(MemoryControllerJson(parsed), text);
   EXPECT_EQ(parsed.Start(std::vector<std::int64_t>{1}), 2u);
-  // Tables from the reference at memory 2 and 3, and the disturbed variant.
+  // Tables from the reference at memory 2 and 3.
   for (const unsigned memory : {2u, 3u}) {
     SCOPED_TRACE(memory);
     const MemoryTable table = testing::ReferenceMemoryTable(synth::ReadSpec(kSpecs + "memory_scalar.json"), memory);
