@@ -15,7 +15,9 @@
 #include <set>
 #include <sstream>
 
+#include "memory_table_builder.hpp"
 #include "qsc/runtime/atomic_write.hpp"
+#include "qsc/runtime/memory_table.hpp"
 #include "qsc/synth/spec.hpp"
 
 namespace {
@@ -291,6 +293,57 @@ TEST(EndToEnd, SimulateSmallFaults) {
   EXPECT_LT(fs::file_size(out / "simulation.html"), 1000000u);
   EXPECT_LT(fs::file_size(out / "simulation.json"), 100000u);
   EXPECT_EQ(std::system(("xmllint --noout " + (out / "simulation.html").string()).c_str()), 0);
+  fs::remove_all(out);
+}
+
+// A memory controller.json (memory_scalar at memory 2, built from the independent reference and
+// written by the runtime's writer) is run as a machine over windows; the tampered one (the start
+// node of cell 0 sends the state out of K) is caught; a memory table for another grid is refused.
+TEST(EndToEnd, SimulateRunsMemoryControllers) {
+  const fs::path out = TempDir("memory");
+  fs::create_directories(out);
+  const std::string spec = (kSpecs / "memory_scalar.json").string();
+  qsc::runtime::MemoryTable table = qsc::synth::testing::ReferenceMemoryTable(qsc::synth::ReadSpec(spec), 2);
+  std::ofstream(out / "memory.json") << qsc::runtime::MemoryControllerJson(table);
+  const CommandResult run =
+      Execute("simulate " + spec + " " + (out / "memory.json").string() + " --trials 10000 -o " + (out / "sim").string(), QSC_RUN_EXE);
+  EXPECT_EQ(run.status, 0) << run.output;
+  EXPECT_NE(run.output.find("10000 runs of "), std::string::npos) << run.output;
+  EXPECT_NE(run.output.find(" 0 violations, "), std::string::npos) << run.output;
+  const nlohmann::json sim = nlohmann::json::parse(Slurp(out / "sim" / "simulation.json"));
+  EXPECT_EQ(sim["memory"], 2);
+  EXPECT_EQ(sim["trials"], 10000);
+  EXPECT_EQ(sim["initial_states"]["skipped_outside_table"], 0);
+  EXPECT_EQ(sim["violations"], 0);
+  EXPECT_TRUE(sim["first_violation"].is_null());
+  EXPECT_LE(sim["max_steps_seen"].get<int>(), sim["certified_max_steps"].get<int>());
+  EXPECT_NE(Slurp(out / "sim" / "simulation.html").find("memory 2"), std::string::npos);
+  EXPECT_EQ(std::system(("xmllint --noout " + (out / "sim" / "simulation.html").string()).c_str()), 0);
+
+  table.nodes[table.Start(std::vector<std::int64_t>{0})].input = 12;  // u = 3 from cell 0
+  std::ofstream(out / "tampered.json") << qsc::runtime::MemoryControllerJson(table);
+  const CommandResult tampered =
+      Execute("simulate " + spec + " " + (out / "tampered.json").string() + " --trials 10000 -o " + (out / "sim").string(), QSC_RUN_EXE);
+  EXPECT_EQ(tampered.status, 10) << tampered.output;
+  const nlohmann::json bad = nlohmann::json::parse(Slurp(out / "sim" / "simulation.json"));
+  EXPECT_EQ(bad["memory"], 2);
+  EXPECT_GT(bad["violations"].get<int>(), 0);
+  EXPECT_EQ(bad["first_violation"]["step"], 1);
+  EXPECT_NE(tampered.output.find("; first: run "), std::string::npos) << tampered.output;
+  EXPECT_EQ(std::system(("xmllint --noout " + (out / "sim" / "simulation.html").string()).c_str()), 0);
+
+  const CommandResult other = Execute("simulate " + (kSpecs / "scalar_unstable.json").string() + " " +
+                                          (out / "memory.json").string() + " -o " + (out / "other").string(),
+                                      QSC_RUN_EXE);
+  EXPECT_EQ(other.status, 65) << other.output;
+  EXPECT_NE(other.output.find("a table for another"), std::string::npos) << other.output;
+  nlohmann::json broken = nlohmann::json::parse(Slurp(out / "memory.json"));
+  broken["nodes"][0]["input"] = 99;
+  std::ofstream(out / "broken.json") << broken.dump();
+  const CommandResult refused =
+      Execute("simulate " + spec + " " + (out / "broken.json").string() + " -o " + (out / "other").string(), QSC_RUN_EXE);
+  EXPECT_EQ(refused.status, 65) << refused.output;
+  EXPECT_NE(refused.output.find("$.nodes[0].input"), std::string::npos) << refused.output;
   fs::remove_all(out);
 }
 
