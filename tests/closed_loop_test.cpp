@@ -217,6 +217,13 @@ synth::Spec MemoryScalarNegativeDisturbed() {
   return spec;
 }
 
+// A J over all of K's cells, most of them outside H: the runs use the nodes' step bounds.
+synth::Spec WithWideJ(synth::Spec spec) {
+  spec.name += "_wide_J";
+  spec.J = synth::Box{{synth::Rational(-12, 5)}, {synth::Rational(12, 5)}};
+  return spec;
+}
+
 // A memoryless table as a memory-1 machine: one start node per entry, and from every node the
 // next node of every cell of the table (its start node), so that Next finds what Find finds.
 MemoryTable AsMemoryOne(const ControllerTable& table) {
@@ -264,9 +271,11 @@ void ExpectSameResult(const SimulationResult& a, const SimulationResult& b) {
 
 // Memory tables built from the independent reference, at memory 2 and 3, of memory_scalar (no
 // memoryless controller covers its J) and of its disturbed negative-A variant: 10^4 runs each
-// from J, none skipped, no confirmed violation, H within the certified steps.
+// from J, none skipped, no confirmed violation, H within the certified steps (also from a J over
+// all of K, where the runs start outside H).
 TEST(SimulateMemory, ReferenceTablesHaveNoViolations) {
-  for (const synth::Spec& spec : {MemoryScalar(), MemoryScalarNegativeDisturbed()})
+  for (const synth::Spec& spec : {MemoryScalar(), MemoryScalarNegativeDisturbed(), WithWideJ(MemoryScalar()),
+                                  WithWideJ(MemoryScalarNegativeDisturbed())})
     for (const unsigned memory : {2u, 3u}) {
       SCOPED_TRACE(spec.name + " memory " + std::to_string(memory));
       const MemoryTable table = synth::testing::ReferenceMemoryTable(spec, memory);
@@ -282,6 +291,7 @@ TEST(SimulateMemory, ReferenceTablesHaveNoViolations) {
       EXPECT_EQ(r.violations, 0u) << (r.first_violation ? r.first_violation->what : "");
       EXPECT_GT(r.certified_max_steps, 0u);
       EXPECT_LE(r.max_steps_seen, r.certified_max_steps);
+      if (spec.name.ends_with("_wide_J")) EXPECT_GT(r.max_steps_seen, 0u);
       EXPECT_EQ(r.from_corners, 2u);
       EXPECT_GT(r.from_lower_faces, 0u);
       EXPECT_EQ(r.partial_replays, 0u);
@@ -316,6 +326,21 @@ TEST(SimulateMemory, FindsTheViolationOfATamperedTable) {
       // Without a disturbance the exact successor is known: 2 x0 + 3.
       if (!spec.disturbance) EXPECT_EQ(x1, 2 * x0 + 3);
     }
+}
+
+// A node's steps is a deadline for H: start nodes claiming 0 steps outside H are caught at step 0.
+TEST(SimulateMemory, ChecksTheNodesStepBounds) {
+  const synth::Spec spec = WithWideJ(MemoryScalar());
+  MemoryTable table = synth::testing::ReferenceMemoryTable(spec, 2);
+  for (MemoryNode& node : table.nodes)
+    if (node.cells.size() == 1) node.steps = 0;
+  SimulationOptions options;
+  options.trials = 200;
+  const SimulationResult r = SimulateMemory(synth::ToRuntimeSystem(spec), table, options);
+  ASSERT_GT(r.violations, 0u);
+  EXPECT_EQ(r.first_violation->what, "outside H after its steps bound");
+  EXPECT_EQ(r.first_violation->step, 0u);
+  EXPECT_GT(std::abs(r.first_violation->trajectory.states.back()[0]), 1.0);
 }
 
 // At memory 1 the machine is the memoryless table: the same trials, violations, artefacts and
