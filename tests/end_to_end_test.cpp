@@ -54,11 +54,15 @@ fs::path TempDir(const std::string& name) {
 
 const fs::path kSpecs = fs::path(QSC_SOURCE_DIR) / "specs";
 
-std::vector<fs::path> ShippedSpecs() {
+// Problem specs (not the schema or the testbed config); memoryless only, or all.
+std::vector<fs::path> ShippedSpecs(bool with_memory = false) {
   std::vector<fs::path> specs;
-  for (const auto& entry : fs::directory_iterator(kSpecs))
-    if (entry.path().extension() == ".json" && nlohmann::json::parse(Slurp(entry.path())).contains("qsc"))
-      specs.push_back(entry.path());  // problem specs, not the schema or the testbed config
+  for (const auto& entry : fs::directory_iterator(kSpecs)) {
+    if (entry.path().extension() != ".json") continue;
+    const nlohmann::json spec = nlohmann::json::parse(Slurp(entry.path()));
+    const bool memory = spec.contains("synthesis") && spec["synthesis"].value("memory", 1) > 1;
+    if (spec.contains("qsc") && (with_memory || !memory)) specs.push_back(entry.path());
+  }
   std::sort(specs.begin(), specs.end());
   return specs;
 }
@@ -347,6 +351,31 @@ TEST(EndToEnd, SimulateRunsMemoryControllers) {
   fs::remove_all(out);
 }
 
+// The engine's memory controllers (every shipped memory spec) run 10 000 closed-loop trials from J
+// without a violation.
+TEST(EndToEnd, SimulateRunsTheEnginesMemoryControllers) {
+  std::size_t memory_specs = 0;
+  for (const fs::path& spec : ShippedSpecs(true)) {
+    const unsigned memory = nlohmann::json::parse(Slurp(spec)).value("/synthesis/memory"_json_pointer, 1u);
+    if (memory == 1) continue;
+    ++memory_specs;
+    SCOPED_TRACE(spec.filename().string());
+    const fs::path out = TempDir("engine_memory_" + spec.stem().string());
+    const CommandResult synth = Execute("synth " + spec.string() + " -o " + out.string());
+    ASSERT_EQ(synth.status, 0) << synth.output;
+    const CommandResult run = Execute(
+        "simulate " + spec.string() + " " + (out / "controller.json").string() + " --trials 10000 -o " + out.string(), QSC_RUN_EXE);
+    EXPECT_EQ(run.status, 0) << run.output;
+    const nlohmann::json sim = nlohmann::json::parse(Slurp(out / "simulation.json"));
+    EXPECT_EQ(sim["memory"], memory);
+    EXPECT_EQ(sim["violations"], 0);
+    EXPECT_EQ(sim["initial_states"]["skipped_outside_table"], 0);
+    EXPECT_LE(sim["max_steps_seen"].get<int>(), sim["certified_max_steps"].get<int>());
+    fs::remove_all(out);
+  }
+  EXPECT_GE(memory_specs, 3u);
+}
+
 TEST(EndToEnd, FrictionExperimentsWriteResultsAndRejectBadConfigs) {
   const fs::path out = TempDir("friction");
   const std::string config = (kSpecs / "rotor_testbed.json").string();
@@ -592,7 +621,7 @@ TEST(EndToEnd, FullPrecisionDataAreCertified) {
 // What synth and certify say agrees with their exit codes: 0 only with a table covering J, 10 with
 // the J cells that have no entry named, and the same verdict from certify on the written table.
 TEST(EndToEnd, MessagesAgreeWithTheExitCode) {
-  std::vector<fs::path> specs = ShippedSpecs();
+  std::vector<fs::path> specs = ShippedSpecs(true);
   specs.push_back(kTestData / "expm_two_input.json");
   for (const fs::path& spec : specs)
     for (const char* method : {"maximal", "rounding"}) {
@@ -634,8 +663,36 @@ TEST(EndToEnd, JStickingOutOfKIsExplained) {
   fs::remove_all(out);
 }
 
+// Memory 2 on the scalar example: no memoryless controller exists, the memory-2 one covers J.
+// The counts are the independently computed ones (80 nodes, 878 transitions, 24 safe and
+// invariant nodes, every node in the basin).
+TEST(EndToEnd, MemoryControllerOfTheScalarExample) {
+  const fs::path out = TempDir("memory");
+  const std::string spec = (kSpecs / "memory_scalar.json").string();
+  const CommandResult run = Execute("synth " + spec + " -o " + out.string());
+  EXPECT_EQ(run.status, 0) << run.output;
+  const nlohmann::json report = nlohmann::json::parse(Slurp(out / "report.json"));
+  EXPECT_EQ(report["memory"], 2);
+  EXPECT_EQ(report["abstraction"]["nodes"], 80);
+  EXPECT_EQ(report["abstraction"]["transitions"], 878);
+  EXPECT_EQ(report["sets"]["safe_nodes"], 24);
+  EXPECT_EQ(report["invariant"]["nodes"], 24);
+  EXPECT_EQ(report["basin"]["nodes"], 80);
+  EXPECT_EQ(report["basin"]["memoryless_cells"], 0);
+  EXPECT_TRUE(report["practical_stability"]["holds"].get<bool>());
+  EXPECT_TRUE(report["certificate"]["ok"].get<bool>()) << run.output;
+  EXPECT_EQ(Execute("certify " + spec + " " + (out / "controller.json").string()).status, 0);
+  const nlohmann::json table = nlohmann::json::parse(Slurp(out / "controller.json"));
+  EXPECT_EQ(table["memory"], 2);
+  EXPECT_EQ(table["nodes"].size(), 80u);
+  const CommandResult memoryless = Execute("synth " + spec + " --memory 1 -o " + (out / "m1").string());
+  EXPECT_EQ(memoryless.status, 10) << memoryless.output;
+  EXPECT_EQ(Execute("synth " + spec + " --memory 2 --method rounding -o " + (out / "r").string()).status, 65);
+  fs::remove_all(out);
+}
+
 TEST(EndToEnd, AnalyzeRoundingAndSweep) {
-  for (const fs::path& spec : ShippedSpecs()) {
+  for (const fs::path& spec : ShippedSpecs(true)) {
     const CommandResult run = Execute("analyze " + spec.string());
     EXPECT_EQ(run.status, 0) << spec;
     EXPECT_NE(run.output.find("S = ||a||_1"), std::string::npos) << run.output;
