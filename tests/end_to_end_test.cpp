@@ -68,10 +68,13 @@ std::vector<fs::path> ShippedSpecs(bool with_memory = false) {
 }
 
 TEST(EndToEnd, EveryShippedSpecSynthesizesAndCertifies) {
-  const std::vector<fs::path> specs = ShippedSpecs();
-  ASSERT_GE(specs.size(), 5u);
+  const std::vector<fs::path> specs = ShippedSpecs(true);
+  ASSERT_GE(specs.size(), 8u);
+  const std::vector<fs::path> memoryless = ShippedSpecs();
   for (const fs::path& spec : specs) {
     SCOPED_TRACE(spec.filename().string());
+    // Memory controllers are finite-state machines in controller.json only.
+    const bool memory = std::find(memoryless.begin(), memoryless.end(), spec) == memoryless.end();
     const fs::path out = TempDir(spec.stem().string());
     ASSERT_EQ(Execute("check " + spec.string()).status, 0);
     const CommandResult run = Execute("synth " + spec.string() + " -o " + out.string());
@@ -83,18 +86,22 @@ TEST(EndToEnd, EveryShippedSpecSynthesizesAndCertifies) {
       EXPECT_TRUE(report["abstraction"].contains(key)) << key;
     EXPECT_TRUE(report["certificate"]["ok"].get<bool>()) << run.output;
     for (const char* file : {"controller.json", "controller.qsct", "controller.h", "report.json"})
-      EXPECT_TRUE(fs::exists(out / file)) << file;
+      EXPECT_EQ(fs::exists(out / file), !memory || file == std::string("controller.json") ||
+                                            file == std::string("report.json"))
+          << file;
     const bool realizable = report["status"] == "realizable";
     EXPECT_EQ(run.status, realizable ? 0 : 10) << run.output;
     EXPECT_EQ(report["practical_stability"]["holds"].get<bool>(), realizable);
     // The written controller passes the separate certify command, in both table formats.
     for (const char* table : {"controller.json", "controller.qsct"}) {
+      if (memory && table == std::string("controller.qsct")) continue;
       const CommandResult certify = Execute("certify " + spec.string() + " " + (out / table).string());
       EXPECT_EQ(certify.status, realizable ? 0 : 10) << certify.output;
     }
     // 10 000 closed-loop runs on the concrete system find no violation.
     const CommandResult simulate =
-        Execute("simulate " + spec.string() + " " + (out / "controller.qsct").string() + " --trials 10000 -o " +
+        Execute("simulate " + spec.string() + " " + (out / (memory ? "controller.json" : "controller.qsct")).string() +
+                    " --trials 10000 -o " +
                     out.string(),
                 QSC_RUN_EXE);
     EXPECT_EQ(simulate.status, 0) << simulate.output;

@@ -74,6 +74,9 @@ TEST(ParseControllerJson, RejectsBrokenTables) {
   EXPECT_THROW(ParseControllerJson(broken("[-1, 2]", "[-1]")), TableError);               // wrong dimension
   EXPECT_THROW(ParseControllerJson(broken("[-1, 2]", "[0, 0]")), TableError);             // duplicate cell
   EXPECT_THROW(ParseControllerJson(broken("\"steps\": 3", "\"steps\": -3")), TableError);
+  // 2^64 − 1 would wrap to the input −1 ("none required"), 2^64 − 2 to the cell index −2.
+  EXPECT_THROW(ParseControllerJson(broken("\"input\": 2", "\"input\": 18446744073709551615")), TableError);
+  EXPECT_THROW(ParseControllerJson(broken("[-1, 2]", "[18446744073709551614, 2]")), TableError);
   EXPECT_THROW(ReadController("/nonexistent.json"), TableError);
 }
 

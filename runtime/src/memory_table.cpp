@@ -24,14 +24,16 @@ std::vector<std::int64_t> CellOf(const json& node, const std::string& path, std:
   if (!node.is_array() || node.size() != n) throw TableError(path + ": expected a cell of " + std::to_string(n) + " integers");
   std::vector<std::int64_t> cell;
   for (const json& k : node) {
-    if (!k.is_number_integer()) throw TableError(path + ": expected integers");
+    if (!k.is_number_integer() || (k.is_number_unsigned() && k.get<std::uint64_t>() > INT64_MAX))
+      throw TableError(path + ": expected integers of 64 bits");
     cell.push_back(k.get<std::int64_t>());
   }
   return cell;
 }
 
 std::int32_t InputIndex(const json& node, const std::string& path, std::size_t inputs, bool none_allowed) {
-  if (!node.is_number_integer() || node.get<std::int64_t>() < (none_allowed ? -1 : 0) ||
+  if (!node.is_number_integer() || (node.is_number_unsigned() && node.get<std::uint64_t>() > INT64_MAX) ||
+      node.get<std::int64_t>() < (none_allowed ? -1 : 0) ||
       node.get<std::int64_t>() >= static_cast<std::int64_t>(inputs))
     throw TableError(path + ": expected an index into inputs" + (none_allowed ? ", or -1" : ""));
   return node.get<std::int32_t>();
@@ -74,8 +76,8 @@ unsigned ControllerMemory(const std::string& text) {
   const json root = ParseRoot(text);
   if (!root.is_object() || !root.contains("memory")) return 1;
   const json& memory = root["memory"];
-  if (!memory.is_number_unsigned() || memory.get<std::uint64_t>() < 1 || memory.get<std::uint64_t>() > 64)
-    throw TableError("$.memory: expected an integer from 1 to 64");
+  if (!memory.is_number_unsigned() || memory.get<std::uint64_t>() < 1 || memory.get<std::uint64_t>() > kMaxMemory)
+    throw TableError("$.memory: expected an integer from 1 to " + std::to_string(kMaxMemory));
   return memory.get<unsigned>();
 }
 

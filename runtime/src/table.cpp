@@ -266,10 +266,12 @@ ControllerTable ParseControllerJson(const std::string& text) {
       TableEntry entry;
       if (!cell.is_array() || cell.size() != n) throw TableError(at + ".cell: expected " + std::to_string(n) + " integers");
       for (const json& k : cell) {
-        if (!k.is_number_integer()) throw TableError(at + ".cell: expected integers");
+        if (!k.is_number_integer() || (k.is_number_unsigned() && k.get<std::uint64_t>() > INT64_MAX))
+          throw TableError(at + ".cell: expected integers of 64 bits");
         entry.cell.push_back(k.get<std::int64_t>());
       }
-      if (!input.is_number_integer() || input.get<std::int64_t>() < -1 ||
+      if (!input.is_number_integer() || (input.is_number_unsigned() && input.get<std::uint64_t>() > INT64_MAX) ||
+          input.get<std::int64_t>() < -1 ||
           input.get<std::int64_t>() >= static_cast<std::int64_t>(table.inputs.size()))
         throw TableError(at + ".input: expected an index into inputs, or -1");
       entry.input = input.get<std::int32_t>();

@@ -311,8 +311,10 @@ int RunSweep(const std::string& spec_path, const std::string& h_range, const std
 int RunCertify(const std::string& spec_path, const std::string& controller_path) {
   const synth::Spec spec = synth::ReadSpec(spec_path);
   synth::Certificate certificate;
+  bool memory = false;
   try {
-    if (qsc::runtime::IsMemoryController(controller_path)) {
+    memory = qsc::runtime::IsMemoryController(controller_path);
+    if (memory) {
       const qsc::runtime::MemoryTable table = qsc::runtime::ReadMemoryController(controller_path);
       certificate = synth::CertifyMemory(spec, table, table.memory);
     } else {
@@ -333,12 +335,14 @@ int RunCertify(const std::string& spec_path, const std::string& controller_path)
     std::cout << "certificate FAILED: " << certificate.failure << "\n";
     return kNotSatisfied;
   }
-  std::cout << "certificate ok: the table is sound on its " << certificate.entries << " entries ("
-            << certificate.transitions << " closed-loop transitions, " << certificate.projected_decisions
-            << " offsets decided by the projected condition and " << certificate.linear_programs
-            << " by exact LPs, max steps "
+  const std::string unit = memory ? " nodes" : " entries";
+  std::cout << "certificate ok: the table is sound on its " << certificate.entries << unit << " ("
+            << certificate.transitions << " closed-loop transitions, "
+            << (memory ? std::string() : std::to_string(certificate.projected_decisions) +
+                                             " offsets decided by the projected condition and ")
+            << certificate.linear_programs << " decided by exact LPs, max steps "
             << (certificate.max_steps ? std::to_string(*certificate.max_steps) : std::string("-")) << ", "
-            << certificate.unbounded_entries << " entries without a step bound); ";
+            << certificate.unbounded_entries << unit << " without a step bound); ";
   if (!certificate.j_covered) {
     std::cout << "but it does not solve the spec: " << certificate.j_cells_uncovered << " of " << certificate.j_cells
               << " J cells have no entry (" << certificate.failure << ")\n";

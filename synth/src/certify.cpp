@@ -73,7 +73,7 @@ Int FloorDivide(Int a, Int b) {  // b > 0
 class EntryTranslator {
  public:
   EntryTranslator(const meeting::Translation& translation, std::size_t inputs, const CellRanges& ranges)
-      : translation_(translation), n_(translation.n()), inputs_(inputs) {
+      : translation_(translation), n_(translation.n()) {
     const Integer& d = translation.denominator();
     Integer largest_k = 0, bound = 0;
     for (std::size_t i = 0; i < n_; ++i)
@@ -152,7 +152,7 @@ class EntryTranslator {
   };
 
   const meeting::Translation& translation_;
-  std::size_t n_, inputs_;
+  std::size_t n_;
   bool narrow_ = false;
   std::int64_t d_ = 1;
   std::vector<std::int64_t> scaled_a_, scaled_b_;

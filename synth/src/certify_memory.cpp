@@ -144,7 +144,7 @@ class MemoryCertifier {
                          std::to_string(memory_),
                      std::nullopt};
     if (memory_ < 1 || memory_ > kMaxMemory)
-      return Failure{"memory " + std::to_string(memory_) + " is outside 1.." + std::to_string(kMaxMemory), std::nullopt};
+      return Undecided("memory " + std::to_string(memory_) + " is outside 1.." + std::to_string(kMaxMemory));
     if (table_.nodes.size() >= std::numeric_limits<std::uint32_t>::max())
       return Undecided("the table has more than 2^32 - 2 nodes");
     if (Check failed = CheckWindows()) return failed;
@@ -246,7 +246,11 @@ class MemoryCertifier {
       const auto high = ToIndex(Floor((image.hi[i] - spec_.offset[i]) / spec_.step[i] + Rational(1, 2)));
       if (!low || !high) return Undecided("the image of node " + Name(v) + " lies beyond 64-bit cell indices");
       lo[i] = *low, hi[i] = *high;
-      candidates *= static_cast<std::uint64_t>(hi[i] - lo[i] + 1);
+      const Integer width = Integer(static_cast<long>(hi[i])) - Integer(static_cast<long>(lo[i])) + 1;
+      if (width > Integer(static_cast<unsigned long>(kMaxCandidates / candidates)))
+        return Undecided("the image of node " + Name(v) + " has more than " + std::to_string(kMaxCandidates) +
+                         " candidate cells");
+      candidates *= width.get_ui();
       if (candidates > kMaxCandidates)
         return Undecided("the image of node " + Name(v) + " has more than " + std::to_string(kMaxCandidates) +
                          " candidate cells");

@@ -42,8 +42,8 @@ bool LpWindowMeets(const Spec& spec, const WindowLp& window, std::size_t input, 
 /// x_l,i > upper_i nor x_l,i < lower_i is feasible on any axis.
 bool LpWindowBeyond(const Spec& spec, const WindowLp& window, std::size_t axis, const Rational& bound, bool above);
 
-/// The meeting condition projected onto the offset g (grid units, target centre relative to the
-/// image centre) as integer rows c·g ≤ b (or <) over g = numerator / D.
+/// The meeting condition projected onto the offset g (grid units: the image centre minus the
+/// target centre) as integer rows c·g ≤ b (or <) over g = numerator / D.
 class ProjectedCondition {
  public:
   static constexpr std::size_t kMaxRows = 4096;

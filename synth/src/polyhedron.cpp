@@ -1,5 +1,6 @@
 #include "qsc/synth/polyhedron.hpp"
 
+#include <stdexcept>
 #include <utility>
 
 namespace qsc::synth {
@@ -97,6 +98,7 @@ CoordinateRange Polyhedron::Range(std::size_t axis) const {
   bool infeasible = infeasible_;
   for (std::size_t j = 0; j < dimension_ && !infeasible; ++j)
     if (j != axis) Eliminate(rows, j, infeasible);
+  if (infeasible) throw std::logic_error("Polyhedron::Range of an empty polyhedron");
   CoordinateRange range;
   for (const LinearRow& r : rows) {  // r.a[axis] = ±1 after scaling
     const Rational bound = r.b / r.a[axis];

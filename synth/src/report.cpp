@@ -202,9 +202,12 @@ std::string ReportJson(const Spec& spec, const SynthesisResult& result) {
                               {"decided", result.certificate_checked ? ordered_json(!cert.undecided) : ordered_json(nullptr)},
                               {"j_covered", cert.j_covered},
                               {"arithmetic", cert.arithmetic},
-                              {"method", "meeting condition per distinct translation offset: Fourier-Motzkin "
-                                         "projection (exact rationals; 128-bit or GMP integers), else exact LP "
-                                         "(CGAL QP solver, Gmpz); Boost.Graph strong_components"},
+                              {"method", result.memory > 1
+                                             ? "exact LPs over the lifted window variables (CGAL QP solver, Gmpz) per "
+                                               "node, input and candidate cell; Boost.Graph strong_components"
+                                             : "meeting condition per distinct translation offset: Fourier-Motzkin "
+                                               "projection (exact rationals; 128-bit or GMP integers), else exact LP "
+                                               "(CGAL QP solver, Gmpz); Boost.Graph strong_components"},
                               {"entries", cert.entries},
                               {"transitions", cert.transitions},
                               {"candidates", cert.candidates},

@@ -16,6 +16,9 @@
 
 namespace qsc::runtime {
 
+/// The longest output words a table (and a spec) may have.
+inline constexpr unsigned kMaxMemory = 8;
+
 struct MemoryNode {
   std::vector<std::int64_t> cells;   // l cells of n indices, oldest first; the last is the current cell
   std::vector<std::int32_t> inputs;  // the l − 1 alphabet indices between them

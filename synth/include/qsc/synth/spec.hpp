@@ -8,6 +8,7 @@
 #include <string>
 #include <string_view>
 
+#include "qsc/runtime/memory_table.hpp"
 #include "qsc/synth/exact.hpp"
 #include "qsc/runtime/system.hpp"
 #include "qsc/synth/grid.hpp"
@@ -53,7 +54,7 @@ class UnreadableInput : public std::runtime_error {
 };
 
 inline constexpr std::size_t kMaxDimension = 6;
-inline constexpr unsigned kMaxMemory = 8;
+inline constexpr unsigned kMaxMemory = runtime::kMaxMemory;
 using runtime::kMaxAlphabet;
 
 /// Parses and validates a spec text. Throws SpecError.
