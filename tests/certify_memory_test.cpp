@@ -37,16 +37,7 @@ Spec MemoryScalarReach() {
 }
 
 /// The reference test's double integrator (τ = 1/2, 7 × 3 cells): memory 2 covers J.
-Spec DoubleIntegrator() {
-  return ParseSpec(R"({"qsc": 1, "name": "memory_double_integrator",
-    "system": {"A": [[1, 0.5], [0, 1]], "B": [[0.125], [0.5]]},
-    "input": {"uniform": {"step": [1], "lower": [-1], "upper": [1]}},
-    "output": {"step": [0.5, 1]},
-    "sets": {"K": {"lower": [-1.75, -1.5], "upper": [1.75, 1.5]},
-             "H": {"lower": [-0.75, -1.5], "upper": [0.75, 1.5]},
-             "J": {"lower": [-0.5, -0.25], "upper": [0.5, 0.25]}},
-    "synthesis": {"memory": 2}})");
-}
+Spec DoubleIntegrator() { return ReadSpec(QSC_SOURCE_DIR "/specs/memory_coarse_velocity.json"); }
 
 // ---------------------------------------------------------------- tables from the reference
 

@@ -76,7 +76,6 @@ TEST(MemoryReference, MemoryScalarNegativeDisturbed) {
   EXPECT_TRUE(r3.j_covered);
 }
 
-
 // ---------------------------------------------------------------- helpers
 
 Rational R(long p, long q = 1) { return Rational(p, q); }
@@ -304,12 +303,13 @@ TEST(MemoryReferenceMethods, LinearProgramsReproduceMemoryScalar) {
              ReferenceMemory(MemoryScalarNegativeDisturbed(), 2, ReferenceMethod::kLinearPrograms));
 }
 
-
 // ---------------------------------------------------------------- L = 1 against the memoryless engine
 
 void ExpectMemorylessAgrees(const Spec& spec) {
   const MemoryReference r = ReferenceMemory(spec, 1);
-  const SynthesisResult e = Synthesize(spec, WithoutCertificate());
+  SynthesisOptions memoryless = WithoutCertificate();
+  memoryless.memory = 1;
+  const SynthesisResult e = Synthesize(spec, memoryless);
   ASSERT_EQ(r.k_cells, e.abstraction_summary.cells);
   EXPECT_EQ(r.nodes, e.abstraction_summary.cells);
   EXPECT_EQ(r.transitions, e.abstraction_summary.transitions);
@@ -356,15 +356,7 @@ TEST(MemoryReferenceMemoryless, AgreesWithTheEngineAtMemoryOne) {
 
 /// A double integrator sampled at τ = 1/2 with a coarse velocity grid: 7 × 3 = 21 cells. Without
 /// memory no J cell is controllable; with the last cell and input (L = 2) every J cell is.
-Spec DoubleIntegrator() {
-  return ParseSpec(R"({"qsc": 1, "name": "memory_double_integrator",
-    "system": {"A": [[1, 0.5], [0, 1]], "B": [[0.125], [0.5]]},
-    "input": {"uniform": {"step": [1], "lower": [-1], "upper": [1]}},
-    "output": {"step": [0.5, 1]},
-    "sets": {"K": {"lower": [-1.75, -1.5], "upper": [1.75, 1.5]},
-             "H": {"lower": [-0.75, -1.5], "upper": [0.75, 1.5]},
-             "J": {"lower": [-0.5, -0.25], "upper": [0.5, 0.25]}}})");
-}
+Spec DoubleIntegrator() { return ReadSpec(QSC_SOURCE_DIR "/specs/memory_coarse_velocity.json"); }
 
 // Concrete runs: from sample states of each K cell, random inputs and disturbances (W's vertices
 // and its centre), every window met is a node, every concrete next cell is a successor of the

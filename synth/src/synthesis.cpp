@@ -48,6 +48,25 @@ CellSet CellsOf(const Grid& grid, const CellRange& range) {
 
 namespace {
 
+// J's outer cells: those that are not K cells, not in the basin, without an entry in the table.
+void CountJCells(const Spec& spec, const Grid& grid, const CellSet& basin, const CellSet& table, SetCounts& sets) {
+  const CellRange j = OuterCells(spec.J, spec.step, spec.offset);
+  sets.j_cells = j.Count().get_ui();
+  for (CellIndex cell = j.lower;;) {
+    const bool in_k = grid.Contains(cell);
+    sets.j_cells_outside_k += !in_k;
+    sets.j_cells_outside_basin += !in_k || !basin[grid.Id(cell)];
+    if (!in_k || !table[grid.Id(cell)]) {
+      ++sets.j_cells_outside_table;
+      if (!sets.first_j_cell_outside_table) sets.first_j_cell_outside_table = cell;
+    }
+    std::size_t i = cell.size();
+    while (i > 0 && cell[i - 1] == j.upper[i - 1]) cell[i - 1] = j.lower[i - 1], --i;
+    if (i == 0) break;
+    ++cell[i - 1];
+  }
+}
+
 // Memory L > 1: the same fixed points and choice over the nodes of the window abstraction; the
 // J cells are judged by their start nodes.
 SynthesisResult SynthesizeWithMemory(const Spec& spec, const SynthesisOptions& options, unsigned memory) {
@@ -83,21 +102,8 @@ SynthesisResult SynthesizeWithMemory(const Spec& spec, const SynthesisOptions& o
   SetCounts& sets = result.sets;
   sets.k_cells = k_grid.size();
   for (std::uint32_t c = 0; c < k_grid.size(); ++c) sets.h_cells += h_cells.Contains(k_grid.Index(c));
-  const CellRange j = OuterCells(spec.J, spec.step, spec.offset);
-  sets.j_cells = j.Count().get_ui();
-  for (CellIndex cell = j.lower;;) {
-    const bool in_k = k_grid.Contains(cell);
-    sets.j_cells_outside_k += !in_k;
-    if (!in_k || !result.fixpoint.basin[k_grid.Id(cell)]) {  // start nodes have the cells' grid ids
-      ++sets.j_cells_outside_basin;
-      if (!sets.first_j_cell_outside_table) sets.first_j_cell_outside_table = cell;
-    }
-    std::size_t i = cell.size();
-    while (i > 0 && cell[i - 1] == j.upper[i - 1]) cell[i - 1] = j.lower[i - 1], --i;
-    if (i == 0) break;
-    ++cell[i - 1];
-  }
-  sets.j_cells_outside_table = sets.j_cells_outside_basin;
+  // Start nodes have their cells' grid ids.
+  CountJCells(spec, k_grid, result.fixpoint.basin, result.fixpoint.basin, sets);
   result.realizable = sets.j_cells_outside_basin == 0;
   result.table_covers_j = result.realizable;
 
@@ -169,23 +175,8 @@ SynthesisResult Synthesize(const Spec& spec, const SynthesisOptions& options) {
   SetCounts& sets = result.sets;
   sets.k_cells = grid.size();
   for (std::uint8_t f : result.h) sets.h_cells += f;
-  const CellRange j = OuterCells(spec.J, spec.step, spec.offset);
-  sets.j_cells = j.Count().get_ui();
-  const CellSet& table_basin = result.rounding ? result.rounding->fixpoint.basin : result.fixpoint.basin;
-  CellIndex cell = j.lower;
-  for (;;) {
-    const bool in_k = grid.Contains(cell);
-    sets.j_cells_outside_k += !in_k;
-    sets.j_cells_outside_basin += !in_k || !result.fixpoint.basin[grid.Id(cell)];
-    if (!in_k || !table_basin[grid.Id(cell)]) {
-      ++sets.j_cells_outside_table;
-      if (!sets.first_j_cell_outside_table) sets.first_j_cell_outside_table = cell;
-    }
-    std::size_t i = cell.size();
-    while (i > 0 && cell[i - 1] == j.upper[i - 1]) cell[i - 1] = j.lower[i - 1], --i;
-    if (i == 0) break;
-    ++cell[i - 1];
-  }
+  CountJCells(spec, grid, result.fixpoint.basin,
+              result.rounding ? result.rounding->fixpoint.basin : result.fixpoint.basin, sets);
   result.realizable = sets.j_cells_outside_basin == 0;
   result.table_covers_j = sets.j_cells_outside_table == 0;
   result.invariant_cells = static_cast<std::uint64_t>(std::count(result.fixpoint.invariant.begin(), result.fixpoint.invariant.end(), 1));
