@@ -232,7 +232,7 @@ int RunBench(const std::vector<std::string>& spec_paths, const std::string& out_
             << (a.patterned ? "patterns" : "explicit") << " | " << r.abstraction_seconds << " | "
             << r.fixpoint_seconds << " | " << r.controller_seconds << " | " << r.certify_seconds << " | ";
         std::ostringstream tail;
-        tail << a.threads << " | " << r.table.size() << " | " << synth::Status(r);
+        tail << a.threads << " | " << (r.memory > 1 ? r.memory_summary.basin_nodes : r.table.size()) << " | " << synth::Status(r);
         row << "\t" << tail.str();
       } catch (const synth::SpecError& e) {
         row << path << " | invalid spec: " << e.what();
