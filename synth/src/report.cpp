@@ -248,9 +248,11 @@ std::string ReportHtml(const Spec& spec, const SynthesisResult& result) {
   body += std::string("<p class=\"") + (solved ? "ok" : "bad") + "\">" + runtime::XmlEscape(Verdict(result)) + ".</p>\n";
   const Certificate& c = result.certificate;
   if (result.certificate_checked && c.ok)
-    body += "<p>Certificate: the table was re-checked independently (" + std::to_string(c.projected_decisions) +
-            " offsets decided by the projected condition, " + std::to_string(c.linear_programs) +
-            " by exact LPs, over " + std::to_string(c.candidates) + " candidate cells) and holds.</p>\n";
+    body += "<p>Certificate: the table was re-checked independently (" +
+            (result.memory > 1 ? std::string()
+                               : std::to_string(c.projected_decisions) + " offsets decided by the projected condition, ") +
+            std::to_string(c.linear_programs) + " by exact LPs, over " + std::to_string(c.candidates) +
+            " candidate cells) and holds.</p>\n";
   if (const auto note = JOutsideKNote(spec)) body += "<p class=\"bad\">Note: " + runtime::XmlEscape(*note) + ".</p>\n";
   auto text = [](const ordered_json& j) { return j.is_string() ? j.get<std::string>() : j.dump(); };
   std::vector<std::pair<std::string, std::string>> rows;
