@@ -444,6 +444,13 @@ TEST(CertifyMemory, HeaderMemoryAndCoverage) {
     EXPECT_FALSE(c.ok);
     EXPECT_NE(c.failure.find("memory"), std::string::npos) << c.failure;
   }
+  {  // beyond the memory the checker handles: not decided, never refuted
+    Built t = b;
+    t.table.memory = kMaxMemory + 1;
+    const Certificate c = CertifyMemory(spec, t.table, kMaxMemory + 1);
+    EXPECT_FALSE(c.ok);
+    EXPECT_TRUE(c.undecided) << c.failure;
+  }
   {  // a window longer than the memory
     Built t = b;
     t.table.memory = 1;
