@@ -44,7 +44,8 @@ void PrintSizes(const synth::Spec& spec) {
   const auto j = synth::OuterCells(spec.J, spec.step, spec.offset);
   std::cout << "spec " << (spec.name.empty() ? "(unnamed)" : spec.name) << ": n = " << spec.n()
             << ", m = " << spec.m() << ", " << spec.inputs.size() << " inputs, objective "
-            << synth::ObjectiveName(spec.objective) << (spec.disturbance ? ", with disturbance" : "") << "\n"
+            << synth::ObjectiveName(spec.objective) << (spec.disturbance ? ", with disturbance" : "")
+            << (spec.memory > 1 ? ", memory " + std::to_string(spec.memory) : std::string()) << "\n"
             << "K cells: " << k.Count().get_str() << "\nH cells: " << h.Count().get_str()
             << "\nJ cells: " << j.Count().get_str() << "\npairs: "
             << synth::Integer(k.Count() * static_cast<unsigned long>(spec.inputs.size())).get_str() << "\n";
