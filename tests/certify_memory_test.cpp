@@ -3,6 +3,7 @@
 // steps recomputed here; tampered tables are refused naming the node.
 
 #include "qsc/synth/certify_memory.hpp"
+#include "qsc/synth/controller.hpp"
 
 #include <gtest/gtest.h>
 
@@ -69,26 +70,6 @@ struct Built {
   std::optional<std::uint32_t> max_steps;
 };
 
-runtime::TableHeader HeaderOf(const Spec& spec) {
-  runtime::TableHeader h;
-  h.spec_name = spec.name;
-  h.objective = std::string(ObjectiveName(spec.objective));
-  for (std::size_t i = 0; i < spec.n(); ++i) {
-    h.step.push_back(ToDouble(spec.step[i]));
-    h.offset.push_back(ToDouble(spec.offset[i]));
-    h.step_exact.push_back(ToString(spec.step[i]));
-    h.offset_exact.push_back(ToString(spec.offset[i]));
-  }
-  for (const RationalVector& u : spec.inputs) {
-    std::vector<double> value;
-    std::vector<std::string> exact;
-    for (const Rational& x : u) value.push_back(ToDouble(x)), exact.push_back(ToString(x));
-    h.inputs.push_back(std::move(value));
-    h.inputs_exact.push_back(std::move(exact));
-  }
-  return h;
-}
-
 // Fills node v's input and `next` from the reference's successors of (window, u).
 void SetInput(Built& b, const MemoryReference& ref, std::uint32_t v, std::int32_t u, std::size_t n) {
   runtime::MemoryNode& node = b.table.nodes[v];
@@ -143,7 +124,7 @@ Built TableFromReference(const Spec& spec, const MemoryReference& ref, unsigned 
   const std::size_t n = spec.n();
   const bool reach = spec.objective == Objective::kReach;
   Built b;
-  static_cast<runtime::TableHeader&>(b.table) = HeaderOf(spec);
+  static_cast<runtime::TableHeader&>(b.table) = TableHeaderOf(spec);
   b.table.memory = memory;
   for (const auto& [key, facts] : ref.windows) {
     if (!facts.basin) continue;

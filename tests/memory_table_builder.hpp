@@ -19,18 +19,12 @@
 
 #include "memory_reference.hpp"
 #include "qsc/runtime/memory_table.hpp"
+#include "qsc/synth/controller.hpp"
 #include "qsc/synth/spec.hpp"
 #include "qsc/synth/synthesis.hpp"
 #include "test_support.hpp"
 
 namespace qsc::synth::testing {
-
-/// The grid and alphabet (doubles and exact text) of the spec's tables, as the engine writes them.
-inline runtime::TableHeader SpecTableHeader(const Spec& spec) {
-  Spec memoryless = spec;
-  memoryless.memory = 1;
-  return Synthesize(memoryless, WithoutCertificate()).table;
-}
 
 /// The last cell of a flattened window (c_1, u_1, ..., c_l).
 inline std::vector<std::int64_t> LastCell(const WindowKey& key, std::size_t n) {
@@ -105,7 +99,7 @@ inline runtime::MemoryTable ReferenceMemoryTable(const Spec& spec, unsigned memo
     return s;
   };
   runtime::MemoryTable table;
-  static_cast<runtime::TableHeader&>(table) = SpecTableHeader(spec);
+  static_cast<runtime::TableHeader&>(table) = TableHeaderOf(spec);
   table.memory = memory;
   for (std::uint32_t v = 0; v < count; ++v) {
     runtime::MemoryNode node;

@@ -18,14 +18,7 @@ namespace testing = synth::testing;
 const std::string kSpecs = std::string(QSC_SOURCE_DIR) + "/specs/";
 
 void ExpectSameTable(const MemoryTable& a, const MemoryTable& b) {
-  EXPECT_EQ(a.spec_name, b.spec_name);
-  EXPECT_EQ(a.objective, b.objective);
-  EXPECT_EQ(a.step, b.step);
-  EXPECT_EQ(a.offset, b.offset);
-  EXPECT_EQ(a.step_exact, b.step_exact);
-  EXPECT_EQ(a.offset_exact, b.offset_exact);
-  EXPECT_EQ(a.inputs, b.inputs);
-  EXPECT_EQ(a.inputs_exact, b.inputs_exact);
+  EXPECT_TRUE(static_cast<const TableHeader&>(a) == static_cast<const TableHeader&>(b));
   EXPECT_EQ(a.memory, b.memory);
   ASSERT_EQ(a.nodes.size(), b.nodes.size());
   for (std::size_t v = 0; v < a.nodes.size(); ++v) {
@@ -42,7 +35,7 @@ void ExpectSameTable(const MemoryTable& a, const MemoryTable& b) {
 // (0, u 6, 1) and one node without a step bound.
 MemoryTable HandTable() {
   MemoryTable table;
-  static_cast<TableHeader&>(table) = testing::SpecTableHeader(synth::ReadSpec(kSpecs + "memory_scalar.json"));
+  static_cast<TableHeader&>(table) = synth::TableHeaderOf(synth::ReadSpec(kSpecs + "memory_scalar.json"));
   table.memory = 2;
   table.nodes = {
       {{0}, {}, 6, 0, {{{-1}, 1}, {{0}, 0}, {{1}, 3}}},  // 0: start of cell 0

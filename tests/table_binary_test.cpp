@@ -13,14 +13,7 @@ namespace qsc::runtime {
 namespace {
 
 void ExpectSameTable(const ControllerTable& a, const ControllerTable& b) {
-  EXPECT_EQ(a.spec_name, b.spec_name);
-  EXPECT_EQ(a.objective, b.objective);
-  EXPECT_EQ(a.step, b.step);
-  EXPECT_EQ(a.offset, b.offset);
-  EXPECT_EQ(a.step_exact, b.step_exact);
-  EXPECT_EQ(a.offset_exact, b.offset_exact);
-  EXPECT_EQ(a.inputs, b.inputs);
-  EXPECT_EQ(a.inputs_exact, b.inputs_exact);
+  EXPECT_TRUE(static_cast<const TableHeader&>(a) == static_cast<const TableHeader&>(b));
   ASSERT_EQ(a.size(), b.size());
   for (std::size_t i = 0; i < a.size(); ++i) {
     EXPECT_TRUE(std::ranges::equal(a.cell(i), b.cell(i)));

@@ -2,11 +2,8 @@
 
 #include <CLI/CLI.hpp>
 #include <chrono>
-#include <filesystem>
-#include <fstream>
 #include <iostream>
 #include <optional>
-#include <sstream>
 #include <variant>
 
 #include "qsc/runtime/atomic_write.hpp"
@@ -28,19 +25,6 @@ void SayWaiting(const std::string& message) { std::cerr << "qsc-run: " << messag
 
 /// A memoryless table (controller.json or .qsct), or a memory table (controller.json with
 /// "memory" > 1), by content.
-std::variant<runtime::ControllerTable, runtime::MemoryTable> ReadAnyController(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in || std::filesystem::is_directory(path)) throw runtime::TableUnreadable("cannot open " + path);
-  std::ostringstream content;
-  content << in.rdbuf();
-  const std::string bytes = content.str();
-  if (bytes.rfind("QSCT", 0) == 0) return runtime::ParseControllerBinary(bytes);
-  // Without the key (as text) the table is memoryless: no second parse of a large table.
-  if (bytes.find("\"memory\"") != std::string::npos && runtime::ControllerMemory(bytes) > 1)
-    return runtime::ParseMemoryControllerJson(bytes);
-  return runtime::ParseControllerJson(bytes);
-}
-
 int RunSimulate(const std::string& spec_path, const std::string& controller_path, const runtime::SimulationOptions& options,
                 const std::string& out_dir) {
   runtime::LinearSystem system;
@@ -50,7 +34,7 @@ int RunSimulate(const std::string& spec_path, const std::string& controller_path
     std::cerr << "qsc-run: " << spec_path << ": " << e.what() << "\n";
     return std::string(e.what()).rfind("cannot open", 0) == 0 ? kUnreadable : kInvalidInput;
   }
-  const auto table = ReadAnyController(controller_path);
+  const auto table = runtime::ReadAnyController(controller_path);
   const runtime::SimulationResult result = std::visit(
       [&](const auto& t) {
         for (const std::string& warning : runtime::CheckTableFitsSystem(system, t))

@@ -5,6 +5,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "qsc/runtime/table_binary.hpp"
 #include "table_header.hpp"
 
 namespace qsc::runtime {
@@ -164,23 +165,17 @@ std::string MemoryControllerJson(const MemoryTable& table) {
   return text;
 }
 
-namespace {
-
-std::string ReadText(const std::filesystem::path& path) {
+std::variant<ControllerTable, MemoryTable> ReadAnyController(const std::filesystem::path& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in || std::filesystem::is_directory(path)) throw TableUnreadable("cannot open " + path.string());
   std::ostringstream content;
   content << in.rdbuf();
-  return content.str();
+  const std::string bytes = content.str();
+  if (bytes.rfind("QSCT", 0) == 0) return ParseControllerBinary(bytes);
+  // Without the key (as text) the table is memoryless: no second parse of a large table.
+  if (bytes.find("\"memory\"") != std::string::npos && ControllerMemory(bytes) > 1)
+    return ParseMemoryControllerJson(bytes);
+  return ParseControllerJson(bytes);
 }
-
-}  // namespace
-
-bool IsMemoryController(const std::filesystem::path& path) {
-  const std::string text = ReadText(path);
-  return text.rfind("QSCT", 0) != 0 && ControllerMemory(text) > 1;
-}
-
-MemoryTable ReadMemoryController(const std::filesystem::path& path) { return ParseMemoryControllerJson(ReadText(path)); }
 
 }  // namespace qsc::runtime

@@ -314,13 +314,12 @@ int RunCertify(const std::string& spec_path, const std::string& controller_path)
   synth::Certificate certificate;
   bool memory = false;
   try {
-    memory = qsc::runtime::IsMemoryController(controller_path);
-    if (memory) {
-      const qsc::runtime::MemoryTable table = qsc::runtime::ReadMemoryController(controller_path);
-      certificate = synth::CertifyMemory(spec, table, table.memory);
-    } else {
-      certificate = synth::Certify(spec, qsc::runtime::ReadController(controller_path));
-    }
+    const auto table = qsc::runtime::ReadAnyController(controller_path);
+    memory = std::holds_alternative<qsc::runtime::MemoryTable>(table);
+    if (const auto* m = std::get_if<qsc::runtime::MemoryTable>(&table))
+      certificate = synth::CertifyMemory(spec, *m, m->memory);
+    else
+      certificate = synth::Certify(spec, std::get<qsc::runtime::ControllerTable>(table));
   } catch (const qsc::runtime::TableUnreadable& e) {
     std::cerr << "qsc-synth: " << e.what() << "\n";
     return kUnreadable;

@@ -10,6 +10,7 @@
 #include <span>
 #include <string>
 #include <utility>
+#include <variant>
 #include <vector>
 
 #include "qsc/runtime/table.hpp"
@@ -52,10 +53,8 @@ unsigned ControllerMemory(const std::string& text);
 MemoryTable ParseMemoryControllerJson(const std::string& text);
 /// The controller.json text of a memory table: one line per node.
 std::string MemoryControllerJson(const MemoryTable& table);
-/// Whether a controller file is a memory table (a controller.json with "memory" > 1); false for
-/// .qsct files. Throws TableUnreadable / TableError like the readers.
-bool IsMemoryController(const std::filesystem::path& path);
-/// Reads a memory controller.json file (TableUnreadable when it cannot be read).
-MemoryTable ReadMemoryController(const std::filesystem::path& path);
+/// Reads a controller file of either kind: .qsct, memoryless or memory controller.json
+/// (TableUnreadable when it cannot be read, TableError when it is invalid).
+std::variant<ControllerTable, MemoryTable> ReadAnyController(const std::filesystem::path& path);
 
 }  // namespace qsc::runtime

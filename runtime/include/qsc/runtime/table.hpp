@@ -39,6 +39,8 @@ struct TableHeader {
   std::vector<std::string> step_exact, offset_exact;  // rationals as text, e.g. "1/4"
   std::vector<std::vector<double>> inputs;
   std::vector<std::vector<std::string>> inputs_exact;
+
+  bool operator==(const TableHeader&) const = default;
 };
 
 /// The memoryless table: cell → input.
