@@ -3,9 +3,10 @@
 #include <cmath>
 #include <cstdint>
 #include <cstring>
-#include <fstream>
 #include <limits>
-#include <sstream>
+#include <variant>
+
+#include "qsc/runtime/memory_table.hpp"
 
 namespace qsc::runtime {
 namespace {
@@ -226,13 +227,11 @@ ControllerTable ParseControllerBinary(std::string_view bytes) {
 }
 
 ControllerTable ReadController(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in || std::filesystem::is_directory(path)) throw TableUnreadable("cannot open " + path.string());
-  std::ostringstream content;
-  content << in.rdbuf();
-  const std::string bytes = content.str();
-  if (bytes.rfind("QSCT", 0) == 0) return ParseControllerBinary(bytes);
-  return ParseControllerJson(bytes);
+  auto table = ReadAnyController(path);
+  if (std::holds_alternative<MemoryTable>(table))
+    throw TableError("$.memory: a controller with memory " + std::to_string(std::get<MemoryTable>(table).memory) +
+                     ", not a table of cells");
+  return std::get<ControllerTable>(std::move(table));
 }
 
 }  // namespace qsc::runtime
