@@ -255,8 +255,8 @@ void ExpectTamperedRefused(const Spec& spec, const MemoryReference& ref, const B
     entry.second = (entry.second + 1) % static_cast<std::uint32_t>(count);
     ExpectRefused(spec, t.table, memory,
                   with + ": the next entry for cell " + CellString(entry.first) + " points at node " +
-                      WindowString(b.table.nodes[entry.second], n) + ", not at node " +
-                      WindowString(b.table.nodes[b.table.nodes[v].next.front().second], n),
+                      WindowString(b.table.nodes[entry.second], n) + ", which is neither node " +
+                      WindowString(b.table.nodes[b.table.nodes[v].next.front().second], n) + " nor a translate of it",
                   "", Current(node, n));
   }
   {
@@ -341,6 +341,39 @@ void ExpectTamperedRefused(const Spec& spec, const MemoryReference& ref, const B
   }
 }
 
+// Every next entry redirected to another node with the same translation key (the engine's
+// merged tables point at such translates) keeps the table certified; redirected to a node of the
+// same current cell but another key, it is refused. Returns how many entries were redirected.
+std::size_t ExpectTranslatesAccepted(const Spec& spec, const MemoryReference& ref, const Built& b, unsigned memory) {
+  const std::size_t n = spec.n();
+  std::map<std::vector<Rational>, std::vector<std::uint32_t>> by_key;
+  for (std::uint32_t v = 0; v < b.table.nodes.size(); ++v) by_key[TranslationKey(spec, b.keys[v])].push_back(v);
+  Built t = b;
+  std::size_t redirected = 0;
+  for (auto& node : t.table.nodes)
+    for (auto& [cell, target] : node.next) {
+      const auto& same = by_key.at(TranslationKey(spec, b.keys[target]));
+      if (same.size() > 1) target = same[same[0] == target ? 1 : 0], ++redirected;
+    }
+  const Certificate c = CertifyMemory(spec, t.table, memory);
+  EXPECT_TRUE(c.ok) << c.failure;
+  EXPECT_EQ(c.transitions, b.transitions);
+  for (std::uint32_t v = 0; v < b.table.nodes.size(); ++v)
+    for (const auto& [cell, target] : b.table.nodes[v].next)
+      for (std::uint32_t other = 0; other < b.table.nodes.size(); ++other) {
+        if (Current(b.table.nodes[other], n) != cell ||
+            TranslationKey(spec, b.keys[other]) == TranslationKey(spec, b.keys[target]))
+          continue;
+        Built wrong = b;
+        for (auto& entry : wrong.table.nodes[v].next)
+          if (entry.first == cell) entry.second = other;
+        EXPECT_FALSE(CertifyMemory(spec, wrong.table, memory).ok);
+        return redirected;
+      }
+  ADD_FAILURE() << "no node of another key with the same current cell";
+  return redirected;
+}
+
 // ---------------------------------------------------------------- tests
 
 TEST(CertifyMemory, MemoryScalarAtMemoryTwoAndThree) {
@@ -354,6 +387,7 @@ TEST(CertifyMemory, MemoryScalarAtMemoryTwoAndThree) {
     EXPECT_EQ(b.table.nodes.size(), basin);
     ExpectCertified(spec, ref, b, memory);
     if (memory == 2) ExpectTamperedRefused(spec, ref, b, memory);
+    EXPECT_GT(ExpectTranslatesAccepted(spec, ref, b, memory), 0u);
   }
 }
 

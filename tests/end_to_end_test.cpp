@@ -671,27 +671,32 @@ TEST(EndToEnd, JStickingOutOfKIsExplained) {
 }
 
 // Memory 2 on the scalar example: no memoryless controller exists, the memory-2 one covers J.
-// The counts are the independently computed ones (80 nodes, 878 transitions, 24 safe and
-// invariant nodes, every node in the basin).
+// The counts are those of the independent reference's windows (80 windows, 878 transitions, 24
+// safe and invariant, every window in the basin) merged by translation key.
 TEST(EndToEnd, MemoryControllerOfTheScalarExample) {
   const fs::path out = TempDir("memory");
   const std::string spec = (kSpecs / "memory_scalar.json").string();
+  const qsc::synth::testing::MemoryReference ref = qsc::synth::testing::ReferenceMemory(qsc::synth::ReadSpec(spec), 2);
+  ASSERT_EQ(ref.nodes, 80u);
+  const qsc::synth::testing::TranslateCounts merged = qsc::synth::testing::CountTranslates(qsc::synth::ReadSpec(spec), ref);
+  EXPECT_TRUE(merged.consistent);
   const CommandResult run = Execute("synth " + spec + " -o " + out.string());
   EXPECT_EQ(run.status, 0) << run.output;
   const nlohmann::json report = nlohmann::json::parse(Slurp(out / "report.json"));
   EXPECT_EQ(report["memory"], 2);
-  EXPECT_EQ(report["abstraction"]["nodes"], 80);
-  EXPECT_EQ(report["abstraction"]["transitions"], 878);
-  EXPECT_EQ(report["sets"]["safe_nodes"], 24);
-  EXPECT_EQ(report["invariant"]["nodes"], 24);
-  EXPECT_EQ(report["basin"]["nodes"], 80);
+  EXPECT_EQ(report["abstraction"]["nodes"], merged.nodes);
+  EXPECT_EQ(report["abstraction"]["transitions"], merged.transitions);
+  EXPECT_EQ(report["sets"]["safe_nodes"], merged.safe);
+  EXPECT_EQ(report["invariant"]["nodes"], merged.invariant);
+  EXPECT_EQ(report["basin"]["nodes"], merged.basin);
+  EXPECT_EQ(merged.basin, merged.nodes);
   EXPECT_EQ(report["basin"]["memoryless_cells"], 0);
   EXPECT_TRUE(report["practical_stability"]["holds"].get<bool>());
   EXPECT_TRUE(report["certificate"]["ok"].get<bool>()) << run.output;
   EXPECT_EQ(Execute("certify " + spec + " " + (out / "controller.json").string()).status, 0);
   const nlohmann::json table = nlohmann::json::parse(Slurp(out / "controller.json"));
   EXPECT_EQ(table["memory"], 2);
-  EXPECT_EQ(table["nodes"].size(), 80u);
+  EXPECT_EQ(table["nodes"].size(), merged.basin);
   const CommandResult memoryless = Execute("synth " + spec + " --memory 1 -o " + (out / "m1").string());
   EXPECT_EQ(memoryless.status, 10) << memoryless.output;
   EXPECT_EQ(Execute("synth " + spec + " --memory 2 --method rounding -o " + (out / "r").string()).status, 65);

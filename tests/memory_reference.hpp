@@ -582,4 +582,61 @@ inline MemoryReference ReferenceMemory(const Spec& spec, unsigned memory, Refere
   return ref;
 }
 
+// A window's translation key, computed here from the spec alone: its current cell and its
+// offsets centre(c_t) − A·centre(c_{t−1}) − B·u_{t−1}. Windows with one key have one knowledge
+// (translated) and one future: the engine's nodes are the keys.
+std::vector<Rational> TranslationKey(const Spec& spec, const WindowKey& window) {
+  const std::size_t n = spec.n(), l = (window.size() + 1) / (n + 1);
+  auto centre = [&](std::size_t t) {
+    RationalVector x(n);
+    for (std::size_t i = 0; i < n; ++i)
+      x[i] = spec.offset[i] + Rational(Integer(static_cast<long>(window[t * (n + 1) + i]))) * spec.step[i];
+    return x;
+  };
+  std::vector<Rational> key;
+  for (std::size_t i = 0; i < n; ++i) key.emplace_back(Integer(static_cast<long>(window[window.size() - n + i])));
+  for (std::size_t t = 1; t < l; ++t) {
+    const RationalVector from = centre(t - 1), to = centre(t);
+    const auto u = static_cast<std::size_t>(window[t * (n + 1) - 1]);
+    for (std::size_t i = 0; i < n; ++i) {
+      Rational d = to[i];
+      for (std::size_t j = 0; j < n; ++j) d -= spec.A[i][j] * from[j];
+      for (std::size_t j = 0; j < spec.m(); ++j) d -= spec.B[i][j] * spec.inputs[u][j];
+      key.push_back(d);
+    }
+  }
+  return key;
+}
+
+// The reference's windows merged by key: how many nodes, Safe, invariant and basin nodes, and
+// transitions (distinct successor keys per pair that is not out) that leaves; `consistent`:
+// every window of a key has the same facts (else merging would not be exact).
+struct TranslateCounts {
+  std::uint64_t nodes = 0, safe = 0, invariant = 0, basin = 0, transitions = 0;
+  bool consistent = true;
+};
+
+inline TranslateCounts CountTranslates(const Spec& spec, const MemoryReference& ref) {
+  TranslateCounts counts;
+  std::map<std::vector<Rational>, NodeFacts> facts_of;
+  std::set<std::pair<std::vector<Rational>, std::uint32_t>> pairs;
+  for (const auto& [window, facts] : ref.windows) {
+    const auto key = TranslationKey(spec, window);
+    const auto [it, fresh] = facts_of.emplace(key, facts);
+    if (!fresh) {
+      counts.consistent = counts.consistent && it->second == facts;
+      continue;
+    }
+    counts.safe += facts.safe, counts.invariant += facts.invariant, counts.basin += facts.basin;
+  }
+  for (const auto& [pair, successors] : ref.successors) {
+    if (!pairs.emplace(TranslationKey(spec, pair.first), pair.second).second) continue;
+    std::set<std::vector<Rational>> keys;
+    for (const WindowKey& s : successors) keys.insert(TranslationKey(spec, s));
+    counts.transitions += keys.size();
+  }
+  counts.nodes = facts_of.size();
+  return counts;
+}
+
 }  // namespace qsc::synth::testing

@@ -2,7 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <map>
 #include <random>
+#include <set>
 
 #include "memory_reference.hpp"
 #include "test_support.hpp"
@@ -10,43 +12,55 @@
 namespace qsc::synth {
 namespace {
 
-// The engine's node graph against the independent reference: the same windows with the same
-// successors, out pairs and Safe flags.
+// The engine's node graph against the independent reference over windows: every reference
+// window is the node of its key, with the same Safe flag, out pairs and successors (as keys);
+// every node is the key of some reference window.
 void ExpectSameAsReference(const Spec& spec, unsigned memory) {
   const WindowAbstraction w = BuildWindowAbstraction(spec, memory);
   const testing::MemoryReference ref = testing::ReferenceMemory(spec, memory);
-  ASSERT_EQ(w.windows.size(), ref.nodes) << "memory " << memory;
-  EXPECT_EQ(w.graph.transition_count(), ref.transitions) << "memory " << memory;
-  EXPECT_EQ(w.graph.out_pair_count(), ref.out_pairs) << "memory " << memory;
-  std::uint64_t safe = 0;
-  for (std::uint32_t v = 0; v < w.windows.size(); ++v) {
-    const auto it = ref.windows.find(w.windows[v]);
-    ASSERT_NE(it, ref.windows.end()) << "memory " << memory << ": node " << v << " is not a reference node";
-    EXPECT_EQ(w.safe[v] != 0, it->second.safe) << "memory " << memory << " node " << v;
-    safe += w.safe[v];
+  std::map<std::vector<Rational>, std::uint32_t> node_of;
+  for (std::uint32_t v = 0; v < w.node_count(); ++v) {
+    const Window window = w.WindowOf(v);
+    ASSERT_TRUE(ref.windows.contains(window)) << "memory " << memory << ": node " << v << " is not a reference window";
+    ASSERT_TRUE(node_of.emplace(testing::TranslationKey(spec, window), v).second) << "memory " << memory << ": two nodes of one key";
+    EXPECT_EQ(w.CurrentCell(v), CellIndex(window.end() - static_cast<std::ptrdiff_t>(spec.n()), window.end()));
+  }
+  for (const auto& [window, facts] : ref.windows) {
+    const auto it = node_of.find(testing::TranslationKey(spec, window));
+    ASSERT_NE(it, node_of.end()) << "memory " << memory << ": a reference window has no node";
+    const std::uint32_t v = it->second;
+    EXPECT_EQ(w.safe[v] != 0, facts.safe) << "memory " << memory << " node " << v;
     for (std::uint32_t u = 0; u < w.graph.input_count(); ++u) {
       const auto pair = w.graph.Pair(v, u);
-      const auto listed = ref.successors.find({w.windows[v], u});
+      const auto listed = ref.successors.find({window, u});
       ASSERT_EQ(w.graph.out(pair), listed == ref.successors.end()) << "memory " << memory << " node " << v << " u " << u;
       if (listed == ref.successors.end()) continue;
-      std::vector<Window> mine;
-      for (std::uint32_t t : w.graph.successors(pair)) mine.push_back(w.windows[t]);
-      std::sort(mine.begin(), mine.end());
-      EXPECT_EQ(mine, listed->second) << "memory " << memory << " node " << v << " u " << u;
+      std::set<std::uint32_t> expected;
+      for (const Window& s : listed->second) {
+        const auto t = node_of.find(testing::TranslationKey(spec, s));
+        ASSERT_NE(t, node_of.end()) << "memory " << memory << ": a reference successor has no node";
+        expected.insert(t->second);
+      }
+      const std::vector<std::uint32_t> mine = w.graph.successors(pair);
+      EXPECT_EQ(std::set<std::uint32_t>(mine.begin(), mine.end()), expected) << "memory " << memory << " node " << v << " u " << u;
     }
   }
-  EXPECT_EQ(safe, ref.safe_nodes);
 }
 
-TEST(WindowAbstraction, MemoryScalarMatchesTheIndependentCounts) {
+// memory_scalar at memory 2: x+ = 2x + u, unit cells centred on the integers, u in steps of 1/2.
+// A window (c0, u, c1) has offset d = c1 − 2c0 − u; cell(c1) meets [2c0 + u − 1, 2c0 + u + 1)
+// exactly for d in {−1, −1/2, 0, 1/2, 1}: five classes beside the start class. The 80 windows
+// of the count become fewer nodes, with the same answers.
+TEST(WindowAbstraction, MemoryScalarWindowsFallIntoSixClasses) {
   const Spec spec = ReadSpec(QSC_SOURCE_DIR "/specs/memory_scalar.json");
-  const std::uint64_t nodes[] = {5, 80, 943}, transitions[] = {57, 878, 10873}, safe[] = {1, 24, 361};
-  for (unsigned memory = 1; memory <= 3; ++memory) {
-    const WindowAbstraction w = BuildWindowAbstraction(spec, memory);
-    EXPECT_EQ(w.windows.size(), nodes[memory - 1]);
-    EXPECT_EQ(w.graph.transition_count(), transitions[memory - 1]);
-    EXPECT_EQ(std::count(w.safe.begin(), w.safe.end(), 1), static_cast<std::ptrdiff_t>(safe[memory - 1]));
-  }
+  const WindowAbstraction one = BuildWindowAbstraction(spec, 1);
+  EXPECT_EQ(one.class_count(), 1u);
+  EXPECT_EQ(one.node_count(), 5u);
+  const WindowAbstraction two = BuildWindowAbstraction(spec, 2);
+  EXPECT_EQ(two.class_count(), 6u);
+  EXPECT_LT(two.node_count(), 80u);
+  ExpectSameAsReference(spec, 2);
+  ExpectSameAsReference(spec, 3);
 }
 
 TEST(WindowAbstraction, AgreesWithTheReferenceOnRandomSystems) {
@@ -66,9 +80,10 @@ TEST(WindowAbstraction, MemoryOneIsTheMemorylessAbstraction) {
     const Spec spec = testing::RandomSpec(rng, 1 + trial % 2);
     const Abstraction cells = BuildAbstraction(spec);
     const WindowAbstraction w = BuildWindowAbstraction(spec, 1);
-    ASSERT_EQ(w.windows.size(), cells.cell_count());
+    ASSERT_EQ(w.node_count(), cells.cell_count());
+    EXPECT_EQ(w.class_count(), 1u);
     for (std::uint32_t c = 0; c < cells.cell_count(); ++c) {
-      EXPECT_EQ(w.windows[c], cells.grid().Index(c));
+      EXPECT_EQ(w.WindowOf(c), cells.grid().Index(c));
       EXPECT_EQ(w.safe[c] != 0, InnerCells(spec.H, spec.step, spec.offset).Contains(cells.grid().Index(c)));
       for (std::uint32_t u = 0; u < cells.input_count(); ++u)
         EXPECT_EQ(w.graph.successors(w.graph.Pair(c, u)), cells.successors(cells.Pair(c, u))) << c << " " << u;

@@ -3,7 +3,9 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <limits>
 #include <stdexcept>
+#include <string>
 #include <thread>
 
 namespace qsc::synth {
@@ -63,15 +65,26 @@ void Abstraction::IndexPredecessors() {
 Abstraction Abstraction::FromSuccessors(Grid grid, std::uint32_t inputs,
                                         const std::vector<std::vector<std::uint32_t>>& successors,
                                         std::vector<std::uint8_t> out) {
+  std::vector<std::uint64_t> offsets{0};
+  std::vector<std::uint32_t> targets;
+  for (const auto& list : successors) {
+    targets.insert(targets.end(), list.begin(), list.end());
+    offsets.push_back(targets.size());
+  }
+  return FromCsr(std::move(grid), inputs, std::move(offsets), std::move(targets), std::move(out));
+}
+
+Abstraction Abstraction::FromCsr(Grid grid, std::uint32_t inputs, std::vector<std::uint64_t> offsets,
+                                 std::vector<std::uint32_t> targets, std::vector<std::uint8_t> out) {
+  // Predecessors are stored as 32-bit pair ids.
+  if (std::uint64_t{grid.size()} * inputs > std::numeric_limits<std::uint32_t>::max())
+    throw std::length_error(std::to_string(std::uint64_t{grid.size()} * inputs) + " pairs exceed 32-bit pair ids");
   Abstraction abstraction;
   abstraction.grid_ = std::move(grid);
   abstraction.input_count_ = inputs;
+  abstraction.offsets_ = std::move(offsets);
+  abstraction.targets_ = std::move(targets);
   abstraction.out_ = std::move(out);
-  abstraction.offsets_.push_back(0);
-  for (const auto& list : successors) {
-    abstraction.targets_.insert(abstraction.targets_.end(), list.begin(), list.end());
-    abstraction.offsets_.push_back(abstraction.targets_.size());
-  }
   abstraction.storage_note_ = "given explicitly";
   abstraction.IndexPredecessors();
   return abstraction;

@@ -6,6 +6,7 @@
 #include <map>
 #include <optional>
 #include <span>
+#include <tuple>
 #include <string>
 #include <utility>
 #include <vector>
@@ -208,25 +209,66 @@ class MemoryCertifier {
       auto [it, inserted] = window_.try_emplace(KeyOf(node.cells, node.inputs, n_), v);
       if (!inserted) return NodeFailure(v, " appears twice (nodes #" + std::to_string(it->second) + " and #" +
                                                std::to_string(v) + ")");
+      std::vector<Rational> offsets;
+      for (std::size_t t = 1; t < l; ++t) {
+        const RationalVector d = Offset(std::span(node.cells).subspan((t - 1) * n_, n_), node.inputs[t - 1],
+                                        std::span(node.cells).subspan(t * n_, n_));
+        offsets.insert(offsets.end(), d.begin(), d.end());
+      }
+      class_id_.push_back(ClassId(std::move(offsets)));
     }
     return std::nullopt;
   }
 
   meeting::WindowLp Lp(const MemoryNode& node) const { return {node.cells, node.inputs}; }
 
+  // Translates. Write x_t = centre(c_t) + ξ_t: x_t = A x_{t−1} + B u + w gives
+  // ξ_t = A ξ_{t−1} + w − d_t with d_t = centre(c_t) − A centre(c_{t−1}) − B u, so the knowledge
+  // relative to the current centre depends only on the offsets d_t. Windows with the same
+  // offsets (a class) have translated knowledge, and every LP below is decided once per class
+  // and relative position.
+  RationalVector Offset(std::span<const std::int64_t> from, std::int32_t input, std::span<const std::int64_t> to) const {
+    RationalVector d = meeting::ImageCentre(spec_, from, static_cast<std::size_t>(input));
+    for (std::size_t i = 0; i < n_; ++i) d[i] = meeting::Centre(spec_, i, to[i]) - d[i];
+    return d;
+  }
+  std::uint32_t ClassId(std::vector<Rational> offsets) {
+    const auto [it, fresh] = class_of_.try_emplace(offsets, static_cast<std::uint32_t>(class_of_.size()));
+    if (fresh) class_offsets_.push_back(std::move(offsets));
+    return it->second;
+  }
+
+  // Meets(node, input, c) through the LP of the first window of its class at the same position
+  // of c relative to A·centre + B·u (in cell units: c − base − phase).
+  bool Meets(std::uint32_t v, std::size_t input, const std::vector<std::int64_t>& c, std::uint32_t phase,
+             const std::vector<std::int64_t>& base) {
+    std::vector<std::int64_t> key{class_id_[v], phase};
+    for (std::size_t i = 0; i < n_; ++i) key.push_back(c[i] - base[i]);
+    const auto [it, fresh] = meets_.try_emplace(std::move(key), false);
+    if (fresh) {
+      ++result_.linear_programs;
+      it->second = meeting::LpWindowMeets(spec_, Lp(table_.nodes[v]), input, c);
+    }
+    return it->second;
+  }
+  bool Beyond(std::uint32_t v, std::size_t axis, const Rational& bound, bool above) {
+    const MemoryNode& node = table_.nodes[v];
+    const Rational relative = bound - meeting::Centre(spec_, axis, node.cells[node.cells.size() - n_ + axis]);
+    const auto [it, fresh] = beyond_.try_emplace(std::make_tuple(class_id_[v], axis, above, relative), false);
+    if (fresh) {
+      ++result_.linear_programs;
+      it->second = meeting::LpWindowBeyond(spec_, Lp(node), axis, bound, above);
+    }
+    return it->second;
+  }
+
   // Safe: the knowledge's closure in the closed H, per axis and side; an LP only where the hull
   // does not decide it.
-  bool Safe(const MemoryNode& node, const Hull& hull) {
+  bool Safe(std::uint32_t v, const Hull& hull) {
     if (hull.empty) return true;
     for (std::size_t i = 0; i < n_; ++i) {
-      if (hull.hi[i] > spec_.H.upper[i]) {
-        ++result_.linear_programs;
-        if (meeting::LpWindowBeyond(spec_, Lp(node), i, spec_.H.upper[i], true)) return false;
-      }
-      if (hull.lo[i] < spec_.H.lower[i]) {
-        ++result_.linear_programs;
-        if (meeting::LpWindowBeyond(spec_, Lp(node), i, spec_.H.lower[i], false)) return false;
-      }
+      if (hull.hi[i] > spec_.H.upper[i] && Beyond(v, i, spec_.H.upper[i], true)) return false;
+      if (hull.lo[i] < spec_.H.lower[i] && Beyond(v, i, spec_.H.lower[i], false)) return false;
     }
     return true;
   }
@@ -236,7 +278,6 @@ class MemoryCertifier {
   Check MetCells(std::uint32_t v, const Hull& hull, std::size_t input, std::vector<std::vector<std::int64_t>>& met) {
     met.clear();
     if (hull.empty) return std::nullopt;
-    const MemoryNode& node = table_.nodes[v];
     const Hull image = Image(spec_, hull, input);
     std::vector<std::int64_t> lo(n_), hi(n_);
     std::uint64_t candidates = 1;
@@ -264,16 +305,37 @@ class MemoryCertifier {
       ++c[i - 1];
     }
     result_.candidates += candidates;
-    for (const auto& c : outside) {
-      ++result_.linear_programs;
-      if (meeting::LpWindowMeets(spec_, Lp(node), input, c))
+    // A·centre + B·u in cell units, as its floor (base) and fractional part (phase).
+    const RationalVector forced = meeting::ImageCentre(spec_, Current(v), input);
+    std::vector<Rational> phase(n_);
+    std::vector<std::int64_t> base(n_);
+    for (std::size_t i = 0; i < n_; ++i) {
+      const Rational cells = (forced[i] - spec_.offset[i]) / spec_.step[i];
+      const auto floor = ToIndex(Floor(cells));
+      if (!floor) return Undecided("the image of node " + Name(v) + " lies beyond 64-bit cell indices");
+      base[i] = *floor;
+      phase[i] = cells - Rational(Integer(static_cast<long>(*floor)));
+    }
+    const std::uint32_t phase_id =
+        phase_of_.try_emplace(std::move(phase), static_cast<std::uint32_t>(phase_of_.size())).first->second;
+    for (const auto& c : outside)
+      if (Meets(v, input, c, phase_id, base))
         return NodeFailure(v, " with input " + std::to_string(input) + " can leave K (reaches cell " + CellText(c) + ")");
-    }
-    for (auto& c : inside) {
-      ++result_.linear_programs;
-      if (meeting::LpWindowMeets(spec_, Lp(node), input, c)) met.push_back(std::move(c));
-    }
+    for (auto& c : inside)
+      if (Meets(v, input, c, phase_id, base)) met.push_back(std::move(c));
     return std::nullopt;
+  }
+
+  // The class of the node's window extended by (its input, c) and cut to the memory; an id no
+  // node has when the table has no window of that class.
+  std::uint32_t ExtensionClass(std::uint32_t v, const std::vector<std::int64_t>& c) {
+    const MemoryNode& node = table_.nodes[v];
+    std::vector<Rational> offsets = class_offsets_[class_id_[v]];
+    const RationalVector d = Offset(Current(v), node.input, c);
+    offsets.insert(offsets.end(), d.begin(), d.end());
+    if (offsets.size() / n_ + 1 > memory_) offsets.erase(offsets.begin(), offsets.begin() + static_cast<std::ptrdiff_t>(n_));
+    const auto it = class_of_.find(offsets);
+    return it == class_of_.end() ? MemoryTable::kNone : it->second;
   }
 
   std::string NodeRef(std::uint32_t t) const {
@@ -283,7 +345,7 @@ class MemoryCertifier {
   Check CheckNode(std::uint32_t v, std::vector<std::pair<std::uint32_t, std::uint32_t>>& edges) {
     const MemoryNode& node = table_.nodes[v];
     const Hull hull = KnowledgeHull(spec_, node);
-    safe_[v] = Safe(node, hull);
+    safe_[v] = Safe(v, hull);
     for (std::size_t k = 0; k < node.next.size(); ++k) {
       if (node.next[k].first.size() != n_) return NodeFailure(v, " has a next entry whose cell has the wrong dimension");
       if (k > 0 && !(node.next[k - 1].first < node.next[k].first))
@@ -309,14 +371,12 @@ class MemoryCertifier {
       if (k == node.next.size() || node.next[k].first != c)
         return NodeFailure(v, with + " reaches cell " + CellText(c) + ", which has no next entry");
       const std::uint32_t target = node.next[k++].second;
-      const Extension e = Extend(node, node.input, c, n_, memory_);
-      const auto it = window_.find(KeyOf(e.cells, e.inputs, n_));
-      const std::string window = WindowText(e.cells, e.inputs, n_);
-      if (it == window_.end())
-        return NodeFailure(v, with + " reaches cell " + CellText(c) + ", and the table has no node " + window);
-      if (it->second != target)
+      if (target >= table_.nodes.size() || Current(target) != c || class_id_[target] != ExtensionClass(v, c)) {
+        const Extension e = Extend(node, node.input, c, n_, memory_);
         return NodeFailure(v, with + ": the next entry for cell " + CellText(c) + " points at " + NodeRef(target) +
-                                  ", not at node " + window);
+                                  ", which is neither node " + WindowText(e.cells, e.inputs, n_) +
+                                  " nor a translate of it");
+      }
       if (in_graph) edges.emplace_back(v, target);
     }
     if (k < node.next.size())
@@ -349,6 +409,12 @@ class MemoryCertifier {
   std::size_t n_;
   bool reach_;
   std::map<WindowKey, std::uint32_t> window_;
+  std::map<std::vector<Rational>, std::uint32_t> class_of_;  // the offsets of a class
+  std::vector<std::vector<Rational>> class_offsets_;         // by class id
+  std::vector<std::uint32_t> class_id_;                      // per node
+  std::map<std::vector<Rational>, std::uint32_t> phase_of_;
+  std::map<std::vector<std::int64_t>, bool> meets_;  // class, phase, c − base
+  std::map<std::tuple<std::uint32_t, std::size_t, bool, Rational>, bool> beyond_;
   std::vector<std::uint8_t> safe_;
   std::vector<std::vector<std::int64_t>> met_;
   std::optional<std::vector<std::int64_t>> first_uncovered_;

@@ -85,11 +85,21 @@ bool LpMeetsAtOffset(const Spec& spec, const RationalVector& d) {
   return system.PositiveSlackFeasible();
 }
 
-namespace {
-
 Rational Centre(const Spec& spec, std::size_t axis, std::int64_t k) {
   return spec.offset[axis] + Rational(Integer(static_cast<long>(k))) * spec.step[axis];
 }
+
+RationalVector ImageCentre(const Spec& spec, std::span<const std::int64_t> cell, std::size_t input) {
+  const std::size_t n = spec.n();
+  RationalVector d(n, Rational(0));
+  for (std::size_t i = 0; i < n; ++i) {
+    for (std::size_t j = 0; j < n; ++j) d[i] += spec.A[i][j] * Centre(spec, j, cell[j]);
+    for (std::size_t j = 0; j < spec.m(); ++j) d[i] += spec.B[i][j] * spec.inputs[input][j];
+  }
+  return d;
+}
+
+namespace {
 
 // The lifted system of a window's knowledge: variables ξ_1..ξ_l (x_s − centre(c_s)), then
 // w_1..w_{l−1} and, with `next_w`, w_l (only with a disturbance), then s. Rows: every ξ_s in
@@ -109,17 +119,6 @@ struct LiftedWindow {
   std::size_t w(std::size_t step, std::size_t i) const { return w0 + step * n + i; }
   std::vector<Rational> Zero() const { return std::vector<Rational>(vars, Rational(0)); }
 };
-
-// A·centre(c_s) + B·u (one row per axis).
-RationalVector ImageCentre(const Spec& spec, std::span<const std::int64_t> cell, std::size_t input) {
-  const std::size_t n = spec.n();
-  RationalVector d(n, Rational(0));
-  for (std::size_t i = 0; i < n; ++i) {
-    for (std::size_t j = 0; j < n; ++j) d[i] += spec.A[i][j] * Centre(spec, j, cell[j]);
-    for (std::size_t j = 0; j < spec.m(); ++j) d[i] += spec.B[i][j] * spec.inputs[input][j];
-  }
-  return d;
-}
 
 void AddDisturbance(const Spec& spec, const LiftedWindow& v, std::size_t step, LinearSystem& system) {
   for (std::size_t i = 0; i < v.n; ++i) {

@@ -27,6 +27,11 @@ bool LpMeetsAtOffset(const Spec& spec, const RationalVector& d);
 /// A window of the memory-L semantics: l cells (n indices each, flattened, oldest first) and the
 /// l − 1 alphabet indices between them. Its knowledge is the set of x_l with x_1..x_{l−1} and
 /// w_1..w_{l−1} in W such that x_s lies in the half-open cell c_s and x_{s+1} = A x_s + B u_s + w_s.
+/// The centre of cell k on an axis: offset + k·Δ.
+Rational Centre(const Spec& spec, std::size_t axis, std::int64_t k);
+/// A·centre(cell) + B·u.
+RationalVector ImageCentre(const Spec& spec, std::span<const std::int64_t> cell, std::size_t input);
+
 struct WindowLp {
   std::span<const std::int64_t> cells;
   std::span<const std::int32_t> inputs;

@@ -9,7 +9,7 @@ runtime::MemoryTable MakeMemoryTable(const Spec& spec, const WindowAbstraction& 
   runtime::MemoryTable table;
   static_cast<runtime::TableHeader&>(table) = TableHeaderOf(spec);
   table.memory = windows.memory;
-  const std::uint32_t nodes = static_cast<std::uint32_t>(windows.windows.size());
+  const std::uint32_t nodes = windows.node_count();
   std::vector<std::uint32_t> renumber(nodes, runtime::MemoryTable::kNone);
   for (std::uint32_t v = 0, next = 0; v < nodes; ++v)
     if (fixpoint.basin[v]) renumber[v] = next++;
@@ -17,7 +17,7 @@ runtime::MemoryTable MakeMemoryTable(const Spec& spec, const WindowAbstraction& 
   for (std::uint32_t v = 0; v < nodes; ++v) {
     if (!fixpoint.basin[v]) continue;
     runtime::MemoryNode node;
-    const Window& w = windows.windows[v];
+    const Window w = windows.WindowOf(v);
     for (std::size_t k = 0; k < w.size(); ++k) {
       if (k % (n + 1) == n) {
         node.inputs.push_back(static_cast<std::int32_t>(w[k]));

@@ -171,10 +171,12 @@ std::string ReportJson(const Spec& spec, const SynthesisResult& result) {
   report["practical_stability"] = {{"holds", result.realizable},
                                    {"J_cells_outside_basin", result.sets.j_cells_outside_basin}};
   report["memory"] = result.memory;
-  if (result.memory > 1) {  // the sets are over nodes (windows); the cell counts keep their meaning
+  if (result.memory > 1) {  // the sets are over nodes (window classes); the cell counts keep their meaning
     const MemorySummary& m = result.memory_summary;
     report["abstraction"]["cells"] = result.sets.k_cells;
     report["abstraction"]["nodes"] = m.nodes;
+    report["abstraction"]["window_classes"] = m.window_classes;
+    report["abstraction"]["class_patterns"] = m.patterns;
     report["sets"]["safe_nodes"] = m.safe_nodes;
     report["invariant"] = {{"nodes", m.invariant_nodes}, {"cells", m.invariant_cells}};
     report["basin"]["nodes"] = m.basin_nodes;

@@ -108,8 +108,10 @@ SynthesisResult SynthesizeWithMemory(const Spec& spec, const SynthesisOptions& o
   result.table_covers_j = result.realizable;
 
   MemorySummary& m = result.memory_summary;
-  const std::uint32_t nodes = static_cast<std::uint32_t>(result.windows.windows.size());
+  const std::uint32_t nodes = result.windows.node_count();
   m.nodes = nodes;
+  m.window_classes = result.windows.class_count();
+  m.patterns = result.windows.patterns;
   std::set<CellIndex> invariant_cells;
   for (std::uint32_t v = 0; v < nodes; ++v) {
     m.safe_nodes += result.h[v];

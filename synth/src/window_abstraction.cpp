@@ -1,16 +1,28 @@
 #include "qsc/synth/window_abstraction.hpp"
 
 #include <algorithm>
+#include <limits>
 #include <map>
+#include <stdexcept>
+#include <unordered_map>
 
 #include "qsc/synth/polyhedron.hpp"
 
 namespace qsc::synth {
-namespace {
 
-Rational Face(const Spec& spec, std::size_t axis, std::int64_t k, const Rational& side) {
-  return spec.offset[axis] + (Rational(Integer(static_cast<long>(k))) + side) * spec.step[axis];
+Window WindowAbstraction::WindowOf(std::uint32_t node) const {
+  std::vector<std::uint32_t> chain{node};
+  while (chain.size() < cells(node)) chain.push_back(parent[chain.back()]);
+  Window window;
+  for (std::size_t k = chain.size(); k-- > 0;) {
+    if (k + 1 < chain.size()) window.push_back(parent_input[chain[k]]);
+    const CellIndex c = k_grid.Index(cell[chain[k]]);
+    window.insert(window.end(), c.begin(), c.end());
+  }
+  return window;
 }
+
+namespace {
 
 // Cells per axis that meet a coordinate range: from the cell holding its lower end to the cell
 // holding its upper end (the one below it when the end is a face that is not attained).
@@ -22,79 +34,276 @@ void CandidateCells(const Spec& spec, std::size_t axis, const CoordinateRange& r
   hi = range.upper_attained ? Floor(to_grid_upper).get_si() : Ceil(to_grid_upper).get_si() - 1;
 }
 
+std::int64_t ToInt64(const Integer& value, const char* what) {
+  if (!value.fits_slong_p()) throw std::invalid_argument(std::string("memory > 1: ") + what + " exceeds 64-bit integers");
+  return value.get_si();
+}
+
+// Node ids by (current cell, class), open addressing: a node is looked up once per transition.
+class NodeIndex {
+ public:
+  static constexpr std::uint64_t kEmpty = std::numeric_limits<std::uint64_t>::max();
+
+  NodeIndex() : keys_(1024, kEmpty), values_(1024) {}
+  // The node of the key, or `fresh` (which is then stored) when it has none; `found` says which.
+  std::uint32_t FindOrInsert(std::uint64_t key, std::uint32_t fresh, bool& found) {
+    if (2 * (size_ + 1) > keys_.size()) Grow();
+    std::size_t slot = Slot(key);
+    while (keys_[slot] != kEmpty) {
+      if (keys_[slot] == key) return found = true, values_[slot];
+      slot = (slot + 1) & (keys_.size() - 1);
+    }
+    keys_[slot] = key, values_[slot] = fresh, ++size_;
+    return found = false, fresh;
+  }
+
+ private:
+  std::size_t Slot(std::uint64_t key) const {
+    key ^= key >> 33, key *= 0xff51afd7ed558ccdULL, key ^= key >> 33;
+    return static_cast<std::size_t>(key) & (keys_.size() - 1);
+  }
+  void Grow() {
+    std::vector<std::uint64_t> keys(keys_.size() * 2, kEmpty);
+    std::vector<std::uint32_t> values(keys.size());
+    keys.swap(keys_), values.swap(values_);
+    for (std::size_t i = 0; i < keys.size(); ++i) {
+      if (keys[i] == kEmpty) continue;
+      std::size_t slot = Slot(keys[i]);
+      while (keys_[slot] != kEmpty) slot = (slot + 1) & (keys_.size() - 1);
+      keys_[slot] = keys[i], values_[slot] = values[i];
+    }
+  }
+  std::vector<std::uint64_t> keys_;
+  std::vector<std::uint32_t> values_;
+  std::size_t size_ = 0;
+};
+
+struct WindowClass {
+  std::vector<std::uint32_t> offsets;  // ids of δ_1 … δ_{l−1}
+  CellIndex cell;                      // the current cell its knowledge is stated at
+  Polyhedron knowledge{0};
+  // A node with current cell c is Safe when safe_lower <= c <= safe_upper on every axis.
+  std::vector<std::int64_t> safe_lower, safe_upper;
+};
+
+// The successor structure of one (class, residue): per input, the cell range of the image and
+// its met cells (relative to floor(A'c) of the node) with the class of each extended window.
+struct Pattern {
+  std::vector<std::int64_t> lower, upper;  // inputs × n
+  std::vector<std::uint32_t> first;        // inputs + 1 offsets into the met entries
+  std::vector<std::int64_t> met;           // n per entry
+  std::vector<std::uint32_t> met_class;
+};
+
+struct VectorHash {
+  std::size_t operator()(const std::vector<std::int64_t>& v) const {
+    std::size_t h = 0x9e3779b97f4a7c15ULL;
+    for (std::int64_t x : v) h = (h ^ static_cast<std::size_t>(x)) * 0x100000001b3ULL;
+    return h;
+  }
+};
+
 class Builder {
  public:
   Builder(const Spec& spec, unsigned memory)
-      : spec_(spec), memory_(memory), n_(spec.n()), k_(InnerCells(spec.K, spec.step, spec.offset)) {
+      : spec_(spec), memory_(memory), n_(spec.n()), k_(InnerCells(spec.K, spec.step, spec.offset)), k_grid_(k_) {
     for (const RationalVector& u : spec.inputs) {
       RationalVector b(n_, Rational(0));
       for (std::size_t i = 0; i < n_; ++i)
         for (std::size_t j = 0; j < u.size(); ++j) b[i] += spec.B[i][j] * u[j];
       input_shift_.push_back(std::move(b));
     }
+    // A' = D⁻¹AD in cell units, as integers over one denominator.
+    std::vector<Rational> entries;
+    for (std::size_t i = 0; i < n_; ++i)
+      for (std::size_t j = 0; j < n_; ++j) entries.push_back(spec.A[i][j] * spec.step[j] / spec.step[i]);
+    const Integer q = CommonDenominator(entries);
+    denominator_ = ToInt64(q, "the common denominator of A in cell units");
+    for (const Rational& a : entries) {
+      const Rational scaled = a * Rational(q);
+      scaled_a_.push_back(ToInt64(scaled.get_num(), "A in cell units over its common denominator"));
+    }
+    for (std::size_t i = 0; i < n_; ++i) {
+      const Integer reach = Integer(static_cast<long>(std::max(std::abs(k_.lower[i]), std::abs(k_.upper[i]))));
+      if (reach > Integer(1L << 40)) throw std::invalid_argument("memory > 1: K's cell indices exceed 2^40");
+    }
+    for (std::int64_t a : scaled_a_)
+      if (a > (std::int64_t{1} << 60) || a < -(std::int64_t{1} << 60))
+        throw std::invalid_argument("memory > 1: A in cell units over its common denominator exceeds 2^60");
   }
 
   WindowAbstraction Build() {
-    WindowAbstraction result;
-    result.memory = memory_;
-    result.n = n_;
-    const Grid k_grid(k_);
-    for (std::uint32_t c = 0; c < k_grid.size(); ++c) Find(k_grid.Index(c), [&](const Window& w) { return Knowledge(w); });
-    result.start_nodes = k_grid.size();
+    WindowAbstraction& r = result_;
+    r.memory = memory_;
+    r.n = n_;
+    r.k_grid = k_grid_;
+    {  // the start class: one-cell windows, knowledge = the cell
+      WindowClass start;
+      start.cell = CellIndex(n_, 0);
+      start.knowledge = Polyhedron::Cell(spec_, start.cell);
+      AddClass(std::move(start));
+    }
+    for (std::uint32_t c = 0; c < k_grid_.size(); ++c) NodeOf(c, 0, WindowAbstraction::kNoParent, 0);
+    r.start_nodes = k_grid_.size();
     const std::uint32_t inputs = static_cast<std::uint32_t>(spec_.inputs.size());
-    std::vector<std::vector<std::uint32_t>> successors;
+    std::vector<std::uint64_t> offsets{0};
+    std::vector<std::uint32_t> targets, list;
     std::vector<std::uint8_t> out;
-    for (std::uint32_t node = 0; node < windows_.size(); ++node) {
-      const Polyhedron knowledge = knowledge_[node];
-      result.safe.push_back(InsideH(knowledge));
-      // One image per node: under input u it is translated by B·u, and so are its ranges.
-      const Polyhedron unforced = knowledge.Image(spec_.A, RationalVector(n_, Rational(0)), spec_.disturbance);
-      std::vector<CoordinateRange> unforced_ranges;
-      for (std::size_t i = 0; i < n_; ++i) unforced_ranges.push_back(unforced.Range(i));
+    std::vector<std::int64_t> floor_a(n_), residue(n_ + 1), successor(n_);
+    for (std::uint32_t v = 0; v < r.node_count(); ++v) {
+      const CellIndex c = k_grid_.Index(r.cell[v]);
+      const std::uint32_t klass = r.window_class[v];
+      const WindowClass& wc = classes_[klass];
+      bool safe = true;
+      for (std::size_t i = 0; i < n_; ++i) safe = safe && c[i] >= wc.safe_lower[i] && c[i] <= wc.safe_upper[i];
+      r.safe.push_back(safe);
+      // floor(A'c) and the residue of A'c modulo the grid, which with the class fix the pattern.
+      residue[n_] = klass;
+      for (std::size_t i = 0; i < n_; ++i) {
+        __int128 sum = 0;
+        for (std::size_t j = 0; j < n_; ++j) sum += static_cast<__int128>(scaled_a_[i * n_ + j]) * c[j];
+        __int128 f = sum / denominator_;
+        if (f * denominator_ > sum) --f;
+        floor_a[i] = static_cast<std::int64_t>(f);
+        residue[i] = static_cast<std::int64_t>(sum - f * denominator_);
+      }
+      auto [it, fresh] = pattern_of_.try_emplace(residue, static_cast<std::uint32_t>(patterns_.size()));
+      if (fresh) patterns_.push_back(MakePattern(v, c, floor_a));
+      const Pattern& p = patterns_[it->second];
       for (std::uint32_t u = 0; u < inputs; ++u) {
-        std::vector<std::uint32_t> list;
-        std::vector<CoordinateRange> ranges = unforced_ranges;
-        for (std::size_t i = 0; i < n_; ++i) {
-          if (ranges[i].lower) *ranges[i].lower += input_shift_[u][i];
-          if (ranges[i].upper) *ranges[i].upper += input_shift_[u][i];
-        }
-        const bool leaves = Leaves(ranges);
+        bool leaves = false;
+        for (std::size_t i = 0; i < n_ && !leaves; ++i)
+          leaves = floor_a[i] + p.lower[u * n_ + i] < k_.lower[i] || floor_a[i] + p.upper[u * n_ + i] > k_.upper[i];
         out.push_back(leaves);
         if (!leaves) {
-          ForEachMetCell(unforced.Translated(input_shift_[u]), ranges, [&](const CellIndex& cell, Polyhedron met) {
-            Window next = windows_[node];
-            next.push_back(u);
-            next.insert(next.end(), cell.begin(), cell.end());
-            const bool cut = (next.size() + 1) / (n_ + 1) > memory_;
-            if (cut) next.erase(next.begin(), next.begin() + static_cast<std::ptrdiff_t>(n_ + 1));
-            list.push_back(Find(next, [&](const Window& w) {
-              if (cut) return Knowledge(w);
-              met.RemoveRedundant();
-              return met;
-            }));
-          });
+          list.clear();
+          for (std::uint32_t e = p.first[u]; e < p.first[u + 1]; ++e) {
+            std::uint64_t id = 0;
+            for (std::size_t i = 0; i < n_; ++i)
+              id = id * static_cast<std::uint64_t>(k_grid_.extent(i)) +
+                   static_cast<std::uint64_t>(floor_a[i] + p.met[e * n_ + i] - k_.lower[i]);
+            list.push_back(NodeOf(static_cast<std::uint32_t>(id), p.met_class[e], v, u));
+          }
           std::sort(list.begin(), list.end());
+          targets.insert(targets.end(), list.begin(), list.end());
         }
-        successors.push_back(std::move(list));
+        offsets.push_back(targets.size());
       }
     }
-    result.windows = std::move(windows_);
-    const std::uint32_t nodes = static_cast<std::uint32_t>(result.windows.size());
-    result.graph = Abstraction::FromSuccessors(Grid(CellRange{{0}, {std::int64_t{nodes} - 1}}), inputs, successors,
-                                               std::move(out));
-    return result;
+    r.patterns = patterns_.size();
+    r.graph = Abstraction::FromCsr(Grid(CellRange{{0}, {std::int64_t{r.node_count()} - 1}}), inputs, std::move(offsets),
+                                   std::move(targets), std::move(out));
+    return std::move(result_);
   }
 
  private:
-  // The node of a window, made (with its knowledge) when it is new.
-  template <class MakeKnowledge>
-  std::uint32_t Find(const Window& window, MakeKnowledge&& make) {
-    auto [it, inserted] = index_.try_emplace(window, static_cast<std::uint32_t>(windows_.size()));
-    if (inserted) {
-      windows_.push_back(window);
-      knowledge_.push_back(make(window));
+  std::uint32_t NodeOf(std::uint32_t cell, std::uint32_t klass, std::uint32_t parent, std::uint32_t input) {
+    WindowAbstraction& r = result_;
+    if (r.cell.size() >= std::numeric_limits<std::uint32_t>::max() - 1)
+      throw std::length_error("memory > 1: more than 2^32 nodes");
+    bool found = false;
+    const std::uint32_t node =
+        index_.FindOrInsert((std::uint64_t{cell} << 32) | klass, static_cast<std::uint32_t>(r.cell.size()), found);
+    if (!found) {
+      r.cell.push_back(cell);
+      r.window_class.push_back(klass);
+      r.parent.push_back(parent);
+      r.parent_input.push_back(input);
     }
-    return it->second;
+    return node;
+  }
+
+  std::uint32_t AddClass(WindowClass wc) {
+    for (std::size_t i = 0; i < n_; ++i) {
+      const CoordinateRange range = wc.knowledge.Range(i);
+      const Rational origin = Rational(Integer(static_cast<long>(wc.cell[i]))) * spec_.step[i];
+      // lower + (c − cell)Δ >= H.lower and upper + (c − cell)Δ <= H.upper.
+      wc.safe_lower.push_back(ToInt64(Ceil((spec_.H.lower[i] - *range.lower + origin) / spec_.step[i]), "a Safe bound"));
+      wc.safe_upper.push_back(ToInt64(Floor((spec_.H.upper[i] - *range.upper + origin) / spec_.step[i]), "a Safe bound"));
+    }
+    result_.class_length.push_back(static_cast<std::uint32_t>(wc.offsets.size() + 1));
+    class_of_.emplace(wc.offsets, static_cast<std::uint32_t>(classes_.size()));
+    classes_.push_back(std::move(wc));
+    return static_cast<std::uint32_t>(classes_.size() - 1);
+  }
+
+  std::uint32_t OffsetId(const RationalVector& delta) {
+    return offset_id_.try_emplace(delta, static_cast<std::uint32_t>(offset_id_.size())).first->second;
+  }
+
+  // The successor structure of node v (current cell c, floor(A'c)) under every input, which
+  // every node of its class and residue shares translated by its own floor(A'c).
+  Pattern MakePattern(std::uint32_t v, const CellIndex& c, const std::vector<std::int64_t>& floor_a) {
+    const std::uint32_t klass = result_.window_class[v];
+    RationalVector shift(n_), center(n_);
+    for (std::size_t i = 0; i < n_; ++i) {
+      shift[i] = Rational(Integer(static_cast<long>(c[i] - classes_[klass].cell[i]))) * spec_.step[i];
+      center[i] = spec_.offset[i] + Rational(Integer(static_cast<long>(c[i]))) * spec_.step[i];
+    }
+    const Polyhedron knowledge = classes_[klass].knowledge.Translated(shift);
+    const Polyhedron unforced = knowledge.Image(spec_.A, RationalVector(n_, Rational(0)), spec_.disturbance);
+    std::vector<CoordinateRange> unforced_ranges;
+    for (std::size_t i = 0; i < n_; ++i) unforced_ranges.push_back(unforced.Range(i));
+    RationalVector image_of_center(n_, Rational(0));
+    for (std::size_t i = 0; i < n_; ++i)
+      for (std::size_t j = 0; j < n_; ++j) image_of_center[i] += spec_.A[i][j] * center[j];
+    Pattern p;
+    p.first.push_back(0);
+    for (std::uint32_t u = 0; u < input_shift_.size(); ++u) {
+      std::vector<CoordinateRange> ranges = unforced_ranges;
+      CellIndex lo(n_), hi(n_);
+      for (std::size_t i = 0; i < n_; ++i) {
+        *ranges[i].lower += input_shift_[u][i];
+        *ranges[i].upper += input_shift_[u][i];
+        CandidateCells(spec_, i, ranges[i], lo[i], hi[i]);
+        p.lower.push_back(lo[i] - floor_a[i]);
+        p.upper.push_back(hi[i] - floor_a[i]);
+      }
+      const Polyhedron image = unforced.Translated(input_shift_[u]);
+      for (CellIndex cell = lo;;) {
+        Polyhedron met = image;
+        met.Intersect(Polyhedron::Cell(spec_, cell));
+        if (!met.Empty()) {
+          std::vector<std::uint32_t> offsets = classes_[klass].offsets;
+          RationalVector delta(n_);
+          for (std::size_t i = 0; i < n_; ++i)
+            delta[i] = (spec_.offset[i] + Rational(Integer(static_cast<long>(cell[i]))) * spec_.step[i] -
+                        image_of_center[i] - input_shift_[u][i]) /
+                       spec_.step[i];
+          offsets.push_back(OffsetId(delta));
+          const bool cut = offsets.size() + 1 > memory_;
+          if (cut) offsets.erase(offsets.begin());
+          const auto known = class_of_.find(offsets);
+          std::uint32_t next_class = 0;
+          if (known != class_of_.end()) {
+            next_class = known->second;
+          } else {
+            WindowClass wc;
+            wc.offsets = std::move(offsets);
+            wc.cell = cell;
+            if (cut) {
+              Window window = result_.WindowOf(v);
+              window.push_back(u);
+              window.insert(window.end(), cell.begin(), cell.end());
+              window.erase(window.begin(), window.begin() + static_cast<std::ptrdiff_t>(n_ + 1));
+              wc.knowledge = Knowledge(window);
+            } else {
+              met.RemoveRedundant();
+              wc.knowledge = std::move(met);
+            }
+            next_class = AddClass(std::move(wc));
+          }
+          for (std::size_t i = 0; i < n_; ++i) p.met.push_back(cell[i] - floor_a[i]);
+          p.met_class.push_back(next_class);
+        }
+        std::size_t i = n_;
+        while (i > 0 && cell[i - 1] == hi[i - 1]) cell[i - 1] = lo[i - 1], --i;
+        if (i == 0) break;
+        ++cell[i - 1];
+      }
+      p.first.push_back(static_cast<std::uint32_t>(p.met_class.size()));
+    }
+    return p;
   }
 
   // From the oldest cell forward: cell(c_1), then image and next cell for every step.
@@ -113,52 +322,21 @@ class Builder {
     return p;
   }
 
-  // Some point of the image (its coordinate ranges) outside the half-open box of K's cells: below the lower face of its first cell,
-  // or on or above the upper face of its last.
-  bool Leaves(const std::vector<CoordinateRange>& ranges) const {
-    for (std::size_t i = 0; i < n_; ++i) {
-      const CoordinateRange& r = ranges[i];
-      if (!r.lower || !r.upper) return true;
-      if (*r.lower < Face(spec_, i, k_.lower[i], Rational(-1, 2))) return true;
-      const Rational top = Face(spec_, i, k_.upper[i], Rational(1, 2));
-      if (*r.upper > top || (*r.upper == top && r.upper_attained)) return true;
-    }
-    return false;
-  }
-
-  // The closure of the knowledge inside the closed H box.
-  bool InsideH(const Polyhedron& knowledge) const {
-    for (std::size_t i = 0; i < n_; ++i) {
-      const CoordinateRange r = knowledge.Range(i);
-      if (!r.lower || !r.upper || *r.lower < spec_.H.lower[i] || *r.upper > spec_.H.upper[i]) return false;
-    }
-    return true;
-  }
-
-  // f(cell, image ∩ cell) for every cell the image (with these ranges) meets, in lexicographic order.
-  template <class F>
-  void ForEachMetCell(const Polyhedron& image, const std::vector<CoordinateRange>& ranges, F&& f) const {
-    CellIndex lo(n_), hi(n_);
-    for (std::size_t i = 0; i < n_; ++i) CandidateCells(spec_, i, ranges[i], lo[i], hi[i]);
-    for (CellIndex cell = lo;;) {
-      Polyhedron met = image;
-      met.Intersect(Polyhedron::Cell(spec_, cell));
-      if (!met.Empty()) f(cell, std::move(met));
-      std::size_t i = n_;
-      while (i > 0 && cell[i - 1] == hi[i - 1]) cell[i - 1] = lo[i - 1], --i;
-      if (i == 0) break;
-      ++cell[i - 1];
-    }
-  }
-
   const Spec& spec_;
   unsigned memory_;
   std::size_t n_;
   CellRange k_;
+  Grid k_grid_;
   std::vector<RationalVector> input_shift_;  // B·u per input
-  std::map<Window, std::uint32_t> index_;
-  std::vector<Window> windows_;
-  std::vector<Polyhedron> knowledge_;
+  std::int64_t denominator_ = 1;
+  std::vector<std::int64_t> scaled_a_;  // denominator · A', row-major
+  WindowAbstraction result_;
+  NodeIndex index_;
+  std::vector<WindowClass> classes_;
+  std::map<std::vector<std::uint32_t>, std::uint32_t> class_of_;
+  std::map<RationalVector, std::uint32_t> offset_id_;
+  std::unordered_map<std::vector<std::int64_t>, std::uint32_t, VectorHash> pattern_of_;  // residue, class
+  std::vector<Pattern> patterns_;
 };
 
 }  // namespace

@@ -167,6 +167,9 @@ class Abstraction {
   static Abstraction FromSuccessors(Grid grid, std::uint32_t inputs,
                                     const std::vector<std::vector<std::uint32_t>>& successors,
                                     std::vector<std::uint8_t> out);
+  /// The same from CSR arrays: successors of pair p are targets[offsets[p], offsets[p + 1]).
+  static Abstraction FromCsr(Grid grid, std::uint32_t inputs, std::vector<std::uint64_t> offsets,
+                             std::vector<std::uint32_t> targets, std::vector<std::uint8_t> out);
 
   friend Abstraction BuildAbstraction(const Spec& spec, const AbstractionOptions& options);
 

@@ -55,6 +55,8 @@ BasinSummary Summarize(const CellSet& basin, const ControllerChoice& choice);
 /// What a memory-L synthesis found, in nodes (windows) and cells.
 struct MemorySummary {
   std::uint64_t nodes = 0, safe_nodes = 0, invariant_nodes = 0, basin_nodes = 0;
+  std::uint64_t window_classes = 0;  // node = (current cell, window class)
+  std::uint64_t patterns = 0;        // (class, residue) successor structures computed
   std::uint64_t invariant_cells = 0;    // distinct current cells of invariant nodes
   std::uint64_t basin_start_cells = 0;  // K cells whose start node is in the basin
   std::uint64_t memoryless_basin_cells = 0;  // the memory-1 basin, for comparison
