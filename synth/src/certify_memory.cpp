@@ -7,6 +7,7 @@
 #include <optional>
 #include <span>
 #include <tuple>
+#include <unordered_map>
 #include <string>
 #include <utility>
 #include <vector>
@@ -132,11 +133,72 @@ std::optional<std::int64_t> ToIndex(const Integer& k) {
   return k.get_si();
 }
 
+struct KeyHash {
+  template <class T>
+  std::size_t operator()(const std::vector<T>& v) const {
+    std::size_t h = 0x9e3779b97f4a7c15ULL;
+    for (const T& x : v) h = (h ^ static_cast<std::size_t>(x)) * 0x100000001b3ULL;
+    return h;
+  }
+};
+
+// The dynamics in cell units z = (x − o)/Δ over one denominator q: q·(A'z + γ_u) = P z + g_u,
+// with A' = D⁻¹AD and γ_u = D⁻¹(A o + B u − o). `exact`: every value formed from cells of K
+// (P z + g_u and q z) fits 64 bits.
+struct CellUnits {
+  bool exact = false;
+  std::size_t n = 0;
+  std::int64_t q = 1;
+  std::vector<std::int64_t> p, g;  // n × n, inputs × n
+
+  CellUnits() = default;
+  CellUnits(const Spec& spec, const CellRanges& ranges) : n(spec.n()) {
+    std::vector<Rational> entries;
+    for (std::size_t i = 0; i < n; ++i)
+      for (std::size_t j = 0; j < n; ++j) entries.push_back(spec.A[i][j] * spec.step[j] / spec.step[i]);
+    for (const RationalVector& u : spec.inputs)
+      for (std::size_t i = 0; i < n; ++i) {
+        Rational gamma = -spec.offset[i];
+        for (std::size_t j = 0; j < n; ++j) gamma += spec.A[i][j] * spec.offset[j];
+        for (std::size_t k = 0; k < u.size(); ++k) gamma += spec.B[i][k] * u[k];
+        entries.push_back(gamma / spec.step[i]);
+      }
+    const Integer denominator = CommonDenominator(entries);
+    Integer reach = 0;
+    for (std::size_t i = 0; i < n; ++i)
+      reach = std::max({reach, Integer(static_cast<long>(std::abs(ranges.k_lo[i]))),
+                        Integer(static_cast<long>(std::abs(ranges.k_hi[i])))});
+    const Integer limit = Integer(1) << 61;
+    if (denominator * reach > limit) return;
+    std::vector<Integer> scaled;
+    for (const Rational& e : entries) scaled.emplace_back(e * Rational(denominator));
+    for (std::size_t u = 0; u < spec.inputs.size(); ++u)
+      for (std::size_t i = 0; i < n; ++i) {
+        Integer bound = abs(scaled[n * n + u * n + i]);
+        for (std::size_t j = 0; j < n; ++j) bound += abs(scaled[i * n + j]) * reach;
+        if (bound > limit) return;
+      }
+    q = denominator.get_si();
+    for (std::size_t k = 0; k < scaled.size(); ++k) (k < n * n ? p : g).push_back(scaled[k].get_si());
+    exact = true;
+  }
+  // P·cell + g_u.
+  std::vector<std::int64_t> Forced(std::span<const std::int64_t> cell, std::size_t input) const {
+    std::vector<std::int64_t> y(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      std::int64_t sum = g[input * n + i];
+      for (std::size_t j = 0; j < n; ++j) sum += p[i * n + j] * cell[j];
+      y[i] = sum;
+    }
+    return y;
+  }
+};
+
 class MemoryCertifier {
  public:
   MemoryCertifier(const Spec& spec, const MemoryTable& table, unsigned memory, Certificate& result)
       : spec_(spec), table_(table), memory_(memory), result_(result), ranges_(spec), n_(spec.n()),
-        reach_(spec.objective == Objective::kReach) {}
+        reach_(spec.objective == Objective::kReach), units_(spec, ranges_) {}
 
   Check Run() {
     if (Check failed = CheckTableMatchesSpec(spec_, table_)) return failed;
@@ -209,13 +271,11 @@ class MemoryCertifier {
       auto [it, inserted] = window_.try_emplace(KeyOf(node.cells, node.inputs, n_), v);
       if (!inserted) return NodeFailure(v, " appears twice (nodes #" + std::to_string(it->second) + " and #" +
                                                std::to_string(v) + ")");
-      std::vector<Rational> offsets;
-      for (std::size_t t = 1; t < l; ++t) {
-        const RationalVector d = Offset(std::span(node.cells).subspan((t - 1) * n_, n_), node.inputs[t - 1],
-                                        std::span(node.cells).subspan(t * n_, n_));
-        offsets.insert(offsets.end(), d.begin(), d.end());
-      }
-      class_id_.push_back(ClassId(std::move(offsets)));
+      std::vector<std::uint32_t> steps;
+      for (std::size_t t = 1; t < l; ++t)
+        steps.push_back(StepId(std::span(node.cells).subspan((t - 1) * n_, n_), node.inputs[t - 1],
+                               std::span(node.cells).subspan(t * n_, n_)));
+      class_id_.push_back(ClassId(std::move(steps)));
     }
     return std::nullopt;
   }
@@ -224,18 +284,49 @@ class MemoryCertifier {
 
   // Translates. Write x_t = centre(c_t) + ξ_t: x_t = A x_{t−1} + B u + w gives
   // ξ_t = A ξ_{t−1} + w − d_t with d_t = centre(c_t) − A centre(c_{t−1}) − B u, so the knowledge
-  // relative to the current centre depends only on the offsets d_t. Windows with the same
-  // offsets (a class) have translated knowledge, and every LP below is decided once per class
-  // and relative position.
-  RationalVector Offset(std::span<const std::int64_t> from, std::int32_t input, std::span<const std::int64_t> to) const {
+  // relative to the current centre depends only on the offsets d_t (a window's class), and so
+  // do its interval hull and every LP below: each is decided once per class and position
+  // relative to the current cell (Safe) or to A·centre + B·u (met cells). The offsets are kept
+  // exact in cell units over one denominator when that fits 64 bits, else as rationals.
+  std::uint32_t StepId(std::span<const std::int64_t> from, std::int32_t input, std::span<const std::int64_t> to) {
+    if (units_.exact) {
+      std::vector<std::int64_t> d = units_.Forced(from, static_cast<std::size_t>(input));
+      for (std::size_t i = 0; i < n_; ++i) d[i] = units_.q * to[i] - d[i];
+      return step_of_.try_emplace(std::move(d), static_cast<std::uint32_t>(step_of_.size())).first->second;
+    }
     RationalVector d = meeting::ImageCentre(spec_, from, static_cast<std::size_t>(input));
     for (std::size_t i = 0; i < n_; ++i) d[i] = meeting::Centre(spec_, i, to[i]) - d[i];
-    return d;
+    return rational_step_of_.try_emplace(std::move(d), static_cast<std::uint32_t>(rational_step_of_.size())).first->second;
   }
-  std::uint32_t ClassId(std::vector<Rational> offsets) {
-    const auto [it, fresh] = class_of_.try_emplace(offsets, static_cast<std::uint32_t>(class_of_.size()));
-    if (fresh) class_offsets_.push_back(std::move(offsets));
+  std::uint32_t ClassId(std::vector<std::uint32_t> steps) {
+    const auto [it, fresh] = class_of_.try_emplace(steps, static_cast<std::uint32_t>(class_of_.size()));
+    if (fresh) class_steps_.push_back(std::move(steps));
     return it->second;
+  }
+  // A·centre(current) + B·u in cell units: its floor (base) and an id of its fractional part.
+  Check Phase(std::uint32_t v, std::size_t input, std::uint32_t& phase, std::vector<std::int64_t>& base) {
+    base.resize(n_);
+    if (units_.exact) {
+      std::vector<std::int64_t> residue = units_.Forced(Current(v), input);
+      for (std::size_t i = 0; i < n_; ++i) {
+        base[i] = residue[i] / units_.q - (residue[i] % units_.q < 0 ? 1 : 0);
+        residue[i] -= base[i] * units_.q;
+      }
+      phase = phase_of_.try_emplace(std::move(residue), static_cast<std::uint32_t>(phase_of_.size())).first->second;
+      return std::nullopt;
+    }
+    const RationalVector forced = meeting::ImageCentre(spec_, Current(v), input);
+    std::vector<Rational> fraction(n_);
+    for (std::size_t i = 0; i < n_; ++i) {
+      const Rational cells = (forced[i] - spec_.offset[i]) / spec_.step[i];
+      const auto floor = ToIndex(Floor(cells));
+      if (!floor) return Undecided("the image of node " + Name(v) + " lies beyond 64-bit cell indices");
+      base[i] = *floor;
+      fraction[i] = cells - Rational(Integer(static_cast<long>(*floor)));
+    }
+    phase = rational_phase_of_.try_emplace(std::move(fraction), static_cast<std::uint32_t>(rational_phase_of_.size()))
+                .first->second;
+    return std::nullopt;
   }
 
   // Meets(node, input, c) through the LP of the first window of its class at the same position
@@ -251,51 +342,68 @@ class MemoryCertifier {
     }
     return it->second;
   }
-  bool Beyond(std::uint32_t v, std::size_t axis, const Rational& bound, bool above) {
-    const MemoryNode& node = table_.nodes[v];
-    const Rational relative = bound - meeting::Centre(spec_, axis, node.cells[node.cells.size() - n_ + axis]);
-    const auto [it, fresh] = beyond_.try_emplace(std::make_tuple(class_id_[v], axis, above, relative), false);
-    if (fresh) {
-      ++result_.linear_programs;
-      it->second = meeting::LpWindowBeyond(spec_, Lp(node), axis, bound, above);
-    }
-    return it->second;
-  }
 
-  // Safe: the knowledge's closure in the closed H, per axis and side; an LP only where the hull
-  // does not decide it.
-  bool Safe(std::uint32_t v, const Hull& hull) {
-    if (hull.empty) return true;
-    for (std::size_t i = 0; i < n_; ++i) {
-      if (hull.hi[i] > spec_.H.upper[i] && Beyond(v, i, spec_.H.upper[i], true)) return false;
-      if (hull.lo[i] < spec_.H.lower[i] && Beyond(v, i, spec_.H.lower[i], false)) return false;
-    }
+  // Safe: the knowledge's closure in the closed H, per axis and side (decided once per class and
+  // current index on that axis); an LP only where the interval hull does not decide it.
+  bool Safe(std::uint32_t v) {
+    const MemoryNode& node = table_.nodes[v];
+    std::optional<Hull> hull;
+    for (std::size_t i = 0; i < n_; ++i)
+      for (const bool above : {true, false}) {
+        const std::int64_t index = node.cells[node.cells.size() - n_ + i];
+        const auto [it, fresh] = safe_side_.try_emplace({class_id_[v], static_cast<std::int64_t>(i), above, index}, true);
+        if (fresh) {
+          if (!hull) hull = KnowledgeHull(spec_, node);
+          const Rational& bound = above ? spec_.H.upper[i] : spec_.H.lower[i];
+          if (!hull->empty && (above ? hull->hi[i] > bound : hull->lo[i] < bound)) {
+            ++result_.linear_programs;
+            it->second = !meeting::LpWindowBeyond(spec_, Lp(node), i, bound, above);
+          }
+        }
+        if (!it->second) return false;
+      }
     return true;
   }
 
-  // The cells the image of (node, input) meets, in lexicographic order; a failure for a met
-  // cell outside K (those are decided first).
-  Check MetCells(std::uint32_t v, const Hull& hull, std::size_t input, std::vector<std::vector<std::int64_t>>& met) {
-    met.clear();
+  // The candidate cells of (node, input) relative to base, from the interval hull of the first
+  // window of its class and phase: lo − base, hi − base per axis; empty when the knowledge is.
+  Check Candidates(std::uint32_t v, std::size_t input, std::uint32_t phase, const std::vector<std::int64_t>& base,
+                   const std::vector<std::int64_t>*& range) {
+    const auto [it, fresh] = candidates_.try_emplace({class_id_[v], static_cast<std::int64_t>(input), phase});
+    range = &it->second;
+    if (!fresh) return std::nullopt;
+    const Hull hull = KnowledgeHull(spec_, table_.nodes[v]);
     if (hull.empty) return std::nullopt;
     const Hull image = Image(spec_, hull, input);
-    std::vector<std::int64_t> lo(n_), hi(n_);
     std::uint64_t candidates = 1;
     for (std::size_t i = 0; i < n_; ++i) {
       // Half-open cells meeting the closed [lo, hi]: floor((lo − o)/Δ + 1/2) .. floor((hi − o)/Δ + 1/2).
       const auto low = ToIndex(Floor((image.lo[i] - spec_.offset[i]) / spec_.step[i] + Rational(1, 2)));
       const auto high = ToIndex(Floor((image.hi[i] - spec_.offset[i]) / spec_.step[i] + Rational(1, 2)));
       if (!low || !high) return Undecided("the image of node " + Name(v) + " lies beyond 64-bit cell indices");
-      lo[i] = *low, hi[i] = *high;
-      const Integer width = Integer(static_cast<long>(hi[i])) - Integer(static_cast<long>(lo[i])) + 1;
+      const Integer width = Integer(static_cast<long>(*high)) - Integer(static_cast<long>(*low)) + 1;
       if (width > Integer(static_cast<unsigned long>(kMaxCandidates / candidates)))
         return Undecided("the image of node " + Name(v) + " has more than " + std::to_string(kMaxCandidates) +
                          " candidate cells");
       candidates *= width.get_ui();
-      if (candidates > kMaxCandidates)
-        return Undecided("the image of node " + Name(v) + " has more than " + std::to_string(kMaxCandidates) +
-                         " candidate cells");
+      it->second.push_back(*low - base[i]);
+      it->second.push_back(*high - base[i]);
     }
+    return std::nullopt;
+  }
+
+  // The cells the image of (node, input) meets, in lexicographic order; a failure for a met
+  // cell outside K (those are decided first).
+  Check MetCells(std::uint32_t v, std::size_t input, std::vector<std::vector<std::int64_t>>& met) {
+    met.clear();
+    std::uint32_t phase = 0;
+    std::vector<std::int64_t> base;
+    if (Check failed = Phase(v, input, phase, base)) return failed;
+    const std::vector<std::int64_t>* range = nullptr;
+    if (Check failed = Candidates(v, input, phase, base, range)) return failed;
+    if (range->empty()) return std::nullopt;
+    std::vector<std::int64_t> lo(n_), hi(n_);
+    for (std::size_t i = 0; i < n_; ++i) lo[i] = base[i] + (*range)[2 * i], hi[i] = base[i] + (*range)[2 * i + 1];
     std::vector<std::vector<std::int64_t>> inside, outside;
     for (std::vector<std::int64_t> c = lo;;) {
       (InRange(c.data(), ranges_.k_lo, ranges_.k_hi) ? inside : outside).push_back(c);
@@ -304,37 +412,22 @@ class MemoryCertifier {
       if (i == 0) break;
       ++c[i - 1];
     }
-    result_.candidates += candidates;
-    // A·centre + B·u in cell units, as its floor (base) and fractional part (phase).
-    const RationalVector forced = meeting::ImageCentre(spec_, Current(v), input);
-    std::vector<Rational> phase(n_);
-    std::vector<std::int64_t> base(n_);
-    for (std::size_t i = 0; i < n_; ++i) {
-      const Rational cells = (forced[i] - spec_.offset[i]) / spec_.step[i];
-      const auto floor = ToIndex(Floor(cells));
-      if (!floor) return Undecided("the image of node " + Name(v) + " lies beyond 64-bit cell indices");
-      base[i] = *floor;
-      phase[i] = cells - Rational(Integer(static_cast<long>(*floor)));
-    }
-    const std::uint32_t phase_id =
-        phase_of_.try_emplace(std::move(phase), static_cast<std::uint32_t>(phase_of_.size())).first->second;
+    result_.candidates += inside.size() + outside.size();
     for (const auto& c : outside)
-      if (Meets(v, input, c, phase_id, base))
+      if (Meets(v, input, c, phase, base))
         return NodeFailure(v, " with input " + std::to_string(input) + " can leave K (reaches cell " + CellText(c) + ")");
     for (auto& c : inside)
-      if (Meets(v, input, c, phase_id, base)) met.push_back(std::move(c));
+      if (Meets(v, input, c, phase, base)) met.push_back(std::move(c));
     return std::nullopt;
   }
 
   // The class of the node's window extended by (its input, c) and cut to the memory; an id no
   // node has when the table has no window of that class.
   std::uint32_t ExtensionClass(std::uint32_t v, const std::vector<std::int64_t>& c) {
-    const MemoryNode& node = table_.nodes[v];
-    std::vector<Rational> offsets = class_offsets_[class_id_[v]];
-    const RationalVector d = Offset(Current(v), node.input, c);
-    offsets.insert(offsets.end(), d.begin(), d.end());
-    if (offsets.size() / n_ + 1 > memory_) offsets.erase(offsets.begin(), offsets.begin() + static_cast<std::ptrdiff_t>(n_));
-    const auto it = class_of_.find(offsets);
+    std::vector<std::uint32_t> steps = class_steps_[class_id_[v]];
+    steps.push_back(StepId(Current(v), table_.nodes[v].input, c));
+    if (steps.size() + 1 > memory_) steps.erase(steps.begin());
+    const auto it = class_of_.find(steps);
     return it == class_of_.end() ? MemoryTable::kNone : it->second;
   }
 
@@ -344,8 +437,7 @@ class MemoryCertifier {
 
   Check CheckNode(std::uint32_t v, std::vector<std::pair<std::uint32_t, std::uint32_t>>& edges) {
     const MemoryNode& node = table_.nodes[v];
-    const Hull hull = KnowledgeHull(spec_, node);
-    safe_[v] = Safe(v, hull);
+    safe_[v] = Safe(v);
     for (std::size_t k = 0; k < node.next.size(); ++k) {
       if (node.next[k].first.size() != n_) return NodeFailure(v, " has a next entry whose cell has the wrong dimension");
       if (k > 0 && !(node.next[k - 1].first < node.next[k].first))
@@ -360,7 +452,7 @@ class MemoryCertifier {
     }
     const auto input = static_cast<std::size_t>(node.input);
     const std::string with = " with input " + std::to_string(node.input);
-    if (Check failed = MetCells(v, hull, input, met_)) return failed;
+    if (Check failed = MetCells(v, input, met_)) return failed;
     result_.transitions += met_.size();
     const bool in_graph = !(reach_ && safe_[v]);
     std::size_t k = 0;
@@ -408,13 +500,16 @@ class MemoryCertifier {
   CellRanges ranges_;
   std::size_t n_;
   bool reach_;
-  std::map<WindowKey, std::uint32_t> window_;
-  std::map<std::vector<Rational>, std::uint32_t> class_of_;  // the offsets of a class
-  std::vector<std::vector<Rational>> class_offsets_;         // by class id
-  std::vector<std::uint32_t> class_id_;                      // per node
-  std::map<std::vector<Rational>, std::uint32_t> phase_of_;
-  std::map<std::vector<std::int64_t>, bool> meets_;  // class, phase, c − base
-  std::map<std::tuple<std::uint32_t, std::size_t, bool, Rational>, bool> beyond_;
+  std::unordered_map<WindowKey, std::uint32_t, KeyHash> window_;
+  CellUnits units_;
+  std::unordered_map<std::vector<std::int64_t>, std::uint32_t, KeyHash> step_of_, phase_of_;  // exact in 64 bits
+  std::map<std::vector<Rational>, std::uint32_t> rational_step_of_, rational_phase_of_;      // otherwise
+  std::map<std::vector<std::uint32_t>, std::uint32_t> class_of_;  // the step ids of a class
+  std::vector<std::vector<std::uint32_t>> class_steps_;           // by class id
+  std::vector<std::uint32_t> class_id_;                           // per node
+  std::unordered_map<std::vector<std::int64_t>, bool, KeyHash> meets_;  // class, phase, c − base
+  std::unordered_map<std::vector<std::int64_t>, bool, KeyHash> safe_side_;  // class, axis, side, c_axis
+  std::unordered_map<std::vector<std::int64_t>, std::vector<std::int64_t>, KeyHash> candidates_;  // class, input, phase
   std::vector<std::uint8_t> safe_;
   std::vector<std::vector<std::int64_t>> met_;
   std::optional<std::vector<std::int64_t>> first_uncovered_;
