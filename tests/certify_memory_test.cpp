@@ -391,6 +391,20 @@ TEST(CertifyMemory, MemoryScalarAtMemoryTwoAndThree) {
   }
 }
 
+// A = 2 − 10^-19: the offsets need a denominator beyond 64 bits in cell units, so the
+// certificate keeps them as rationals; it decides the same way.
+TEST(CertifyMemory, OffsetsBeyondSixtyFourBitsStayExact) {
+  const Spec spec = ParseSpec(R"({"qsc": 1, "name": "memory_scalar_fine", "system": {"A": [[1.9999999999999999999]], "B": [[1]]},
+    "input": {"uniform": {"step": [0.5], "lower": [-3], "upper": [3]}}, "output": {"step": [1]},
+    "sets": {"K": {"hypercube": 2.5}, "H": {"hypercube": 1}, "J": {"hypercube": 0.5}}, "synthesis": {"memory": 2}})");
+  const MemoryReference ref = ReferenceMemory(spec, 2);
+  ASSERT_TRUE(ref.j_covered);
+  const Built b = TableFromReference(spec, ref, 2);
+  ExpectCertified(spec, ref, b, 2);
+  ExpectTamperedRefused(spec, ref, b, 2);
+  ExpectTranslatesAccepted(spec, ref, b, 2);
+}
+
 TEST(CertifyMemory, NegativeADisturbed) {
   const Spec spec = MemoryScalarNegativeDisturbed();
   const MemoryReference ref = ReferenceMemory(spec, 2);
