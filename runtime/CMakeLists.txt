@@ -11,6 +11,7 @@ add_library(qsc_runtime
   src/table.cpp
   src/table_binary.cpp
   src/memory_table.cpp
+  src/memory_table_binary.cpp
   src/qsct_format.cpp
   src/friction/models.cpp
   src/friction/tracking.cpp

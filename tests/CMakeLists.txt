@@ -3,7 +3,7 @@ include(GoogleTest)
 
 set(QSC_TESTS rational json_tree exact spec grid image_shape successor_patterns abstraction fixpoint controller certify table table_binary c_header
     theory sweep svg system quantizer closed_loop report_page atomic_write friction end_to_end memory_reference window_abstraction certify_memory
-    memory_table)
+    memory_table memory_table_binary)
 foreach(name IN LISTS QSC_TESTS)
   add_executable(${name}_test ${name}_test.cpp)
   target_link_libraries(${name}_test PRIVATE qsc::synth GTest::gtest_main nlohmann_json::nlohmann_json)
@@ -18,6 +18,6 @@ add_dependencies(end_to_end_test qsc-synth qsc-run)
 add_dependencies(c_header_test embedded_lookup)
 # The memory reference decides with CGAL's exact LP solver directly (qsc::synth keeps CGAL private).
 # So do the tests that build memory tables from it (certify_memory; memory_table_builder.hpp).
-foreach(name IN ITEMS memory_reference certify_memory memory_table closed_loop end_to_end)
+foreach(name IN ITEMS memory_reference certify_memory memory_table memory_table_binary closed_loop end_to_end)
   target_link_libraries(${name}_test PRIVATE CGAL::CGAL)
 endforeach()

@@ -13,6 +13,7 @@
 #include <functional>
 #include <limits>
 #include <map>
+#include <string>
 #include <stdexcept>
 #include <utility>
 #include <vector>
@@ -29,6 +30,30 @@ namespace qsc::synth::testing {
 /// The last cell of a flattened window (c_1, u_1, ..., c_l).
 inline std::vector<std::int64_t> LastCell(const WindowKey& key, std::size_t n) {
   return std::vector<std::int64_t>(key.end() - static_cast<std::ptrdiff_t>(n), key.end());
+}
+
+/// memory_scalar with a reach objective: its target nodes need no input (-1).
+inline Spec MemoryScalarReach() {
+  return ParseSpec(R"({"qsc": 1, "name": "memory_scalar_reach", "system": {"A": [[2]], "B": [[1]]},
+    "input": {"uniform": {"step": [0.5], "lower": [-3], "upper": [3]}}, "output": {"step": [1]},
+    "sets": {"K": {"hypercube": 2.5}, "H": {"hypercube": 1}, "J": {"hypercube": 0.5}},
+    "synthesis": {"memory": 2, "objective": "reach"}})");
+}
+
+/// A hand-made table on memory_scalar's grid: start nodes for cells -1, 0, 1, a two-cell window
+/// (0, u 6, 1) and one node without a step bound.
+inline runtime::MemoryTable HandMemoryTable() {
+  runtime::MemoryTable table;
+  static_cast<runtime::TableHeader&>(table) = TableHeaderOf(ReadSpec(std::string(QSC_SOURCE_DIR) + "/specs/memory_scalar.json"));
+  table.memory = 2;
+  table.nodes = {
+      {{0}, {}, 6, 0, {{{-1}, 1}, {{0}, 0}, {{1}, 3}}},  // 0: start of cell 0
+      {{-1}, {}, 8, 2, {{{0}, 0}}},                      // 1: start of cell -1
+      {{1}, {}, 4, std::nullopt, {{{0}, 0}}},            // 2: start of cell 1
+      {{0, 1}, {6}, -1, 1, {}},                          // 3: window (0, 6, 1)
+  };
+  if (!table.Index()) throw std::logic_error("hand table: two start nodes for one cell");
+  return table;
 }
 
 /// A memory table from the reference at `memory`: the basin nodes, each with its chosen input.

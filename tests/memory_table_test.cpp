@@ -31,24 +31,8 @@ void ExpectSameTable(const MemoryTable& a, const MemoryTable& b) {
   }
 }
 
-// A hand-made table on memory_scalar's grid: start nodes for cells -1, 0, 1, a two-cell window
-// (0, u 6, 1) and one node without a step bound.
-MemoryTable HandTable() {
-  MemoryTable table;
-  static_cast<TableHeader&>(table) = synth::TableHeaderOf(synth::ReadSpec(kSpecs + "memory_scalar.json"));
-  table.memory = 2;
-  table.nodes = {
-      {{0}, {}, 6, 0, {{{-1}, 1}, {{0}, 0}, {{1}, 3}}},  // 0: start of cell 0
-      {{-1}, {}, 8, 2, {{{0}, 0}}},                      // 1: start of cell -1
-      {{1}, {}, 4, std::nullopt, {{{0}, 0}}},            // 2: start of cell 1
-      {{0, 1}, {6}, -1, 1, {}},                          // 3: window (0, 6, 1)
-  };
-  EXPECT_TRUE(table.Index());
-  return table;
-}
-
 TEST(MemoryTable, StartAndNextFollowTheWindows) {
-  const MemoryTable table = HandTable();
+  const MemoryTable table = testing::HandMemoryTable();
   const std::vector<std::int64_t> minus{-1}, zero{0}, one{1}, two{2};
   EXPECT_EQ(table.Start(zero), 0u);
   EXPECT_EQ(table.Start(minus), 1u);
@@ -64,7 +48,7 @@ TEST(MemoryTable, StartAndNextFollowTheWindows) {
 }
 
 TEST(MemoryTable, JsonRoundTrip) {
-  const MemoryTable hand = HandTable();
+  const MemoryTable hand = testing::HandMemoryTable();
   const std::string text = MemoryControllerJson(hand);
   const MemoryTable parsed = ParseMemoryControllerJson(text);
   ExpectSameTable(parsed, hand);
@@ -95,7 +79,7 @@ TEST(MemoryTable, ControllerMemoryOfTables) {
 
 // Each edit of the hand table's JSON is refused with a message naming its JSON path.
 TEST(MemoryTable, ReaderErrorsNameTheJsonPath) {
-  const nlohmann::json good = nlohmann::json::parse(MemoryControllerJson(HandTable()));
+  const nlohmann::json good = nlohmann::json::parse(MemoryControllerJson(testing::HandMemoryTable()));
   auto error = [&](const std::function<void(nlohmann::json&)>& edit) {
     nlohmann::json j = good;
     edit(j);
@@ -134,7 +118,9 @@ TEST(MemoryTable, ReaderErrorsNameTheJsonPath) {
       {"repeated next cell", [](nlohmann::json& j) { j["nodes"][0]["next"][1][0] = {-1}; },
        "$.nodes[0].next: cells must be sorted and distinct"},
       {"two start nodes for one cell", [](nlohmann::json& j) { j["nodes"][2]["window"] = {{0}}; },
-       "$.nodes: two start nodes for one cell"},
+       "$.nodes: two start nodes for one cell (nodes 0 and 2)"},
+      {"two nodes for one window", [](nlohmann::json& j) { j["nodes"].push_back(j["nodes"][3]); },
+       "$.nodes: two nodes for one window (nodes 3 and 4)"},
       {"bad steps", [](nlohmann::json& j) { j["nodes"][0]["steps"] = -1; }, "$.nodes[0].steps: expected a non-negative"},
       {"no nodes", [](nlohmann::json& j) { j.erase("nodes"); }, "$.nodes: expected an array"},
       {"a double not its exact value", [](nlohmann::json& j) { j["inputs"][6][0] = 0.5; },

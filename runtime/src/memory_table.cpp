@@ -4,8 +4,12 @@
 #include <charconv>
 #include <fstream>
 #include <sstream>
+#include <tuple>
 
+#include "memory_table_checks.hpp"
+#include "qsc/runtime/memory_table_binary.hpp"
 #include "qsc/runtime/table_binary.hpp"
+#include "qsct_format.hpp"
 #include "table_header.hpp"
 
 namespace qsc::runtime {
@@ -73,6 +77,20 @@ std::uint32_t MemoryTable::Next(std::uint32_t node, std::span<const std::int64_t
   return it != next.end() && std::ranges::equal(it->first, cell) ? it->second : kNone;
 }
 
+void CheckWindowsAndIndex(MemoryTable& table, const std::string& where) {
+  std::vector<std::uint32_t> order(table.nodes.size());
+  for (std::uint32_t v = 0; v < order.size(); ++v) order[v] = v;
+  auto window = [&](std::uint32_t v) { return std::tie(table.nodes[v].cells, table.nodes[v].inputs); };
+  std::sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) { return window(a) < window(b); });
+  for (std::size_t k = 1; k < order.size(); ++k) {
+    if (window(order[k - 1]) != window(order[k])) continue;
+    const std::string nodes = " (nodes " + std::to_string(order[k - 1]) + " and " + std::to_string(order[k]) + ")";
+    throw TableError(where + (table.nodes[order[k]].inputs.empty() ? ": two start nodes for one cell" : ": two nodes for one window") + nodes);
+  }
+  table.Index();  // true: the start nodes' windows are distinct
+  CheckExactFields(table);
+}
+
 unsigned ControllerMemory(const std::string& text) {
   const json root = ParseRoot(text);
   if (!root.is_object() || !root.contains("memory")) return 1;
@@ -135,8 +153,7 @@ MemoryTable ParseMemoryControllerJson(const std::string& text) {
   } catch (const json::exception& e) {
     throw TableError(std::string("$: ") + e.what());
   }
-  if (!table.Index()) throw TableError("$.nodes: two start nodes for one cell");
-  CheckExactFields(table);
+  CheckWindowsAndIndex(table, "$.nodes");
   return table;
 }
 
@@ -171,6 +188,7 @@ std::variant<ControllerTable, MemoryTable> ReadAnyController(const std::filesyst
   std::ostringstream content;
   content << in.rdbuf();
   const std::string bytes = content.str();
+  if (qsct::Version(bytes) == qsct::kMemoryVersion) return ParseMemoryControllerBinary(bytes);
   if (bytes.rfind("QSCT", 0) == 0) return ParseControllerBinary(bytes);
   // Without the key (as text) the table is memoryless: no second parse of a large table.
   if (bytes.find("\"memory\"") != std::string::npos && ControllerMemory(bytes) > 1)

@@ -53,7 +53,7 @@ unsigned ControllerMemory(const std::string& text);
 MemoryTable ParseMemoryControllerJson(const std::string& text);
 /// The controller.json text of a memory table: one line per node.
 std::string MemoryControllerJson(const MemoryTable& table);
-/// Reads a controller file of either kind: .qsct, memoryless or memory controller.json
+/// Reads a controller file of either kind: .qsct or controller.json, memoryless or memory
 /// (TableUnreadable when it cannot be read, TableError when it is invalid).
 std::variant<ControllerTable, MemoryTable> ReadAnyController(const std::filesystem::path& path);
 

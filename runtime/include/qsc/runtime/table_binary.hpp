@@ -1,6 +1,7 @@
 #pragma once
-/// The compact binary controller table `.qsct` (version 1), little-endian:
-///   "QSCT" | u32 version | u32 n | u32 m | u32 inputs | spec name | objective (u32 length + text)
+/// The compact binary controller table `.qsct` (version 1; version 2 is the memory table,
+/// memory_table_binary.hpp), little-endian:
+///   "QSCT" | u32 version = 1 | u32 n | u32 m | u32 inputs | spec name | objective (u32 length + text)
 ///   per axis: step, offset as (u32 length + exact text) and f64
 ///   per input, per component: (u32 length + exact text) and f64
 ///   i64 lower[n] | i64 upper[n]            bounding box of the table's cells
