@@ -18,6 +18,6 @@ add_dependencies(end_to_end_test qsc-synth qsc-run)
 add_dependencies(c_header_test embedded_lookup)
 # The memory reference decides with CGAL's exact LP solver directly (qsc::synth keeps CGAL private).
 # So do the tests that build memory tables from it (certify_memory; memory_table_builder.hpp).
-foreach(name IN ITEMS memory_reference certify_memory memory_table memory_table_binary closed_loop end_to_end)
+foreach(name IN ITEMS memory_reference certify_memory memory_table memory_table_binary c_header closed_loop end_to_end)
   target_link_libraries(${name}_test PRIVATE CGAL::CGAL)
 endforeach()

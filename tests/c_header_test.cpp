@@ -13,6 +13,7 @@
 #include <random>
 #include <sstream>
 
+#include "memory_table_builder.hpp"
 #include "qsc/runtime/quantizer.hpp"
 #include "qsc/synth/exact.hpp"
 #include "qsc/synth/synthesis.hpp"
@@ -402,6 +403,185 @@ TEST(ControllerHeader, EmbeddedExampleAgreesWithRuntimeLookup) {
   }
   EXPECT_EQ(i, states.size());
   EXPECT_GT(inside, 500u);
+}
+
+// ---------------------------------------------------------------- memory tables
+
+// A driver of the machine, strict C99: per line "r" resets, else a cell of QSC_N indices is
+// stepped, printing qsc_step's value and, for an input, its first component (hexadecimal).
+constexpr const char* kMachineDriver = R"(#include <stdio.h>
+#include "controller.h"
+int main(void) {
+  qsc_state s;
+  long long cell[QSC_N];
+  char word[32];
+  int i;
+  qsc_reset(&s);
+  while (scanf("%31s", word) == 1) {
+    if (word[0] == 'r') {
+      qsc_reset(&s);
+      continue;
+    }
+    if (sscanf(word, "%lld", &cell[0]) != 1) return 1;
+    for (i = 1; i < QSC_N; ++i)
+      if (scanf("%lld", &cell[i]) != 1) return 1;
+    {
+      const int u = qsc_step(&s, cell);
+      if (u >= 0) printf("%d %a\n", u, qsc_input(u)[0]); else printf("%d\n", u);
+    }
+  }
+  return 0;
+}
+)";
+
+// Writes the memory header of `table` and builds the driver against it (strict C99, nothing
+// linked); returns the executable.
+fs::path BuildMachine(const runtime::MemoryTable& table, const ScratchDir& dir) {
+  std::ofstream(dir.path() / "controller.h") << MemoryControllerHeader(table, "controller.qsct");
+  std::ofstream(dir.path() / "machine.c") << kMachineDriver;
+  const fs::path exe = dir.path() / "machine";
+  EXPECT_EQ(Shell("cc -std=c99 -Wall -Wextra -Werror -pedantic " + (dir.path() / "machine.c").string() + " -o " +
+                  exe.string()),
+            0);
+  return exe;
+}
+
+std::string CellLine(const std::vector<std::int64_t>& cell) {
+  std::string line;
+  for (std::int64_t k : cell) line += std::to_string(k) + " ";
+  return line + "\n";
+}
+
+// Random walks (fixed seed) through the machine: mostly along its next entries, sometimes to a
+// cell near or far outside the table. Each step's expected value follows MemoryTable's Start,
+// Next and input: the input (-2 for none), or -1 when there is no node, and then -1 until the
+// reset that starts the next walk.
+void ExpectWalksAgree(const runtime::MemoryTable& table, unsigned seed) {
+  ScratchDir dir;
+  const fs::path exe = BuildMachine(table, dir);
+  const std::size_t n = table.step.size();
+  std::vector<std::int64_t> observed;
+  std::vector<std::uint32_t> starts;
+  for (std::uint32_t v = 0; v < table.nodes.size(); ++v) {
+    const auto& node = table.nodes[v];
+    observed.insert(observed.end(), node.cells.end() - static_cast<std::ptrdiff_t>(n), node.cells.end());
+    if (node.cells.size() == n) starts.push_back(v);
+  }
+  const runtime::CellBox box = runtime::BoundsOf(observed, n);
+  ASSERT_FALSE(starts.empty());
+  std::mt19937 rng(seed);
+  constexpr std::int64_t kMin = std::numeric_limits<std::int64_t>::min(), kTop = std::numeric_limits<std::int64_t>::max();
+  auto any_cell = [&] {  // in the box grown by two cells, or at an end of the int64 range
+    std::vector<std::int64_t> cell(n);
+    for (std::size_t i = 0; i < n; ++i)
+      cell[i] = rng() % 16 == 0 ? (rng() % 2 ? kMin : kTop)
+                                : box.lower[i] - 2 + static_cast<std::int64_t>(rng() % (box.extent(i) + 4));
+    return cell;
+  };
+  std::string input;
+  std::vector<long long> expected;
+  std::size_t steps = 0, errors = 0, no_input = 0;
+  for (int walk = 0; walk < 300; ++walk) {
+    input += "r\n";
+    std::uint32_t node = runtime::MemoryTable::kNone;
+    bool failed = false;
+    int after_failure = 0;
+    std::vector<std::int64_t> cell = rng() % 8 ? table.nodes[starts[rng() % starts.size()]].cells : any_cell();
+    for (int t = 0; t < 40; ++t) {
+      input += CellLine(cell);
+      if (!failed) node = t == 0 ? table.Start(cell) : table.Next(node, cell);
+      failed = failed || node == runtime::MemoryTable::kNone;
+      expected.push_back(failed ? -1 : table.nodes[node].input < 0 ? -2 : table.nodes[node].input);
+      errors += failed;
+      no_input += expected.back() == -2;
+      ++steps;
+      if (failed && ++after_failure > 3) break;
+      // After a failure also cells of the table (node 0's next cells), which must not revive it.
+      const auto& next = failed ? table.nodes[0].next : table.nodes[node].next;
+      cell = !next.empty() && rng() % 12 ? next[rng() % next.size()].first : any_cell();
+    }
+  }
+  const std::string output = RunOutput(exe.string(), input, dir);
+  std::istringstream lines(output);
+  std::size_t s = 0, disagreements = 0;
+  for (std::string line; std::getline(lines, line) && s < expected.size(); ++s) {
+    std::istringstream fields(line);
+    long long got;
+    fields >> got;
+    std::string value;
+    fields >> value;
+    const bool same = got == expected[s] && (got < 0 ? value.empty() : std::strtod(value.c_str(), nullptr) == table.inputs[got][0]);
+    if (!same && ++disagreements <= 10) ADD_FAILURE() << "step " << s << ": header " << line << ", table " << expected[s];
+  }
+  EXPECT_EQ(s, expected.size());
+  EXPECT_EQ(disagreements, 0u) << "of " << steps << " steps";
+  EXPECT_GT(errors, steps / 20);       // cells outside the table are exercised
+  EXPECT_GT(steps - errors, 300u);     // and walks through the machine
+  if (table.objective == "reach") EXPECT_GT(no_input, 0u);
+}
+
+TEST(MemoryControllerHeader, WalksAgreeWithTheTable) {
+  const Spec scalar = ReadSpec(fs::path(QSC_SOURCE_DIR) / "specs" / "memory_scalar.json");
+  const Spec velocity = ReadSpec(fs::path(QSC_SOURCE_DIR) / "specs" / "memory_coarse_velocity.json");
+  unsigned seed = 11;
+  for (const auto& [spec, memory] : std::vector<std::pair<Spec, unsigned>>{
+           {scalar, 2}, {scalar, 3}, {velocity, 2}, {testing::MemoryScalarReach(), 2}}) {
+    SCOPED_TRACE(spec.name + " at memory " + std::to_string(memory));
+    ExpectWalksAgree(testing::ReferenceMemoryTable(spec, memory), seed++);
+  }
+  // The engine's table, as qsc-synth writes it.
+  ExpectWalksAgree(Synthesize(scalar, testing::WithoutCertificate()).memory_table, seed);
+}
+
+// The memory header also compiles warning-free as C++17, and its qsc_cell is the exact quantizer
+// over the box of the observed cells.
+TEST(MemoryControllerHeader, CompilesAsCppWithTheExactQuantizer) {
+  ScratchDir dir;
+  const runtime::MemoryTable table =
+      testing::ReferenceMemoryTable(ReadSpec(fs::path(QSC_SOURCE_DIR) / "specs" / "memory_coarse_velocity.json"), 2);
+  const std::string header = MemoryControllerHeader(table, "controller.qsct");
+  EXPECT_NE(header.find("#define QSC_TABLE_INLINE 1"), std::string::npos);
+  EXPECT_NE(header.find("#define QSC_MEMORY 2"), std::string::npos);
+  EXPECT_NE(header.find("static inline int qsc_cell("), std::string::npos);
+  EXPECT_EQ(header.find("qsc_lookup"), std::string::npos);
+  std::ofstream(dir.path() / "controller.h") << header;
+  std::ofstream(dir.path() / "use.cpp") << "#include \"controller.h\"\nint main() {\n"
+                                           "  const double x[QSC_N] = {0.1, 0.2};\n  long long cell[QSC_N];\n"
+                                           "  qsc_state s;\n  qsc_reset(&s);\n"
+                                           "  if (qsc_cell(x, cell) != 0 || cell[0] != 0 || cell[1] != 0) return 1;\n"
+                                           "  const int u = qsc_step(&s, cell);\n  return u < 0 || qsc_input(u) == 0;\n}\n";
+  EXPECT_EQ(Shell("c++ -std=c++17 -Wall -Wextra -Werror -pedantic " + (dir.path() / "use.cpp").string() + " -o " +
+                  (dir.path() / "use").string() + " && " + (dir.path() / "use").string()),
+            0);
+  ASSERT_NE(table.Start(std::vector<std::int64_t>{0, 0}), runtime::MemoryTable::kNone);
+}
+
+// Without nodes the header still defines the machine, and every step is -1.
+TEST(MemoryControllerHeader, EmptyTableFindsNothing) {
+  ScratchDir dir;
+  runtime::MemoryTable table = testing::HandMemoryTable();
+  table.nodes.clear();
+  const fs::path exe = BuildMachine(table, dir);
+  EXPECT_EQ(RunLines(exe.string(), "0\nr\n1\n", dir), (std::vector<long long>{-1, -1}));
+}
+
+// A machine of more than kMaxInlineCells nodes and next entries: grid and alphabet only, naming
+// the .qsct file, still compiling.
+TEST(MemoryControllerHeader, RefersToTheBinaryTableWhenTooLarge) {
+  ScratchDir dir;
+  runtime::MemoryTable table = testing::HandMemoryTable();
+  auto& next = table.nodes[3].next;
+  for (std::int64_t k = 0; k < static_cast<std::int64_t>(kMaxInlineCells); ++k) next.emplace_back(std::vector<std::int64_t>{k}, 0);
+  const std::string header = MemoryControllerHeader(table, "controller.qsct");
+  EXPECT_NE(header.find("#define QSC_TABLE_INLINE 0"), std::string::npos);
+  EXPECT_NE(header.find("controller.qsct"), std::string::npos);
+  EXPECT_EQ(header.find("qsc_step"), std::string::npos);
+  EXPECT_LT(header.size(), 10000u);
+  std::ofstream(dir.path() / "controller.h") << header;
+  std::ofstream(dir.path() / "use.c") << "#include \"controller.h\"\nint main(void) { return qsc_input(0)[0] != qsc_alphabet[0][0]; }\n";
+  EXPECT_EQ(Shell("cc -std=c99 -Wall -Wextra -Werror -pedantic " + (dir.path() / "use.c").string() + " -o " +
+                  (dir.path() / "use").string() + " && " + (dir.path() / "use").string()),
+            0);
 }
 
 }  // namespace

@@ -144,30 +144,29 @@ bool ControllerTable::SortCells() {
   return true;
 }
 
-CellBox ControllerTable::Bounds() const {
-  const std::size_t n = step.size();
+CellBox BoundsOf(std::span<const std::int64_t> cells, std::size_t n) {
   CellBox box{std::vector<std::int64_t>(n, 0), std::vector<std::int64_t>(n, -1), 0};
-  if (empty()) return box;
-  box.lower.assign(cell(0).begin(), cell(0).end());
+  if (cells.empty()) return box;
+  box.lower.assign(cells.begin(), cells.begin() + static_cast<std::ptrdiff_t>(n));
   box.upper = box.lower;
-  for (std::size_t e = 0; e < size(); ++e) {
-    const auto c = cell(e);
+  for (std::size_t at = 0; at < cells.size(); at += n)
     for (std::size_t i = 0; i < n; ++i) {
-      box.lower[i] = std::min(box.lower[i], c[i]);
-      box.upper[i] = std::max(box.upper[i], c[i]);
+      box.lower[i] = std::min(box.lower[i], cells[at + i]);
+      box.upper[i] = std::max(box.upper[i], cells[at + i]);
     }
-  }
   // Saturating: cells spread over the whole int64 range must not wrap the count.
-  unsigned __int128 cells = 1;
+  unsigned __int128 count = 1;
   constexpr unsigned __int128 kMax = std::numeric_limits<std::uint64_t>::max();
   for (std::size_t i = 0; i < n; ++i) {
     const unsigned __int128 extent =
         static_cast<unsigned __int128>(static_cast<std::uint64_t>(box.upper[i]) - static_cast<std::uint64_t>(box.lower[i])) + 1;
-    cells = std::min(cells * extent, kMax);
+    count = std::min(count * extent, kMax);
   }
-  box.cells = static_cast<std::uint64_t>(cells);
+  box.cells = static_cast<std::uint64_t>(count);
   return box;
 }
+
+CellBox ControllerTable::Bounds() const { return BoundsOf(cells_, step.size()); }
 
 std::size_t ControllerTable::Find(std::span<const std::int64_t> target) const {
   if (target.size() != step.size()) return kNotFound;

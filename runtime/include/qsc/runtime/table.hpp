@@ -31,6 +31,9 @@ struct CellBox {
   bool Contains(std::span<const std::int64_t> cell) const;
 };
 
+/// The bounding box of `cells`, n coordinates each (flattened).
+CellBox BoundsOf(std::span<const std::int64_t> cells, std::size_t n);
+
 /// What every controller table carries: the spec it was made for, the grid and the alphabet.
 struct TableHeader {
   std::string spec_name;
