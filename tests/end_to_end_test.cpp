@@ -18,6 +18,7 @@
 #include "memory_table_builder.hpp"
 #include "qsc/runtime/atomic_write.hpp"
 #include "qsc/runtime/memory_table.hpp"
+#include "qsc/runtime/memory_table_binary.hpp"
 #include "qsc/synth/spec.hpp"
 
 namespace {
@@ -54,27 +55,22 @@ fs::path TempDir(const std::string& name) {
 
 const fs::path kSpecs = fs::path(QSC_SOURCE_DIR) / "specs";
 
-// Problem specs (not the schema or the testbed config); memoryless only, or all.
-std::vector<fs::path> ShippedSpecs(bool with_memory = false) {
+// Problem specs (not the schema or the testbed config), memoryless and memory.
+std::vector<fs::path> ShippedSpecs() {
   std::vector<fs::path> specs;
   for (const auto& entry : fs::directory_iterator(kSpecs)) {
     if (entry.path().extension() != ".json") continue;
-    const nlohmann::json spec = nlohmann::json::parse(Slurp(entry.path()));
-    const bool memory = spec.contains("synthesis") && spec["synthesis"].value("memory", 1) > 1;
-    if (spec.contains("qsc") && (with_memory || !memory)) specs.push_back(entry.path());
+    if (nlohmann::json::parse(Slurp(entry.path())).contains("qsc")) specs.push_back(entry.path());
   }
   std::sort(specs.begin(), specs.end());
   return specs;
 }
 
 TEST(EndToEnd, EveryShippedSpecSynthesizesAndCertifies) {
-  const std::vector<fs::path> specs = ShippedSpecs(true);
+  const std::vector<fs::path> specs = ShippedSpecs();
   ASSERT_GE(specs.size(), 8u);
-  const std::vector<fs::path> memoryless = ShippedSpecs();
   for (const fs::path& spec : specs) {
     SCOPED_TRACE(spec.filename().string());
-    // Memory controllers are finite-state machines in controller.json only.
-    const bool memory = std::find(memoryless.begin(), memoryless.end(), spec) == memoryless.end();
     const fs::path out = TempDir(spec.stem().string());
     ASSERT_EQ(Execute("check " + spec.string()).status, 0);
     const CommandResult run = Execute("synth " + spec.string() + " -o " + out.string());
@@ -86,23 +82,18 @@ TEST(EndToEnd, EveryShippedSpecSynthesizesAndCertifies) {
       EXPECT_TRUE(report["abstraction"].contains(key)) << key;
     EXPECT_TRUE(report["certificate"]["ok"].get<bool>()) << run.output;
     for (const char* file : {"controller.json", "controller.qsct", "controller.h", "report.json"})
-      EXPECT_EQ(fs::exists(out / file), !memory || file == std::string("controller.json") ||
-                                            file == std::string("report.json"))
-          << file;
+      EXPECT_TRUE(fs::exists(out / file)) << file;
     const bool realizable = report["status"] == "realizable";
     EXPECT_EQ(run.status, realizable ? 0 : 10) << run.output;
     EXPECT_EQ(report["practical_stability"]["holds"].get<bool>(), realizable);
     // The written controller passes the separate certify command, in both table formats.
     for (const char* table : {"controller.json", "controller.qsct"}) {
-      if (memory && table == std::string("controller.qsct")) continue;
       const CommandResult certify = Execute("certify " + spec.string() + " " + (out / table).string());
       EXPECT_EQ(certify.status, realizable ? 0 : 10) << certify.output;
     }
     // 10 000 closed-loop runs on the concrete system find no violation.
     const CommandResult simulate =
-        Execute("simulate " + spec.string() + " " + (out / (memory ? "controller.json" : "controller.qsct")).string() +
-                    " --trials 10000 -o " +
-                    out.string(),
+        Execute("simulate " + spec.string() + " " + (out / "controller.qsct").string() + " --trials 10000 -o " + out.string(),
                 QSC_RUN_EXE);
     EXPECT_EQ(simulate.status, 0) << simulate.output;
     const nlohmann::json sim = nlohmann::json::parse(Slurp(out / "simulation.json"));
@@ -362,7 +353,7 @@ TEST(EndToEnd, SimulateRunsMemoryControllers) {
 // without a violation.
 TEST(EndToEnd, SimulateRunsTheEnginesMemoryControllers) {
   std::size_t memory_specs = 0;
-  for (const fs::path& spec : ShippedSpecs(true)) {
+  for (const fs::path& spec : ShippedSpecs()) {
     const unsigned memory = nlohmann::json::parse(Slurp(spec)).value("/synthesis/memory"_json_pointer, 1u);
     if (memory == 1) continue;
     ++memory_specs;
@@ -628,7 +619,7 @@ TEST(EndToEnd, FullPrecisionDataAreCertified) {
 // What synth and certify say agrees with their exit codes: 0 only with a table covering J, 10 with
 // the J cells that have no entry named, and the same verdict from certify on the written table.
 TEST(EndToEnd, MessagesAgreeWithTheExitCode) {
-  std::vector<fs::path> specs = ShippedSpecs(true);
+  std::vector<fs::path> specs = ShippedSpecs();
   specs.push_back(kTestData / "expm_two_input.json");
   for (const fs::path& spec : specs)
     for (const char* method : {"maximal", "rounding"}) {
@@ -692,6 +683,19 @@ TEST(EndToEnd, MemoryControllerOfTheScalarExample) {
   const nlohmann::json table = nlohmann::json::parse(Slurp(out / "controller.json"));
   EXPECT_EQ(table["memory"], 2);
   EXPECT_EQ(table["nodes"].size(), 80u);
+  // The same machine in controller.qsct and controller.h; certify and simulate accept the .qsct.
+  const qsc::runtime::MemoryTable binary = qsc::runtime::ParseMemoryControllerBinary(Slurp(out / "controller.qsct"));
+  EXPECT_EQ(qsc::runtime::MemoryControllerJson(binary), Slurp(out / "controller.json"));
+  const CommandResult certify = Execute("certify " + spec + " " + (out / "controller.qsct").string());
+  EXPECT_EQ(certify.status, 0) << certify.output;
+  EXPECT_NE(certify.output.find("certificate ok: the table is sound on its 80 nodes"), std::string::npos) << certify.output;
+  const CommandResult simulate = Execute(
+      "simulate " + spec + " " + (out / "controller.qsct").string() + " --trials 1000 -o " + (out / "sim").string(), QSC_RUN_EXE);
+  EXPECT_EQ(simulate.status, 0) << simulate.output;
+  EXPECT_EQ(nlohmann::json::parse(Slurp(out / "sim" / "simulation.json"))["memory"], 2);
+  const std::string header = Slurp(out / "controller.h");
+  EXPECT_NE(header.find("#define QSC_MEMORY 2\n#define QSC_NODES 80\n"), std::string::npos);
+  EXPECT_NE(header.find("static inline int qsc_step(qsc_state* s, const long long cell[])"), std::string::npos);
   const CommandResult memoryless = Execute("synth " + spec + " --memory 1 -o " + (out / "m1").string());
   EXPECT_EQ(memoryless.status, 10) << memoryless.output;
   EXPECT_EQ(Execute("synth " + spec + " --memory 2 --method rounding -o " + (out / "r").string()).status, 65);
@@ -699,7 +703,7 @@ TEST(EndToEnd, MemoryControllerOfTheScalarExample) {
 }
 
 TEST(EndToEnd, AnalyzeRoundingAndSweep) {
-  for (const fs::path& spec : ShippedSpecs(true)) {
+  for (const fs::path& spec : ShippedSpecs()) {
     const CommandResult run = Execute("analyze " + spec.string());
     EXPECT_EQ(run.status, 0) << spec;
     EXPECT_NE(run.output.find("S = ||a||_1"), std::string::npos) << run.output;

@@ -23,8 +23,7 @@ using namespace runtime::exit_code;
 
 void SayWaiting(const std::string& message) { std::cerr << "qsc-run: " << message << std::endl; }
 
-/// A memoryless table (controller.json or .qsct), or a memory table (controller.json with
-/// "memory" > 1), by content.
+/// A memoryless or a memory table (controller.json or .qsct), by content.
 int RunSimulate(const std::string& spec_path, const std::string& controller_path, const runtime::SimulationOptions& options,
                 const std::string& out_dir) {
   runtime::LinearSystem system;
@@ -132,7 +131,7 @@ int main(int argc, char** argv) {
   runtime::SimulationOptions options;
   CLI::App* simulate = app.add_subcommand("simulate", "Closed-loop simulation of a controller table on its spec");
   simulate->add_option("SPEC", spec_path, "Spec file (qsc: 1)")->required();
-  simulate->add_option("CONTROLLER", controller_path, "controller.json (memoryless or memory L) or controller.qsct")->required();
+  simulate->add_option("CONTROLLER", controller_path, "controller.json or controller.qsct (memoryless or memory L)")->required();
   simulate->add_option("--trials", options.trials, "Initial states drawn in J (corners, lower cell faces, random)")
       ->check(CLI::Range(std::uint64_t{1}, std::uint64_t{100000000}));
   // CLI11 would wrap a negative number into the unsigned range (--seed -1 as 2^64 - 1).

@@ -23,6 +23,7 @@
 #include "qsc/runtime/atomic_write.hpp"
 #include "qsc/runtime/command_line.hpp"
 #include "qsc/runtime/exit_codes.hpp"
+#include "qsc/runtime/memory_table_binary.hpp"
 #include "qsc/runtime/table_binary.hpp"
 #include "qsc/synth/c_header.hpp"
 #include "qsc/synth/certify_memory.hpp"
@@ -124,8 +125,10 @@ int SynthesizeAndWrite(const synth::Spec& spec, synth::SynthesisOptions options,
   qsc::runtime::AtomicOutputs outputs(out_dir);
   std::future<void> staged = std::async(std::launch::async, [&] {
     // controller.json is streamed a megabyte at a time; each file exists only while written.
-    if (result.memory > 1) {  // the finite-state machine: JSON only so far
-      outputs.Stage({whole("controller.json", [&] { return qsc::runtime::MemoryControllerJson(result.memory_table); })});
+    if (result.memory > 1) {  // the finite-state machine
+      outputs.Stage({whole("controller.json", [&] { return qsc::runtime::MemoryControllerJson(result.memory_table); }),
+                     whole("controller.qsct", [&] { return qsc::runtime::MemoryControllerBinary(result.memory_table); }),
+                     whole("controller.h", [&] { return synth::MemoryControllerHeader(result.memory_table, "controller.qsct"); })});
       return;
     }
     outputs.Stage({{"controller.json", [&](const ByteSink& write) { qsc::runtime::WriteControllerJson(result.table, write); }},
@@ -426,7 +429,7 @@ int main(int argc, char** argv) {
 
   CLI::App* certify = app.add_subcommand("certify", "Check a controller table against a spec");
   certify->add_option("SPEC", spec_path, "Spec file (qsc: 1)")->required();
-  certify->add_option("CONTROLLER", controller_path, "controller.json")->required();
+  certify->add_option("CONTROLLER", controller_path, "controller.json or controller.qsct")->required();
 
   if (const auto code = qsc::runtime::ParseCommandLine(app, argc, argv)) return *code;
 
