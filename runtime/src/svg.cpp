@@ -48,6 +48,28 @@ std::string Number(double x) {
 
 }  // namespace
 
+std::string AxesSvg(const PlotFrame& frame, const std::string& x_label, const std::string& y_label, bool y_ticks) {
+  const double left = frame.left, top = frame.top, pw = frame.width, ph = frame.height;
+  std::ostringstream svg;
+  for (double t : Ticks(frame.x_lo, frame.x_hi)) {
+    svg << "<line x1=\"" << frame.X(t) << "\" y1=\"" << top << "\" x2=\"" << frame.X(t) << "\" y2=\"" << top + ph
+        << "\" stroke=\"#eee\"/>\n<text x=\"" << frame.X(t) << "\" y=\"" << top + ph + 16 << "\" text-anchor=\"middle\">"
+        << Number(t) << "</text>\n";
+  }
+  for (double t : y_ticks ? Ticks(frame.y_lo, frame.y_hi) : std::vector<double>()) {
+    svg << "<line x1=\"" << left << "\" y1=\"" << frame.Y(t) << "\" x2=\"" << left + pw << "\" y2=\"" << frame.Y(t)
+        << "\" stroke=\"#eee\"/>\n<text x=\"" << left - 6 << "\" y=\"" << frame.Y(t) + 4 << "\" text-anchor=\"end\">"
+        << Number(t) << "</text>\n";
+  }
+  svg << "<rect x=\"" << left << "\" y=\"" << top << "\" width=\"" << pw << "\" height=\"" << ph
+      << "\" fill=\"none\" stroke=\"#333\"/>\n"
+      << "<text x=\"" << left + pw / 2 << "\" y=\"" << top + ph + 36 << "\" text-anchor=\"middle\">"
+      << XmlEscape(x_label) << "</text>\n"
+      << "<text transform=\"translate(" << left - 54 << " " << top + ph / 2 << ") rotate(-90)\" text-anchor=\"middle\">"
+      << XmlEscape(y_label) << "</text>\n";
+  return svg.str();
+}
+
 std::string LinePlot(const PlotOptions& options, const std::vector<PlotSeries>& series) {
   double x_lo = HUGE_VAL, x_hi = -HUGE_VAL, y_lo = HUGE_VAL, y_hi = -HUGE_VAL;
   auto extend = [](double v, double& lo, double& hi) {
@@ -73,8 +95,9 @@ std::string LinePlot(const PlotOptions& options, const std::vector<PlotSeries>& 
   const double left = 70, right = 20, top = 40, bottom = 55 + 18.0 * static_cast<double>(series.size() + options.markers.size());
   const double w = options.width, h = options.height;
   const double pw = w - left - right, ph = h - top - bottom;
-  auto px = [&](double x) { return left + (x - x_lo) / (x_hi - x_lo) * pw; };
-  auto py = [&](double y) { return top + (y_hi - y) / (y_hi - y_lo) * ph; };
+  const PlotFrame frame{x_lo, x_hi, y_lo, y_hi, left, top, pw, ph};
+  auto px = [&](double x) { return frame.X(x); };
+  auto py = [&](double y) { return frame.Y(y); };
 
   std::ostringstream svg;
   svg << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << w << "\" height=\"" << h << "\" viewBox=\"0 0 " << w
@@ -82,22 +105,7 @@ std::string LinePlot(const PlotOptions& options, const std::vector<PlotSeries>& 
       << "<rect x=\"0\" y=\"0\" width=\"" << w << "\" height=\"" << h << "\" fill=\"white\"/>\n"
       << "<text x=\"" << w / 2 << "\" y=\"22\" text-anchor=\"middle\" font-size=\"15\">" << XmlEscape(options.title)
       << "</text>\n";
-  for (double t : Ticks(x_lo, x_hi)) {
-    svg << "<line x1=\"" << px(t) << "\" y1=\"" << top << "\" x2=\"" << px(t) << "\" y2=\"" << top + ph
-        << "\" stroke=\"#eee\"/>\n<text x=\"" << px(t) << "\" y=\"" << top + ph + 16 << "\" text-anchor=\"middle\">"
-        << Number(t) << "</text>\n";
-  }
-  for (double t : Ticks(y_lo, y_hi)) {
-    svg << "<line x1=\"" << left << "\" y1=\"" << py(t) << "\" x2=\"" << left + pw << "\" y2=\"" << py(t)
-        << "\" stroke=\"#eee\"/>\n<text x=\"" << left - 6 << "\" y=\"" << py(t) + 4 << "\" text-anchor=\"end\">"
-        << Number(t) << "</text>\n";
-  }
-  svg << "<rect x=\"" << left << "\" y=\"" << top << "\" width=\"" << pw << "\" height=\"" << ph
-      << "\" fill=\"none\" stroke=\"#333\"/>\n"
-      << "<text x=\"" << left + pw / 2 << "\" y=\"" << top + ph + 36 << "\" text-anchor=\"middle\">"
-      << XmlEscape(options.x_label) << "</text>\n"
-      << "<text transform=\"translate(16 " << top + ph / 2 << ") rotate(-90)\" text-anchor=\"middle\">"
-      << XmlEscape(options.y_label) << "</text>\n";
+  svg << AxesSvg(frame, options.x_label, options.y_label);
   double legend_y = top + ph + 56;
   for (const PlotMarker& m : options.markers) {
     if (m.vertical) {
