@@ -18,6 +18,7 @@ std::string HtmlPage(const std::string& title, const std::string& body) {
          "td, th { border: 1px solid #ccc; padding: 0.25em 0.7em; text-align: left; }\n"
          ".ok { color: #1a7f37; font-weight: bold; } .bad { color: #c62828; font-weight: bold; }\n"
          "figure { display: inline-block; margin: 0 1em 1em 0; vertical-align: top; }\n"
+         "figcaption { max-width: 640px; font-size: 0.9em; }\n"
          "</style>\n</head>\n<body>\n<h1>" + XmlEscape(title) + "</h1>\n" + body + "</body>\n</html>\n";
 }
 
@@ -51,7 +52,7 @@ std::string CellMapSvg(const LinearSystem& system, const ControllerTable& table,
   const double y0 = n > 1 ? system.K.lower[ya] : -table.step[xa] / 2, y1 = n > 1 ? system.K.upper[ya] : table.step[xa] / 2;
   const double size = options.size, margin = 50;
   const double scale = (size - 2 * margin) / std::max(x1 - x0, y1 - y0);
-  const double width = std::max((x1 - x0) * scale + 2 * margin, 560.0), height = (y1 - y0) * scale + 2 * margin + 50;
+  const double width = std::max((x1 - x0) * scale + 2 * margin, 620.0), height = (y1 - y0) * scale + 2 * margin + 50;
   auto px = [&](double x) { return margin + (x - x0) * scale; };
   auto py = [&](double y) { return margin + (y1 - y) * scale; };
 
