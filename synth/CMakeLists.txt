@@ -11,6 +11,7 @@ add_library(qsc_synth
   src/meeting_condition.cpp
   src/polyhedron.cpp
   src/window_abstraction.cpp
+  src/knowledge.cpp
   src/memory_controller.cpp
   src/closed_loop_checks.cpp
   src/certify.cpp
