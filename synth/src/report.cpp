@@ -1,11 +1,14 @@
 #include "qsc/synth/report.hpp"
 
+#include <algorithm>
+#include <sstream>
 
 #include <nlohmann/json.hpp>
 
 #include "qsc/runtime/closed_loop.hpp"
 #include "qsc/runtime/report_page.hpp"
 #include "qsc/runtime/svg.hpp"
+#include "qsc/synth/knowledge.hpp"
 
 namespace qsc::synth {
 
@@ -183,6 +186,9 @@ std::string ReportJson(const Spec& spec, const SynthesisResult& result) {
     report["basin"]["cells"] = m.basin_start_cells;
     report["basin"]["start_cells"] = m.basin_start_cells;
     report["basin"]["memoryless_cells"] = m.memoryless_basin_cells;
+    report["basin"]["start_cells_memoryless_too"] = m.start_cells_memoryless_too;
+    report["basin"]["start_cells_only_with_memory"] = m.start_cells_only_with_memory;
+    report["basin"]["start_cells_only_memoryless"] = m.start_cells_only_memoryless;
   }
   ordered_json controller = {{"method", result.method == Method::kRounding ? "rounding" : "maximal"},
                              {"cells", result.memory > 1 ? result.memory_summary.basin_start_cells : result.table.size()},
@@ -240,6 +246,248 @@ runtime::ControllerTable StartCells(const runtime::MemoryTable& memory) {
   return table;
 }
 
+// A box of the plane as an SVG rectangle in a frame (n = 1: the frame's full height).
+std::string BoxRect(const runtime::PlotFrame& frame, const Box& box, const std::string& style) {
+  const double x0 = ToDouble(box.lower[0]), x1 = ToDouble(box.upper[0]);
+  const double y0 = box.lower.size() > 1 ? ToDouble(box.lower[1]) : frame.y_lo;
+  const double y1 = box.upper.size() > 1 ? ToDouble(box.upper[1]) : frame.y_hi;
+  std::ostringstream svg;
+  svg << "<rect x=\"" << frame.X(x0) << "\" y=\"" << frame.Y(y1) << "\" width=\"" << frame.X(x1) - frame.X(x0)
+      << "\" height=\"" << frame.Y(y0) - frame.Y(y1) << "\" " << style << "/>";
+  return svg.str();
+}
+
+// A legend row at (x, y): a swatch in `style` and its text.
+std::string LegendRow(double x, double y, const std::string& style, const std::string& text) {
+  std::ostringstream svg;
+  svg << "<rect x=\"" << x << "\" y=\"" << y - 10 << "\" width=\"22\" height=\"12\" " << style << "/><text x=\"" << x + 30
+      << "\" y=\"" << y << "\">" << runtime::XmlEscape(text) << "</text>\n";
+  return svg.str();
+}
+
+constexpr const char* kBothStyle = "fill=\"#7fc97f\"";
+constexpr const char* kOnlyMemoryStyle = "fill=\"#ff7f0e\"";
+constexpr const char* kOnlyMemorylessStyle = "fill=\"#b39ddb\"";
+constexpr const char* kNeitherStyle = "fill=\"#e0e0e0\"";
+
+// K's cells as start nodes (one-cell windows): in the basin at memory L and at memory 1, at L
+// only, at 1 only, in neither; K, H and J outlined. n = 1: one strip of cells.
+std::string MemoryBasinSvg(const Spec& spec, const SynthesisResult& result) {
+  const std::size_t n = spec.n();
+  const MemorySummary& m = result.memory_summary;
+  const Grid grid(InnerCells(spec.K, spec.step, spec.offset));
+  const Box first = CellClosure(grid.range().lower, spec.step, spec.offset);
+  const Box last = CellClosure(grid.range().upper, spec.step, spec.offset);
+  runtime::PlotFrame frame;
+  frame.x_lo = ToDouble(std::min(first.lower[0], spec.K.lower[0]));
+  frame.x_hi = ToDouble(std::max(last.upper[0], spec.K.upper[0]));
+  frame.y_lo = n > 1 ? ToDouble(std::min(first.lower[1], spec.K.lower[1])) : 0;
+  frame.y_hi = n > 1 ? ToDouble(std::max(last.upper[1], spec.K.upper[1])) : 1;
+  const double x_pad = 0.04 * (frame.x_hi - frame.x_lo), y_pad = n > 1 ? 0.04 * (frame.y_hi - frame.y_lo) : 0;
+  frame.x_lo -= x_pad, frame.x_hi += x_pad, frame.y_lo -= y_pad, frame.y_hi += y_pad;
+  frame.left = 80, frame.top = 40, frame.width = 480;
+  frame.height = n > 1 ? std::clamp(480 * (frame.y_hi - frame.y_lo) / (frame.x_hi - frame.x_lo), 160.0, 480.0) : 60;
+  const std::string memory = std::to_string(result.memory);
+  std::ostringstream svg;
+  const double legend = frame.top + frame.height + 64, height = legend + 6 * 18 + 4, width = 640;
+  svg << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << width << "\" height=\"" << height << "\" viewBox=\"0 0 "
+      << width << " " << height << "\" font-family=\"sans-serif\" font-size=\"12\">\n<rect width=\"" << width
+      << "\" height=\"" << height << "\" fill=\"white\"/>\n<text x=\"" << width / 2
+      << "\" y=\"22\" text-anchor=\"middle\" font-size=\"14\">Where memory " << memory
+      << " wins: K's cells as start cells, basin at memory " << memory << " and at memory 1</text>\n"
+      << runtime::AxesSvg(frame, "x1", n > 1 ? "x2" : "", n > 1);
+  for (std::uint32_t c = 0; c < grid.size(); ++c) {
+    const bool with_memory = result.fixpoint.basin[c], memoryless = m.memoryless_basin[c];
+    const char* style = with_memory ? (memoryless ? kBothStyle : kOnlyMemoryStyle)
+                                    : (memoryless ? kOnlyMemorylessStyle : kNeitherStyle);
+    std::string rect = BoxRect(frame, CellClosure(grid.Index(c), spec.step, spec.offset),
+                               std::string(style) + " stroke=\"white\" stroke-width=\"0.5\"");
+    rect.insert(rect.size() - 2, "><title>cell " + CellText(grid.Index(c)) + ": basin at memory " + memory + " " +
+                                     (with_memory ? "yes" : "no") + ", at memory 1 " + (memoryless ? "yes" : "no") +
+                                     "</title></rect");
+    svg << rect << "\n";
+  }
+  const std::pair<const Box*, const char*> outlines[] = {{&spec.K, "#333333"}, {&spec.H, "#2e7d32"}, {&spec.J, "#1f77b4"}};
+  for (const auto& [box, colour] : outlines)
+    svg << BoxRect(frame, *box, std::string("fill=\"none\" stroke=\"") + colour + "\" stroke-width=\"2\"" +
+                                    (box == &spec.J ? " stroke-dasharray=\"6 3\"" : ""))
+        << "\n";
+  const double x = frame.left;
+  svg << LegendRow(x, legend, kOnlyMemoryStyle,
+                   "in the basin only at memory " + memory + " (" + std::to_string(m.start_cells_only_with_memory) + " cells)")
+      << LegendRow(x, legend + 18, kBothStyle,
+                   "in the basin at memory " + memory + " and at memory 1 (" + std::to_string(m.start_cells_memoryless_too) + ")")
+      << LegendRow(x, legend + 36, kOnlyMemorylessStyle,
+                   "in the basin only at memory 1 (" + std::to_string(m.start_cells_only_memoryless) + ")")
+      << LegendRow(x, legend + 54, kNeitherStyle,
+                   "in neither basin (" + std::to_string(result.sets.k_cells - m.start_cells_memoryless_too -
+                                                         m.start_cells_only_with_memory - m.start_cells_only_memoryless) + ")")
+      << LegendRow(x, legend + 72, "fill=\"none\" stroke=\"#1f77b4\" stroke-width=\"2\" stroke-dasharray=\"6 3\"",
+                   "J (every cell meeting it must be in the basin)")
+      << LegendRow(x, legend + 90, "fill=\"none\" stroke=\"#2e7d32\" stroke-width=\"2\"", "H (green), K (dark grey)")
+      << "</svg>\n";
+  return svg.str();
+}
+
+// A window as text: "cells [c_1] → [c_2]; input u_1" (inputs as their values).
+std::string WindowText(const Spec& spec, const Window& window) {
+  const std::size_t n = spec.n();
+  std::string cells, inputs;
+  for (std::size_t s = 0; s * (n + 1) < window.size(); ++s) {
+    if (s > 0) {
+      const RationalVector& u = spec.inputs[static_cast<std::size_t>(window[s * (n + 1) - 1])];
+      std::string value;
+      for (std::size_t j = 0; j < u.size(); ++j) value += (j ? ", " : "") + ToString(u[j]);
+      inputs += (s > 1 ? ", " : "") + (u.size() > 1 ? "(" + value + ")" : value);
+      cells += " → ";
+    }
+    cells += CellText(CellIndex(window.begin() + static_cast<std::ptrdiff_t>(s * (n + 1)),
+                                window.begin() + static_cast<std::ptrdiff_t>(s * (n + 1) + n)));
+  }
+  const std::size_t steps = (window.size() + 1) / (n + 1) - 1;
+  return "cells " + cells + (steps == 0 ? "" : steps == 1 ? "; input " : "; inputs ") + inputs;
+}
+
+struct KnowledgeNode {
+  std::uint32_t node;
+  Rational fraction;  // of the current cell's area
+  std::vector<RationalVector> vertices;
+};
+
+// Up to four controller nodes with windows of L cells whose knowledge is at most half their
+// current cell, with distinct knowledge fractions spread from the smallest to the largest; of the
+// nodes with one fraction the one whose current cell's centre is nearest the origin (then node order).
+std::vector<KnowledgeNode> SmallKnowledgeNodes(const Spec& spec, const SynthesisResult& result) {
+  const WindowAbstraction& w = result.windows;
+  const Rational cell_area = spec.step[0] * spec.step[1];
+  std::vector<std::pair<Rational, KnowledgeNode>> candidates;  // (squared distance, node)
+  for (std::uint32_t v = 0; v < w.node_count(); ++v) {
+    if (!result.fixpoint.basin[v] || w.cells(v) != result.memory) continue;
+    std::vector<RationalVector> vertices = PolygonVertices(WindowKnowledge(spec, w.WindowOf(v)));
+    const Rational fraction = PolygonArea(vertices) / cell_area;
+    if (fraction > Rational(1, 2)) continue;
+    Rational distance = 0;
+    const CellIndex cell = w.CurrentCell(v);
+    for (std::size_t i = 0; i < 2; ++i) {
+      const Rational centre = spec.offset[i] + Rational(Integer(static_cast<long>(cell[i]))) * spec.step[i];
+      distance += centre * centre;
+    }
+    candidates.push_back({distance, {v, fraction, std::move(vertices)}});
+  }
+  std::stable_sort(candidates.begin(), candidates.end(), [](const auto& a, const auto& b) {
+    return a.second.fraction != b.second.fraction ? a.second.fraction < b.second.fraction : a.first < b.first;
+  });
+  std::vector<KnowledgeNode> distinct;  // the first node of each fraction
+  for (auto& [distance, k] : candidates)
+    if (distinct.empty() || distinct.back().fraction != k.fraction) distinct.push_back(std::move(k));
+  if (distinct.size() <= 4) return distinct;
+  std::vector<KnowledgeNode> chosen;  // evenly spread from the smallest fraction to the largest
+  for (std::size_t k = 0; k < 4; ++k) chosen.push_back(std::move(distinct[k * (distinct.size() - 1) / 3]));
+  return chosen;
+}
+
+// One panel per node: its knowledge (exact vertices, drawn in double) over its current cell and
+// the earlier cells of its window, on axes at one scale for x1 and x2.
+std::string KnowledgeSvg(const Spec& spec, const SynthesisResult& result, const std::vector<KnowledgeNode>& nodes) {
+  const double slot_w = 330, slot_h = 330, side = 210;
+  const std::size_t columns = std::min<std::size_t>(2, nodes.size());
+  const double width = std::max(slot_w * static_cast<double>(columns), 560.0);
+  const double rows = static_cast<double>((nodes.size() + 1) / 2), legend = 40 + slot_h * rows + 10;
+  const double height = legend + 3 * 18 + 4;
+  std::ostringstream svg;
+  svg << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << width << "\" height=\"" << height << "\" viewBox=\"0 0 "
+      << width << " " << height << "\" font-family=\"sans-serif\" font-size=\"12\">\n<rect width=\"" << width
+      << "\" height=\"" << height << "\" fill=\"white\"/>\n<text x=\"" << width / 2
+      << "\" y=\"22\" text-anchor=\"middle\" font-size=\"14\">Knowledge of " << nodes.size() << " controller nodes (windows of "
+      << result.memory << " cells)</text>\n";
+  for (std::size_t k = 0; k < nodes.size(); ++k) {
+    const Window window = result.windows.WindowOf(nodes[k].node);
+    const std::size_t cells = result.windows.cells(nodes[k].node), n = spec.n();
+    std::vector<Box> boxes;
+    for (std::size_t s = 0; s < cells; ++s)
+      boxes.push_back(CellClosure(CellIndex(window.begin() + static_cast<std::ptrdiff_t>(s * (n + 1)),
+                                            window.begin() + static_cast<std::ptrdiff_t>(s * (n + 1) + n)),
+                                  spec.step, spec.offset));
+    Box all = boxes.front();
+    for (const Box& b : boxes)
+      for (std::size_t i = 0; i < 2; ++i) {
+        all.lower[i] = std::min(all.lower[i], b.lower[i]);
+        all.upper[i] = std::max(all.upper[i], b.upper[i]);
+      }
+    // One scale for both axes: the longer side fills `side` pixels, each side padded by 8 %.
+    const double dx = ToDouble(all.upper[0] - all.lower[0]), dy = ToDouble(all.upper[1] - all.lower[1]);
+    const double span = 1.16 * std::max(dx, dy), cx = ToDouble((all.lower[0] + all.upper[0]) / 2),
+                 cy = ToDouble((all.lower[1] + all.upper[1]) / 2);
+    const double slot_x = slot_w * static_cast<double>(k % 2), slot_y = 40 + slot_h * static_cast<double>(k / 2);
+    runtime::PlotFrame frame{cx - span / 2, cx + span / 2, cy - span / 2, cy + span / 2, slot_x + 80, slot_y + 34, side, side};
+    svg << "<text x=\"" << slot_x + 80 + side / 2 << "\" y=\"" << slot_y + 12 << "\" text-anchor=\"middle\">"
+        << runtime::XmlEscape(WindowText(spec, window)) << "</text>\n<text x=\"" << slot_x + 80 + side / 2 << "\" y=\""
+        << slot_y + 26 << "\" text-anchor=\"middle\">knowledge: " << ToString(nodes[k].fraction)
+        << " of the current cell's area</text>\n"
+        << runtime::AxesSvg(frame, "x1", "x2");
+    // Each distinct cell once, labelled with its places in the window (c1 the oldest).
+    auto places = [&](const Box& box) {
+      std::string text;
+      for (std::size_t s = 0; s < cells; ++s)
+        if (boxes[s].lower == box.lower) text += (text.empty() ? "c" : " = c") + std::to_string(s + 1);
+      return text;
+    };
+    auto label = [&](const Box& box, double y, const std::string& text, const char* colour) {
+      svg << "<text x=\"" << frame.X(ToDouble((box.lower[0] + box.upper[0]) / 2)) << "\" y=\"" << y
+          << "\" text-anchor=\"middle\" fill=\"" << colour << "\">" << text << "</text>\n";
+    };
+    auto first_place = [&](std::size_t s) {
+      std::size_t f = 0;
+      while (boxes[f].lower != boxes[s].lower) ++f;
+      return f;
+    };
+    for (std::size_t s = 0; s + 1 < cells; ++s) {
+      if (boxes[s].lower == boxes.back().lower || first_place(s) != s) continue;
+      svg << BoxRect(frame, boxes[s], "fill=\"#f4f4f4\" stroke=\"#888888\" stroke-dasharray=\"4 3\"") << "\n";
+      label(boxes[s], frame.Y(ToDouble((boxes[s].lower[1] + boxes[s].upper[1]) / 2)) + 4, places(boxes[s]), "#666666");
+    }
+    svg << BoxRect(frame, boxes.back(), "fill=\"#fff3e0\" stroke=\"#222222\" stroke-width=\"2\"") << "\n<polygon points=\"";
+    for (const RationalVector& v : nodes[k].vertices) svg << frame.X(ToDouble(v[0])) << "," << frame.Y(ToDouble(v[1])) << " ";
+    svg << "\" fill=\"#ff7f0e\" fill-opacity=\"0.75\" stroke=\"#b35300\" stroke-width=\"1.5\"><title>node " << nodes[k].node
+        << ": knowledge vertices";
+    for (const RationalVector& v : nodes[k].vertices) svg << " (" << ToString(v[0]) << ", " << ToString(v[1]) << ")";
+    svg << "</title></polygon>\n";
+    label(boxes.back(), frame.Y(ToDouble(boxes.back().upper[1])) - 4, places(boxes.back()) + " (current)", "#222222");
+  }
+  svg << LegendRow(80, legend, "fill=\"#ff7f0e\" fill-opacity=\"0.75\" stroke=\"#b35300\"",
+                   "knowledge: the states consistent with the window (closure; exact vertices)")
+      << LegendRow(80, legend + 18, "fill=\"#fff3e0\" stroke=\"#222222\" stroke-width=\"2\"", "current cell (the last of the window)")
+      << LegendRow(80, legend + 36, "fill=\"#f4f4f4\" stroke=\"#888888\" stroke-dasharray=\"4 3\"",
+                   "earlier cells of the window, c1 oldest")
+      << "</svg>\n";
+  return svg.str();
+}
+
+// The figures of a memory-L controller: the map of where memory wins, the knowledge of a few nodes.
+std::string MemoryFigures(const Spec& spec, const SynthesisResult& result) {
+  const std::string memory = std::to_string(result.memory);
+  if (spec.n() > 2)
+    return "<p>The map of where memory " + memory + " wins and the knowledge polygons are drawn for 1-D and 2-D specs; "
+           "the counts are basin.start_cells_* below.</p>\n";
+  std::string html = "<figure>" + MemoryBasinSvg(spec, result) +
+                     "<figcaption>Each cell of K as a start node (the one-cell window of a run's first observation): "
+                     "orange where the memory-" + memory + " controller's basin holds it and the memoryless basin does "
+                     "not, green where both do, purple where only the memoryless one does, grey where neither does. "
+                     "The spec is realizable when every cell meeting J (dashed blue) is in the basin.</figcaption></figure>\n";
+  if (spec.n() == 1) return html + "<p>Knowledge polygons are drawn for 2-D specs.</p>\n";
+  const std::vector<KnowledgeNode> nodes = SmallKnowledgeNodes(spec, result);
+  if (nodes.empty())
+    return html + "<p>No controller node with a window of " + memory +
+           " cells knows less than half of its current cell: no knowledge polygons to draw.</p>\n";
+  return html + "<figure>" + KnowledgeSvg(spec, result, nodes) +
+         "<figcaption>Controller nodes with windows of " + memory + " cells whose knowledge is at most half of their "
+         "current cell, with distinct fractions of it spread from the smallest to the largest (of equal fractions "
+         "the node nearest the origin): the set of states the controller knows "
+         "the system is in after observing the window's cells and applying its inputs, drawn exactly from the "
+         "polyhedron's vertices, over the current cell and the earlier cells of the window. Titles: the window, oldest "
+         "cell first (grid indices: cell k holds the states within half a step of offset + k·step), with the inputs applied between them.</figcaption></figure>\n";
+}
+
 }  // namespace
 
 std::string ReportHtml(const Spec& spec, const SynthesisResult& result) {
@@ -279,6 +527,7 @@ std::string ReportHtml(const Spec& spec, const SynthesisResult& result) {
     if (result.memory > 1) map.title = "Start cells of the memory-" + std::to_string(result.memory) + " controller: worst-case steps";
     body += "<figure>" + runtime::CellMapSvg(system, drawn, map, simulation.trajectories) + "</figure>\n";
   }
+  if (result.memory > 1) body += MemoryFigures(spec, result);
   body += "<h2>Numbers (report.json)</h2>\n" + runtime::HtmlTable(rows);
   std::vector<std::pair<std::string, std::string>> theory;
   for (const auto& [key, value] : r["theory"].items())

@@ -129,6 +129,13 @@ SynthesisResult SynthesizeWithMemory(const Spec& spec, const SynthesisOptions& o
     const Abstraction cells = BuildAbstraction(spec, options.abstraction);
     const FixpointResult memoryless = Solve(cells, CellsOf(cells.grid(), h_cells), spec.objective);
     m.memoryless_basin_cells = static_cast<std::uint64_t>(std::count(memoryless.basin.begin(), memoryless.basin.end(), 1));
+    m.memoryless_basin = memoryless.basin;
+    for (std::uint32_t c = 0; c < result.windows.start_nodes; ++c) {
+      const bool with_memory = result.fixpoint.basin[c], memoryless_too = m.memoryless_basin[c];
+      m.start_cells_memoryless_too += with_memory && memoryless_too;
+      m.start_cells_only_with_memory += with_memory && !memoryless_too;
+      m.start_cells_only_memoryless += !with_memory && memoryless_too;
+    }
   }
   if (options.certify) {
     phase("certificate");

@@ -60,6 +60,10 @@ struct MemorySummary {
   std::uint64_t invariant_cells = 0;    // distinct current cells of invariant nodes
   std::uint64_t basin_start_cells = 0;  // K cells whose start node is in the basin
   std::uint64_t memoryless_basin_cells = 0;  // the memory-1 basin, for comparison
+  /// Per K cell (grid id): in the memory-1 basin.
+  CellSet memoryless_basin;
+  /// K cells by basin: at memory L and at memory 1, at memory L only, at memory 1 only.
+  std::uint64_t start_cells_memoryless_too = 0, start_cells_only_with_memory = 0, start_cells_only_memoryless = 0;
 };
 
 struct SynthesisResult {
