@@ -56,6 +56,38 @@ TEST(Sweep, MatchesIndependentSynthesesPerH) {
   EXPECT_NE(SweepJson(spec, r).find("\"smallest_invariant_h\""), std::string::npos);
 }
 
+// Per memory, whether the spec (its J) is realizable with H = H_h is what a separate synthesis
+// with that H and memory says; memory_coarse_velocity needs memory 2 and h = 1.
+TEST(Sweep, MemoriesMatchSeparateSynthesesPerH) {
+  const Spec spec = ReadSpec(QSC_SOURCE_DIR "/specs/memory_coarse_velocity.json");
+  const std::vector<Rational> hs = ParseRange("1/2:3/2:1/4");
+  const SweepResult r = Sweep(spec, hs, {}, {}, {1, 2});
+  ASSERT_EQ(r.memories.size(), 2u);
+  for (const MemorySweep& m : r.memories) {
+    ASSERT_EQ(m.realizable.size(), hs.size());
+    for (std::size_t i = 0; i < hs.size(); ++i) {
+      Spec one = spec;
+      one.H = Box{RationalVector(2, -hs[i]), RationalVector(2, hs[i])};
+      SynthesisOptions options = testing::WithoutCertificate();
+      options.memory = m.memory;
+      EXPECT_EQ(m.realizable[i], Synthesize(one, options).realizable) << "memory " << m.memory << " h " << ToString(hs[i]);
+    }
+  }
+  EXPECT_EQ(r.memories[0].memory, 1u);
+  EXPECT_FALSE(r.memories[0].smallest_realizable_h.has_value());
+  EXPECT_EQ(r.memories[1].smallest_realizable_h, Rational(1));
+  EXPECT_EQ(r.memories[1].nodes, BuildWindowAbstraction(spec, 2).node_count());
+  const std::string json = SweepJson(spec, r), svg = SweepSvg(spec, r);
+  EXPECT_NE(json.find("\"smallest_realizable_h\""), std::string::npos);
+  EXPECT_NE(svg.find("memory 2: smallest h realizable with the spec's J, h = 1<"), std::string::npos) << svg;
+  EXPECT_NE(svg.find("memory 1: not realizable for any h in the range"), std::string::npos);
+  // Without memories the output has no memory block.
+  const SweepResult plain = Sweep(spec, hs, {});
+  EXPECT_TRUE(plain.memories.empty());
+  EXPECT_EQ(SweepJson(spec, plain).find("\"memory\""), std::string::npos);
+  EXPECT_EQ(SweepSvg(spec, plain).find("memory 1"), std::string::npos);
+}
+
 TEST(Sweep, RefusesHOutsideK) {
   EXPECT_THROW(Sweep(Canon(), {Rational(3)}, {}), std::invalid_argument);
 }

@@ -278,7 +278,7 @@ int RunBench(const std::vector<std::string>& spec_paths, const std::string& out_
 }
 
 int RunSweep(const std::string& spec_path, const std::string& h_range, const std::string& j_range,
-             const std::string& out_dir, unsigned threads) {
+             const std::vector<unsigned>& memories, const std::string& out_dir, unsigned threads) {
   const synth::Spec spec = synth::ReadSpec(spec_path);
   std::vector<synth::Rational> h_values, j_values;
   try {
@@ -292,7 +292,7 @@ int RunSweep(const std::string& spec_path, const std::string& h_range, const std
   options.threads = threads;
   synth::SweepResult result;
   try {
-    result = synth::Sweep(spec, h_values, j_values, options);
+    result = synth::Sweep(spec, h_values, j_values, options, memories);
   } catch (const std::invalid_argument& e) {
     std::cerr << "qsc-synth sweep: " << e.what() << "\n";
     return kUsage;
@@ -306,6 +306,9 @@ int RunSweep(const std::string& spec_path, const std::string& h_range, const std
   std::cout << "smallest controlled-invariant H_h: "
             << (result.smallest_invariant_h ? Text(*result.smallest_invariant_h) : std::string("none in range"))
             << "; theory h* = " << (result.theory.h_star ? Text(*result.theory.h_star) : std::string("n/a")) << "\n";
+  for (const synth::MemorySweep& m : result.memories)
+    std::cout << "memory " << m.memory << " (" << m.nodes << " nodes): smallest realizable H_h (spec's J): "
+              << (m.smallest_realizable_h ? Text(*m.smallest_realizable_h) : std::string("none in range")) << "\n";
   return kOk;
 }
 
@@ -413,6 +416,11 @@ int main(int argc, char** argv) {
   sweep->add_option("--j", j_range, "J half-widths FROM:TO:STEP (default: multiples of the output step)");
   sweep->add_option("-o,--output", out_dir, "Output directory (sweep.json, sweep.svg)")->required();
   sweep->add_option("--threads", threads, "Threads for the abstraction (0: all cores)");
+  std::vector<unsigned> sweep_memories;
+  sweep->add_option("--memory", sweep_memories,
+                    "Memories L, e.g. 1,2,3: per L the smallest h with the spec (its J) realizable at H = H_h")
+      ->delimiter(',')
+      ->check(CLI::Range(1u, synth::kMaxMemory));
 
   std::vector<std::string> bench_specs;
   CLI::App* bench = app.add_subcommand("bench", "Benchmark: synthesize, certify and write each spec in its own "
@@ -445,7 +453,7 @@ int main(int argc, char** argv) {
     if (synth_cmd->parsed()) return RunSynth(spec_path, out_dir, std::move(options));
     if (bench->parsed()) return RunBench(bench_specs, out_dir, options);
     if (analyze->parsed()) return RunAnalyze(spec_path);
-    if (sweep->parsed()) return RunSweep(spec_path, h_range, j_range, out_dir, threads);
+    if (sweep->parsed()) return RunSweep(spec_path, h_range, j_range, sweep_memories, out_dir, threads);
     if (certify->parsed()) return RunCertify(spec_path, controller_path);
   } catch (const synth::SpecError& e) {
     std::cerr << "qsc-synth: invalid spec " << spec_path << ": " << e.what() << "\n";

@@ -1,5 +1,6 @@
 #include "qsc/synth/sweep.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <stdexcept>
 
@@ -7,6 +8,7 @@
 
 #include "qsc/runtime/svg.hpp"
 #include "qsc/synth/fixpoint.hpp"
+#include "qsc/synth/knowledge.hpp"
 #include "qsc/synth/synthesis.hpp"
 
 namespace qsc::synth {
@@ -50,7 +52,7 @@ std::vector<Rational> ParseRange(const std::string& text) {
 }
 
 SweepResult Sweep(const Spec& spec, const std::vector<Rational>& h_values, std::vector<Rational> j_values,
-                  const AbstractionOptions& options) {
+                  const AbstractionOptions& options, const std::vector<unsigned>& memories) {
   const std::size_t n = spec.n();
   if (j_values.empty())
     for (Rational j = 0; Inside(Hypercube(j, n), spec.K); j += spec.step[0]) j_values.push_back(j);
@@ -84,6 +86,46 @@ SweepResult Sweep(const Spec& spec, const std::vector<Rational>& h_values, std::
     result.rows.push_back(row);
   }
   result.solve_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const CellRange j_cells = OuterCells(spec.J, spec.step, spec.offset);
+  for (const unsigned memory : memories) {
+    if (memory < 1 || memory > kMaxMemory)
+      throw std::invalid_argument("memory " + std::to_string(memory) + " is not in 1.." + std::to_string(kMaxMemory));
+    start = std::chrono::steady_clock::now();
+    MemorySweep sweep;
+    sweep.memory = memory;
+    // The start nodes have the K cells' grid ids, so J is judged on the first grid.size() nodes.
+    auto judge = [&](const Abstraction& graph, auto&& safe_in) {
+      for (const Rational& h : h_values)
+        sweep.realizable.push_back(Covered(grid, Solve(graph, safe_in(h), spec.objective).basin, j_cells));
+    };
+    if (memory == 1) {
+      sweep.nodes = grid.size();
+      judge(abstraction, [&](const Rational& h) { return CellsOf(grid, InnerCells(Hypercube(h, n), spec.step, spec.offset)); });
+    } else {
+      const WindowAbstraction windows = BuildWindowAbstraction(spec, memory);
+      sweep.nodes = windows.node_count();
+      // A node is safe in H_h when every coordinate of its knowledge lies in [-h, h].
+      std::vector<Rational> radius;
+      for (std::uint32_t v = 0; v < windows.node_count(); ++v) {
+        const Polyhedron knowledge = WindowKnowledge(spec, windows.WindowOf(v));
+        Rational r = 0;
+        for (std::size_t i = 0; i < n; ++i) {
+          const CoordinateRange range = knowledge.Range(i);
+          r = std::max<Rational>({r, -*range.lower, *range.upper});
+        }
+        radius.push_back(r);
+      }
+      judge(windows.graph, [&](const Rational& h) {
+        CellSet safe(radius.size());
+        for (std::size_t v = 0; v < radius.size(); ++v) safe[v] = radius[v] <= h;
+        return safe;
+      });
+    }
+    for (std::size_t k = 0; k < h_values.size() && !sweep.smallest_realizable_h; ++k)
+      if (sweep.realizable[k]) sweep.smallest_realizable_h = h_values[k];
+    sweep.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    result.memories.push_back(std::move(sweep));
+  }
   return result;
 }
 
@@ -111,6 +153,17 @@ std::string SweepJson(const Spec& spec, const SweepResult& result) {
                       {"j_max", t.j_max ? exact(*t.j_max) : ordered_json(nullptr)},
                       {"notes", t.notes}}},
                     {"timing", {{"abstraction_seconds", result.abstraction_seconds}, {"solve_seconds", result.solve_seconds}}}};
+  if (!result.memories.empty()) {
+    ordered_json memories = ordered_json::array();
+    for (const MemorySweep& m : result.memories)
+      memories.push_back({{"memory", m.memory},
+                          {"nodes", m.nodes},
+                          {"realizable", m.realizable},
+                          {"smallest_realizable_h",
+                           m.smallest_realizable_h ? exact(*m.smallest_realizable_h) : ordered_json(nullptr)},
+                          {"seconds", m.seconds}});
+    j["memory"] = memories;
+  }
   return j.dump(2) + "\n";
 }
 
@@ -131,7 +184,21 @@ std::string SweepSvg(const Spec& spec, const SweepResult& result) {
     options.markers.push_back({"engine: smallest invariant H_h", ToDouble(*result.smallest_invariant_h), true, "#2ca02c"});
   if (result.theory.j_max)
     options.markers.push_back({"theory: j_max = (N + ½)μ/S − Δ/2", ToDouble(*result.theory.j_max), false, "#9467bd"});
-  return runtime::LinePlot(options, {largest_j, invariant});
+  // Per memory a vertical line at its smallest realizable h, from 0 to the largest tested h.
+  std::vector<runtime::PlotSeries> series = {largest_j, invariant};
+  const char* colours[] = {"#ff7f0e", "#8c564b", "#e377c2", "#7f7f7f", "#bcbd22", "#17becf", "#1f77b4", "#9467bd"};
+  for (const MemorySweep& m : result.memories) {
+    runtime::PlotSeries line{"memory " + std::to_string(m.memory) + ": ", {}, colours[(m.memory - 1) % 8], true, false};
+    if (m.smallest_realizable_h) {
+      const double h = ToDouble(*m.smallest_realizable_h);
+      line.label += "smallest h realizable with the spec's J, h = " + ToString(*m.smallest_realizable_h);
+      line.points = {{h, 0.0}, {h, ToDouble(result.rows.back().h)}};
+    } else {
+      line.label += "not realizable for any h in the range";
+    }
+    series.push_back(std::move(line));
+  }
+  return runtime::LinePlot(options, series);
 }
 
 }  // namespace qsc::synth

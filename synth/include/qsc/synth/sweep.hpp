@@ -22,8 +22,18 @@ struct SweepRow {
   std::optional<Rational> largest_j;  // largest tested j with every J_j cell in the basin
 };
 
+/// The spec (its J and objective) with H = H_h at one memory L, for every tested h.
+struct MemorySweep {
+  unsigned memory = 1;
+  std::uint64_t nodes = 0;       // of its abstraction (the K cells at memory 1)
+  std::vector<bool> realizable;  // per tested h: the start cell of every J cell is in the basin
+  std::optional<Rational> smallest_realizable_h;
+  double seconds = 0;
+};
+
 struct SweepResult {
   std::vector<SweepRow> rows;
+  std::vector<MemorySweep> memories;  // one per requested memory, in their order
   std::vector<Rational> j_values;
   std::optional<Rational> smallest_invariant_h;  // smallest tested h with H_h controlled invariant
   Theory theory;
@@ -31,8 +41,10 @@ struct SweepResult {
 };
 
 /// `h_values` must give boxes inside K; `j_values` empty: multiples of the first output step.
+/// Each of `memories` (1 to kMaxMemory) adds its MemorySweep: one abstraction per memory (the
+/// window abstraction at L > 1, a node safe in H_h when its knowledge lies in it), re-solved per h.
 SweepResult Sweep(const Spec& spec, const std::vector<Rational>& h_values, std::vector<Rational> j_values,
-                  const AbstractionOptions& options = {});
+                  const AbstractionOptions& options = {}, const std::vector<unsigned>& memories = {});
 
 std::string SweepJson(const Spec& spec, const SweepResult& result);
 std::string SweepSvg(const Spec& spec, const SweepResult& result);
