@@ -79,7 +79,7 @@ TEST(Sweep, MemoriesMatchSeparateSynthesesPerH) {
   EXPECT_EQ(r.memories[1].nodes, BuildWindowAbstraction(spec, 2).node_count());
   const std::string json = SweepJson(spec, r), svg = SweepSvg(spec, r);
   EXPECT_NE(json.find("\"smallest_realizable_h\""), std::string::npos);
-  EXPECT_NE(svg.find("memory 2: smallest h realizable with the spec's J, h = 1<"), std::string::npos) << svg;
+  EXPECT_NE(svg.find("memory 2: smallest h realizable with the spec's J, h = 1 (vertical line)<"), std::string::npos) << svg;
   EXPECT_NE(svg.find("memory 1: not realizable for any h in the range"), std::string::npos);
   // Without memories the output has no memory block.
   const SweepResult plain = Sweep(spec, hs, {});

@@ -184,15 +184,18 @@ std::string SweepSvg(const Spec& spec, const SweepResult& result) {
     options.markers.push_back({"engine: smallest invariant H_h", ToDouble(*result.smallest_invariant_h), true, "#2ca02c"});
   if (result.theory.j_max)
     options.markers.push_back({"theory: j_max = (N + ½)μ/S − Δ/2", ToDouble(*result.theory.j_max), false, "#9467bd"});
-  // Per memory a vertical line at its smallest realizable h, from 0 to the largest tested h.
+  // Per memory a vertical line at its smallest realizable h, from 0 up to a height that shrinks
+  // with the memory's place in the list, so that lines at one h show every colour at their tops.
   std::vector<runtime::PlotSeries> series = {largest_j, invariant};
   const char* colours[] = {"#ff7f0e", "#8c564b", "#e377c2", "#7f7f7f", "#bcbd22", "#17becf", "#1f77b4", "#9467bd"};
+  const double count = static_cast<double>(result.memories.size());
   for (const MemorySweep& m : result.memories) {
+    const double place = static_cast<double>(&m - result.memories.data());
     runtime::PlotSeries line{"memory " + std::to_string(m.memory) + ": ", {}, colours[(m.memory - 1) % 8], true, false};
     if (m.smallest_realizable_h) {
       const double h = ToDouble(*m.smallest_realizable_h);
-      line.label += "smallest h realizable with the spec's J, h = " + ToString(*m.smallest_realizable_h);
-      line.points = {{h, 0.0}, {h, ToDouble(result.rows.back().h)}};
+      line.label += "smallest h realizable with the spec's J, h = " + ToString(*m.smallest_realizable_h) + " (vertical line)";
+      line.points = {{h, 0.0}, {h, ToDouble(result.rows.back().h) * (1 - place / (count + 1))}};
     } else {
       line.label += "not realizable for any h in the range";
     }
