@@ -731,4 +731,38 @@ TEST(EndToEnd, AnalyzeRoundingAndSweep) {
   fs::remove_all(out);
 }
 
+// sweep --memory 1,2 on memory_coarse_velocity: memory 1 realizes no H_h in range, memory 2
+// first at h = 1; separate synth runs with H = [-h, h]² agree (h = 1 and 3/4 at memory 2, the
+// largest h at memory 1). --memory 0 is a usage error.
+TEST(EndToEnd, SweepOverMemories) {
+  const fs::path out = TempDir("sweep_memory");
+  const std::string spec = (kSpecs / "memory_coarse_velocity.json").string();
+  const CommandResult sweep = Execute("sweep " + spec + " --h 0.5:1.5:0.25 --memory 1,2 -o " + out.string());
+  ASSERT_EQ(sweep.status, 0) << sweep.output;
+  EXPECT_NE(sweep.output.find("memory 2 (230 nodes): smallest realizable H_h (spec's J): 1\n"), std::string::npos)
+      << sweep.output;
+  const nlohmann::json memories = nlohmann::json::parse(Slurp(out / "sweep.json"))["memory"];
+  ASSERT_EQ(memories.size(), 2u);
+  EXPECT_EQ(memories[0]["memory"], 1);
+  EXPECT_TRUE(memories[0]["smallest_realizable_h"].is_null());
+  EXPECT_EQ(memories[1]["memory"], 2);
+  EXPECT_EQ(memories[1]["smallest_realizable_h"]["exact"], "1");
+  EXPECT_EQ(memories[1]["realizable"], nlohmann::json::parse("[false, false, true, true, true]"));
+  EXPECT_EQ(std::system(("xmllint --noout " + (out / "sweep.svg").string()).c_str()), 0);
+  nlohmann::json with_h = nlohmann::json::parse(Slurp(spec));
+  auto synth = [&](const std::string& h, unsigned memory) {
+    with_h["sets"]["H"] = {{"hypercube", nlohmann::json::parse(h)}};
+    const fs::path file = out / ("h" + h + ".json");
+    std::ofstream(file) << with_h.dump();
+    return Execute("synth " + file.string() + " --memory " + std::to_string(memory) + " -o " +
+                   (out / ("synth_" + h + "_" + std::to_string(memory))).string());
+  };
+  const CommandResult at_1 = synth("1", 2), below = synth("0.75", 2), memoryless = synth("1.5", 1);
+  EXPECT_EQ(at_1.status, 0) << at_1.output;
+  EXPECT_EQ(below.status, 10) << below.output;
+  EXPECT_EQ(memoryless.status, 10) << memoryless.output;
+  EXPECT_EQ(Execute("sweep " + spec + " --h 1:1.5:0.5 --memory 0 -o " + out.string()).status, 64);
+  fs::remove_all(out);
+}
+
 }  // namespace
