@@ -246,14 +246,21 @@ runtime::ControllerTable StartCells(const runtime::MemoryTable& memory) {
   return table;
 }
 
-// A box of the plane as an SVG rectangle in a frame (n = 1: the frame's full height).
-std::string BoxRect(const runtime::PlotFrame& frame, const Box& box, const std::string& style) {
+// A box of the plane as an SVG rectangle in a frame (n = 1: the frame's full height), with an
+// optional tooltip.
+std::string BoxRect(const runtime::PlotFrame& frame, const Box& box, const std::string& style,
+                    const std::string& title = "") {
   const double x0 = ToDouble(box.lower[0]), x1 = ToDouble(box.upper[0]);
   const double y0 = box.lower.size() > 1 ? ToDouble(box.lower[1]) : frame.y_lo;
   const double y1 = box.upper.size() > 1 ? ToDouble(box.upper[1]) : frame.y_hi;
   std::ostringstream svg;
   svg << "<rect x=\"" << frame.X(x0) << "\" y=\"" << frame.Y(y1) << "\" width=\"" << frame.X(x1) - frame.X(x0)
-      << "\" height=\"" << frame.Y(y0) - frame.Y(y1) << "\" " << style << "/>";
+      << "\" height=\"" << frame.Y(y0) - frame.Y(y1) << "\" " << style;
+  if (title.empty()) {
+    svg << "/>";
+  } else {
+    svg << "><title>" << runtime::XmlEscape(title) << "</title></rect>";
+  }
   return svg.str();
 }
 
@@ -300,12 +307,11 @@ std::string MemoryBasinSvg(const Spec& spec, const SynthesisResult& result) {
     const bool with_memory = result.fixpoint.basin[c], memoryless = m.memoryless_basin[c];
     const char* style = with_memory ? (memoryless ? kBothStyle : kOnlyMemoryStyle)
                                     : (memoryless ? kOnlyMemorylessStyle : kNeitherStyle);
-    std::string rect = BoxRect(frame, CellClosure(grid.Index(c), spec.step, spec.offset),
-                               std::string(style) + " stroke=\"white\" stroke-width=\"0.5\"");
-    rect.insert(rect.size() - 2, "><title>cell " + CellText(grid.Index(c)) + ": basin at memory " + memory + " " +
-                                     (with_memory ? "yes" : "no") + ", at memory 1 " + (memoryless ? "yes" : "no") +
-                                     "</title></rect");
-    svg << rect << "\n";
+    svg << BoxRect(frame, CellClosure(grid.Index(c), spec.step, spec.offset),
+                   std::string(style) + " stroke=\"white\" stroke-width=\"0.5\"",
+                   "cell " + CellText(grid.Index(c)) + ": basin at memory " + memory + " " + (with_memory ? "yes" : "no") +
+                       ", at memory 1 " + (memoryless ? "yes" : "no"))
+        << "\n";
   }
   const std::pair<const Box*, const char*> outlines[] = {{&spec.K, "#333333"}, {&spec.H, "#2e7d32"}, {&spec.J, "#1f77b4"}};
   for (const auto& [box, colour] : outlines)
