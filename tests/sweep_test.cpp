@@ -92,5 +92,10 @@ TEST(Sweep, RefusesHOutsideK) {
   EXPECT_THROW(Sweep(Canon(), {Rational(3)}, {}), std::invalid_argument);
 }
 
+TEST(Sweep, RefusesMemoriesOutsideOneToTheLimit) {
+  EXPECT_THROW(Sweep(Canon(), {Rational(1)}, {}, {}, {0}), std::invalid_argument);
+  EXPECT_THROW(Sweep(Canon(), {Rational(1)}, {}, {}, {1, kMaxMemory + 1}), std::invalid_argument);
+}
+
 }  // namespace
 }  // namespace qsc::synth

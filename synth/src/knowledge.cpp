@@ -5,20 +5,21 @@
 
 namespace qsc::synth {
 
+CellIndex WindowCell(const Window& window, std::size_t n, std::size_t s) {
+  const auto begin = window.begin() + static_cast<std::ptrdiff_t>(s * (n + 1));
+  return CellIndex(begin, begin + static_cast<std::ptrdiff_t>(n));
+}
+
 Polyhedron WindowKnowledge(const Spec& spec, const Window& window) {
   const std::size_t n = spec.n();
-  auto cell_at = [&](std::size_t s) {
-    const auto begin = window.begin() + static_cast<std::ptrdiff_t>(s * (n + 1));
-    return CellIndex(begin, begin + static_cast<std::ptrdiff_t>(n));
-  };
-  Polyhedron knowledge = Polyhedron::Cell(spec, cell_at(0));
+  Polyhedron knowledge = Polyhedron::Cell(spec, WindowCell(window, n, 0));
   for (std::size_t s = 1; s * (n + 1) < window.size(); ++s) {
     const RationalVector& u = spec.inputs[static_cast<std::size_t>(window[s * (n + 1) - 1])];
     RationalVector bu(n, Rational(0));
     for (std::size_t i = 0; i < n; ++i)
       for (std::size_t j = 0; j < u.size(); ++j) bu[i] += spec.B[i][j] * u[j];
     knowledge = knowledge.Image(spec.A, bu, spec.disturbance);
-    knowledge.Intersect(Polyhedron::Cell(spec, cell_at(s)));
+    knowledge.Intersect(Polyhedron::Cell(spec, WindowCell(window, n, s)));
     knowledge.RemoveRedundant();
   }
   return knowledge;

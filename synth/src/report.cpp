@@ -322,12 +322,12 @@ std::string MemoryBasinSvg(const Spec& spec, const SynthesisResult& result) {
   svg << LegendRow(x, legend, kOnlyMemoryStyle,
                    "in the basin only at memory " + memory + " (" + std::to_string(m.start_cells_only_with_memory) + " cells)")
       << LegendRow(x, legend + 18, kBothStyle,
-                   "in the basin at memory " + memory + " and at memory 1 (" + std::to_string(m.start_cells_memoryless_too) + ")")
+                   "in the basin at memory " + memory + " and at memory 1 (" + std::to_string(m.start_cells_memoryless_too) + " cells)")
       << LegendRow(x, legend + 36, kOnlyMemorylessStyle,
-                   "in the basin only at memory 1 (" + std::to_string(m.start_cells_only_memoryless) + ")")
+                   "in the basin only at memory 1 (" + std::to_string(m.start_cells_only_memoryless) + " cells)")
       << LegendRow(x, legend + 54, kNeitherStyle,
                    "in neither basin (" + std::to_string(result.sets.k_cells - m.start_cells_memoryless_too -
-                                                         m.start_cells_only_with_memory - m.start_cells_only_memoryless) + ")")
+                                                         m.start_cells_only_with_memory - m.start_cells_only_memoryless) + " cells)")
       << LegendRow(x, legend + 72, "fill=\"none\" stroke=\"#1f77b4\" stroke-width=\"2\" stroke-dasharray=\"6 3\"",
                    "J (every cell meeting it must be in the basin)")
       << LegendRow(x, legend + 90, "fill=\"none\" stroke=\"#2e7d32\" stroke-width=\"2\"", "H (green), K (dark grey)")
@@ -347,8 +347,7 @@ std::string WindowText(const Spec& spec, const Window& window) {
       inputs += (s > 1 ? ", " : "") + (u.size() > 1 ? "(" + value + ")" : value);
       cells += " → ";
     }
-    cells += CellText(CellIndex(window.begin() + static_cast<std::ptrdiff_t>(s * (n + 1)),
-                                window.begin() + static_cast<std::ptrdiff_t>(s * (n + 1) + n)));
+    cells += CellText(WindowCell(window, n, s));
   }
   const std::size_t steps = (window.size() + 1) / (n + 1) - 1;
   return "cells " + cells + (steps == 0 ? "" : steps == 1 ? "; input " : "; inputs ") + inputs;
@@ -411,9 +410,7 @@ std::string KnowledgeSvg(const Spec& spec, const SynthesisResult& result, const 
     const std::size_t cells = result.windows.cells(nodes[k].node), n = spec.n();
     std::vector<Box> boxes;
     for (std::size_t s = 0; s < cells; ++s)
-      boxes.push_back(CellClosure(CellIndex(window.begin() + static_cast<std::ptrdiff_t>(s * (n + 1)),
-                                            window.begin() + static_cast<std::ptrdiff_t>(s * (n + 1) + n)),
-                                  spec.step, spec.offset));
+      boxes.push_back(CellClosure(WindowCell(window, n, s), spec.step, spec.offset));
     Box all = boxes.front();
     for (const Box& b : boxes)
       for (std::size_t i = 0; i < 2; ++i) {

@@ -59,6 +59,9 @@ SweepResult Sweep(const Spec& spec, const std::vector<Rational>& h_values, std::
   for (const Rational& h : h_values)
     if (h <= 0 || !Inside(Hypercube(h, n), spec.K))
       throw std::invalid_argument("H_h with h = " + ToString(h) + " is not a box inside K");
+  for (const unsigned memory : memories)
+    if (memory < 1 || memory > kMaxMemory)
+      throw std::invalid_argument("memory " + std::to_string(memory) + " is not in 1.." + std::to_string(kMaxMemory));
   SweepResult result;
   result.j_values = j_values;
   result.theory = Analyze(spec);
@@ -88,8 +91,6 @@ SweepResult Sweep(const Spec& spec, const std::vector<Rational>& h_values, std::
   result.solve_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   const CellRange j_cells = OuterCells(spec.J, spec.step, spec.offset);
   for (const unsigned memory : memories) {
-    if (memory < 1 || memory > kMaxMemory)
-      throw std::invalid_argument("memory " + std::to_string(memory) + " is not in 1.." + std::to_string(kMaxMemory));
     start = std::chrono::steady_clock::now();
     MemorySweep sweep;
     sweep.memory = memory;
@@ -188,14 +189,14 @@ std::string SweepSvg(const Spec& spec, const SweepResult& result) {
   // with the memory's place in the list, so that lines at one h show every colour at their tops.
   std::vector<runtime::PlotSeries> series = {largest_j, invariant};
   const char* colours[] = {"#ff7f0e", "#8c564b", "#e377c2", "#7f7f7f", "#bcbd22", "#17becf", "#1f77b4", "#9467bd"};
-  const double count = static_cast<double>(result.memories.size());
-  for (const MemorySweep& m : result.memories) {
-    const double place = static_cast<double>(&m - result.memories.data());
+  const std::size_t count = result.memories.size();
+  for (std::size_t place = 0; place < count; ++place) {
+    const MemorySweep& m = result.memories[place];
     runtime::PlotSeries line{"memory " + std::to_string(m.memory) + ": ", {}, colours[(m.memory - 1) % 8], true, false};
     if (m.smallest_realizable_h) {
       const double h = ToDouble(*m.smallest_realizable_h);
       line.label += "smallest h realizable with the spec's J, h = " + ToString(*m.smallest_realizable_h) + " (vertical line)";
-      line.points = {{h, 0.0}, {h, ToDouble(result.rows.back().h) * (1 - place / (count + 1))}};
+      line.points = {{h, 0.0}, {h, ToDouble(result.rows.back().h) * (1 - static_cast<double>(place) / static_cast<double>(count + 1))}};
     } else {
       line.label += "not realizable for any h in the range";
     }

@@ -9,6 +9,9 @@
 
 namespace qsc::synth {
 
+/// Cell s of a window over n axes (0: the oldest).
+CellIndex WindowCell(const Window& window, std::size_t n, std::size_t s);
+
 /// The states consistent with a window (c_1, u_1, …, c_l): the cell of c_1, then per step its
 /// image under A, B·u_s and the disturbance, intersected with the cell of c_{s+1}.
 Polyhedron WindowKnowledge(const Spec& spec, const Window& window);
