@@ -487,7 +487,8 @@ std::string MemoryFigures(const Spec& spec, const SynthesisResult& result) {
          "current cell, with distinct fractions of it spread from the smallest to the largest (of equal fractions "
          "the node nearest the origin): the set of states the controller knows "
          "the system is in after observing the window's cells and applying its inputs, drawn exactly from the "
-         "polyhedron's vertices, over the current cell and the earlier cells of the window. Titles: the window, oldest "
+         "polyhedron's vertices, over the current cell and the earlier cells of the window. Titles: the window the node was first "
+         "reached by (a node stands for every window with its current cell and offsets), oldest "
          "cell first (grid indices: cell k holds the states within half a step of offset + k·step), with the inputs applied between them.</figcaption></figure>\n";
 }
 
