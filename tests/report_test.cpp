@@ -53,7 +53,9 @@ TEST(ReportHtml, DrawsTheMemoryMapAndKnowledgePolygons) {
   const SynthesisResult result = Synthesize(spec, testing::WithoutCertificate());
   const std::string html = ReportHtml(spec, result);
   EXPECT_NE(html.find("Where memory 2 wins"), std::string::npos);
-  EXPECT_EQ(Count(html, ": basin at memory 2 "), 21u);
+  EXPECT_EQ(Count(html, "]: 1 in neither</title>") + Count(html, "]: 1 only at memory 1</title>") +
+                Count(html, "]: 1 only at memory 2</title>") + Count(html, "]: 1 in both</title>"),
+            21u);  // one map cell each
   EXPECT_NE(html.find("in the basin only at memory 2 (13 cells)"), std::string::npos);
   const std::size_t knowledge = html.find("Knowledge of 4 controller nodes (windows of 2 cells)");
   ASSERT_NE(knowledge, std::string::npos);
@@ -78,9 +80,21 @@ TEST(ReportHtml, DrawsTheMemoryMapAndKnowledgePolygons) {
 TEST(ReportHtml, DrawsTheMemoryMapAsAStripIn1D) {
   const Spec spec = Shipped("memory_scalar");
   const std::string html = ReportHtml(spec, Synthesize(spec, testing::WithoutCertificate()));
-  EXPECT_EQ(Count(html, ": basin at memory 2 "), 5u);
+  EXPECT_EQ(Count(html, "]: 1 in neither</title>") + Count(html, "]: 1 only at memory 1</title>") +
+                Count(html, "]: 1 only at memory 2</title>") + Count(html, "]: 1 in both</title>"),
+            5u);  // one map cell each
   EXPECT_NE(html.find("Knowledge polygons are drawn for 2-D specs"), std::string::npos);
   EXPECT_EQ(html.find("<polygon "), std::string::npos);
+}
+
+// 501 cells along the axis are drawn in blocks of 3 (at most 200 per axis), each block's tooltip
+// counting its cells by kind.
+TEST(ReportHtml, DrawsLargeMemoryMapsInBlocks) {
+  Spec spec = Shipped("memory_scalar");
+  spec.K.lower[0] = Rational(-501, 2), spec.K.upper[0] = Rational(501, 2);
+  const std::string html = ReportHtml(spec, Synthesize(spec, testing::WithoutCertificate()));
+    EXPECT_EQ(Count(html, "<title>cells ["), 167u);
+  EXPECT_NE(html.find("<title>cells [-250] to [-248]: 3 in neither</title>"), std::string::npos);
 }
 
 }  // namespace

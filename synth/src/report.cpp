@@ -1,6 +1,7 @@
 #include "qsc/synth/report.hpp"
 
 #include <algorithm>
+#include <optional>
 #include <sstream>
 
 #include <nlohmann/json.hpp>
@@ -276,6 +277,7 @@ constexpr const char* kBothStyle = "fill=\"#7fc97f\"";
 constexpr const char* kOnlyMemoryStyle = "fill=\"#ff7f0e\"";
 constexpr const char* kOnlyMemorylessStyle = "fill=\"#b39ddb\"";
 constexpr const char* kNeitherStyle = "fill=\"#e0e0e0\"";
+constexpr const char* kMixedStyle = "fill=\"#f7d9b5\"";  // a block of cells of several categories
 
 // K's cells as start nodes (one-cell windows): in the basin at memory L and at memory 1, at L
 // only, at 1 only, in neither; K, H and J outlined. n = 1: one strip of cells.
@@ -303,16 +305,39 @@ std::string MemoryBasinSvg(const Spec& spec, const SynthesisResult& result) {
       << "\" y=\"22\" text-anchor=\"middle\" font-size=\"14\">Where memory " << memory
       << " wins: K's cells as start cells, basin at memory " << memory << " and at memory 1</text>\n"
       << runtime::AxesSvg(frame, "x1", n > 1 ? "x2" : "", n > 1);
-  for (std::uint32_t c = 0; c < grid.size(); ++c) {
-    const bool with_memory = result.fixpoint.basin[c], memoryless = m.memoryless_basin[c];
-    const char* style = with_memory ? (memoryless ? kBothStyle : kOnlyMemoryStyle)
-                                    : (memoryless ? kOnlyMemorylessStyle : kNeitherStyle);
-    svg << BoxRect(frame, CellClosure(grid.Index(c), spec.step, spec.offset),
-                   std::string(style) + " stroke=\"white\" stroke-width=\"0.5\"",
-                   "cell " + CellText(grid.Index(c)) + ": basin at memory " + memory + " " + (with_memory ? "yes" : "no") +
-                       ", at memory 1 " + (memoryless ? "yes" : "no"))
-        << "\n";
-  }
+  // Large grids are drawn in square blocks of cells (at most 200 per axis): a block takes its
+  // cells' category when they share one, else the mixed style, and says its counts.
+  const std::int64_t block = std::max<std::int64_t>(
+      1, (std::max(grid.extent(0), n > 1 ? grid.extent(1) : std::int64_t{1}) + 199) / 200);
+  const char* const styles[] = {kNeitherStyle, kOnlyMemorylessStyle, kOnlyMemoryStyle, kBothStyle};
+  const char* const names[] = {"in neither", "only at memory 1", "only at memory " , "in both"};
+  for (std::int64_t bx = 0; bx < grid.extent(0); bx += block)
+    for (std::int64_t by = 0; by < (n > 1 ? grid.extent(1) : 1); by += block) {
+      std::uint64_t count[4] = {0, 0, 0, 0};
+      CellIndex lo = grid.range().lower, hi = lo;
+      lo[0] += bx, hi[0] = std::min(grid.range().upper[0], lo[0] + block - 1);
+      if (n > 1) lo[1] += by, hi[1] = std::min(grid.range().upper[1], lo[1] + block - 1);
+      for (CellIndex c = lo;;) {
+        const std::uint32_t id = grid.Id(c);
+        ++count[(result.fixpoint.basin[id] ? 2 : 0) + (m.memoryless_basin[id] ? 1 : 0)];
+        std::size_t i = n;
+        while (i > 0 && c[i - 1] == hi[i - 1]) c[i - 1] = lo[i - 1], --i;
+        if (i == 0) break;
+        ++c[i - 1];
+      }
+      const int kinds = (count[0] > 0) + (count[1] > 0) + (count[2] > 0) + (count[3] > 0);
+      std::string style = kMixedStyle, title;
+      for (int k = 0; k < 4; ++k) {
+        if (count[k] == 0) continue;
+        if (kinds == 1) style = styles[k];
+        title += (title.empty() ? "" : ", ") + std::to_string(count[k]) + " " + names[k] + (k == 2 ? memory : "");
+      }
+      Box box = CellClosure(lo, spec.step, spec.offset);
+      box.upper = CellClosure(hi, spec.step, spec.offset).upper;
+      svg << BoxRect(frame, box, style + (block == 1 ? " stroke=\"white\" stroke-width=\"0.5\"" : ""),
+                     (block == 1 ? "cell " + CellText(lo) : "cells " + CellText(lo) + " to " + CellText(hi)) + ": " + title)
+          << "\n";
+    }
   const std::pair<const Box*, const char*> outlines[] = {{&spec.K, "#333333"}, {&spec.H, "#2e7d32"}, {&spec.J, "#1f77b4"}};
   for (const auto& [box, colour] : outlines)
     svg << BoxRect(frame, *box, std::string("fill=\"none\" stroke=\"") + colour + "\" stroke-width=\"2\"" +
@@ -365,20 +390,29 @@ struct KnowledgeNode {
 std::vector<KnowledgeNode> SmallKnowledgeNodes(const Spec& spec, const SynthesisResult& result) {
   const WindowAbstraction& w = result.windows;
   const Rational cell_area = spec.step[0] * spec.step[1];
-  std::vector<std::pair<Rational, KnowledgeNode>> candidates;  // (squared distance, node)
+  // The knowledge is the same shape for every node of a window class: its fraction is computed
+  // once per class, and each class offers its node nearest the origin.
+  std::vector<std::optional<Rational>> fraction_of(w.class_count());
+  std::vector<std::optional<std::pair<Rational, std::uint32_t>>> nearest(w.class_count());
   for (std::uint32_t v = 0; v < w.node_count(); ++v) {
     if (!result.fixpoint.basin[v] || w.cells(v) != result.memory) continue;
-    std::vector<RationalVector> vertices = PolygonVertices(WindowKnowledge(spec, w.WindowOf(v)));
-    const Rational fraction = PolygonArea(vertices) / cell_area;
-    if (fraction > Rational(1, 2)) continue;
+    const std::uint32_t k = w.window_class[v];
+    if (!fraction_of[k]) fraction_of[k] = PolygonArea(PolygonVertices(WindowKnowledge(spec, w.WindowOf(v)))) / cell_area;
+    if (*fraction_of[k] > Rational(1, 2)) continue;
     Rational distance = 0;
     const CellIndex cell = w.CurrentCell(v);
     for (std::size_t i = 0; i < 2; ++i) {
       const Rational centre = spec.offset[i] + Rational(Integer(static_cast<long>(cell[i]))) * spec.step[i];
       distance += centre * centre;
     }
-    candidates.push_back({distance, {v, fraction, std::move(vertices)}});
+    if (!nearest[k] || distance < nearest[k]->first) nearest[k] = {distance, v};
   }
+  std::vector<std::pair<Rational, KnowledgeNode>> candidates;  // (squared distance, node)
+  for (std::size_t k = 0; k < w.class_count(); ++k)
+    if (nearest[k])
+      candidates.push_back({nearest[k]->first,
+                            {nearest[k]->second, *fraction_of[k],
+                             PolygonVertices(WindowKnowledge(spec, w.WindowOf(nearest[k]->second)))}});
   std::stable_sort(candidates.begin(), candidates.end(), [](const auto& a, const auto& b) {
     return a.second.fraction != b.second.fraction ? a.second.fraction < b.second.fraction : a.first < b.first;
   });
@@ -476,7 +510,9 @@ std::string MemoryFigures(const Spec& spec, const SynthesisResult& result) {
                      "<figcaption>Each cell of K as a start node (the one-cell window of a run's first observation): "
                      "orange where the memory-" + memory + " controller's basin holds it and the memoryless basin does "
                      "not, green where both do, purple where only the memoryless one does, grey where neither does. "
-                     "The spec is realizable when every cell meeting J (dashed blue) is in the basin.</figcaption></figure>\n";
+                     "The spec is realizable when every cell meeting J (dashed blue) is in the basin. On large grids the cells "
+                     "are drawn in square blocks; a block holding cells of several kinds is light orange (its tooltip "
+                     "gives the counts).</figcaption></figure>\n";
   if (spec.n() == 1) return html + "<p>Knowledge polygons are drawn for 2-D specs.</p>\n";
   const std::vector<KnowledgeNode> nodes = SmallKnowledgeNodes(spec, result);
   if (nodes.empty())
