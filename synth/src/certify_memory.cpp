@@ -1,6 +1,7 @@
 #include "qsc/synth/certify_memory.hpp"
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <limits>
 #include <map>
@@ -134,10 +135,10 @@ std::optional<std::int64_t> ToIndex(const Integer& k) {
 }
 
 struct KeyHash {
-  template <class T>
-  std::size_t operator()(const std::vector<T>& v) const {
+  template <class Sequence>
+  std::size_t operator()(const Sequence& v) const {
     std::size_t h = 0x9e3779b97f4a7c15ULL;
-    for (const T& x : v) h = (h ^ static_cast<std::size_t>(x)) * 0x100000001b3ULL;
+    for (const auto& x : v) h = (h ^ static_cast<std::size_t>(x)) * 0x100000001b3ULL;
     return h;
   }
 };
@@ -333,9 +334,10 @@ class MemoryCertifier {
   // of c relative to A·centre + B·u (in cell units: c − base − phase).
   bool Meets(std::uint32_t v, std::size_t input, const std::vector<std::int64_t>& c, std::uint32_t phase,
              const std::vector<std::int64_t>& base) {
-    std::vector<std::int64_t> key{class_id_[v], phase};
-    for (std::size_t i = 0; i < n_; ++i) key.push_back(c[i] - base[i]);
-    const auto [it, fresh] = meets_.try_emplace(std::move(key), false);
+    MeetsKey key{};  // no allocation per candidate
+    key[0] = class_id_[v], key[1] = phase;
+    for (std::size_t i = 0; i < n_; ++i) key[2 + i] = c[i] - base[i];
+    const auto [it, fresh] = meets_.try_emplace(key, false);
     if (fresh) {
       ++result_.linear_programs;
       it->second = meeting::LpWindowMeets(spec_, Lp(table_.nodes[v]), input, c);
@@ -504,10 +506,11 @@ class MemoryCertifier {
   CellUnits units_;
   std::unordered_map<std::vector<std::int64_t>, std::uint32_t, KeyHash> step_of_, phase_of_;  // exact in 64 bits
   std::map<std::vector<Rational>, std::uint32_t> rational_step_of_, rational_phase_of_;      // otherwise
-  std::map<std::vector<std::uint32_t>, std::uint32_t> class_of_;  // the step ids of a class
+  std::unordered_map<std::vector<std::uint32_t>, std::uint32_t, KeyHash> class_of_;  // the step ids of a class
   std::vector<std::vector<std::uint32_t>> class_steps_;           // by class id
   std::vector<std::uint32_t> class_id_;                           // per node
-  std::unordered_map<std::vector<std::int64_t>, bool, KeyHash> meets_;  // class, phase, c − base
+  using MeetsKey = std::array<std::int64_t, 2 + kMaxDimension>;
+  std::unordered_map<MeetsKey, bool, KeyHash> meets_;  // class, phase, c − base
   std::unordered_map<std::vector<std::int64_t>, bool, KeyHash> safe_side_;  // class, axis, side, c_axis
   std::unordered_map<std::vector<std::int64_t>, std::vector<std::int64_t>, KeyHash> candidates_;  // class, input, phase
   std::vector<std::uint8_t> safe_;

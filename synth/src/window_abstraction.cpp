@@ -39,14 +39,37 @@ std::int64_t ToInt64(const Integer& value, const char* what) {
   return value.get_si();
 }
 
-// Node ids by (current cell, class), open addressing: a node is looked up once per transition.
+// Node ids by (current cell, class): a node is looked up once per transition. While classes ×
+// cells stays within a budget, one dense row of cells per class (successors of neighbouring
+// nodes are neighbouring cells); beyond it, open addressing over (cell, class) keys.
 class NodeIndex {
  public:
   static constexpr std::uint64_t kEmpty = std::numeric_limits<std::uint64_t>::max();
+  static constexpr std::uint32_t kAbsent = std::numeric_limits<std::uint32_t>::max();
+  static constexpr std::uint64_t kDenseBudget = std::uint64_t{1} << 27;  // entries (512 MiB)
 
-  NodeIndex() : keys_(1024, kEmpty), values_(1024) {}
-  // The node of the key, or `fresh` (which is then stored) when it has none; `found` says which.
-  std::uint32_t FindOrInsert(std::uint64_t key, std::uint32_t fresh, bool& found) {
+  explicit NodeIndex(std::uint32_t cells) : cells_(cells), keys_(1024, kEmpty), values_(1024) {}
+  // The node of (cell, klass), or `fresh` (which is then stored) when it has none; `found` says which.
+  std::uint32_t FindOrInsert(std::uint32_t cell, std::uint32_t klass, std::uint32_t fresh, bool& found) {
+    if (dense_ && klass >= rows_.size()) {
+      if ((std::uint64_t{klass} + 1) * cells_ > kDenseBudget) {
+        ToSparse();
+      } else {
+        rows_.resize(klass + 1);
+      }
+    }
+    if (dense_) {
+      std::vector<std::uint32_t>& row = rows_[klass];
+      if (row.empty()) row.assign(cells_, kAbsent);
+      found = row[cell] != kAbsent;
+      if (!found) row[cell] = fresh;
+      return row[cell];
+    }
+    return Sparse((std::uint64_t{cell} << 32) | klass, fresh, found);
+  }
+
+ private:
+  std::uint32_t Sparse(std::uint64_t key, std::uint32_t fresh, bool& found) {
     if (2 * (size_ + 1) > keys_.size()) Grow();
     std::size_t slot = Slot(key);
     while (keys_[slot] != kEmpty) {
@@ -56,8 +79,14 @@ class NodeIndex {
     keys_[slot] = key, values_[slot] = fresh, ++size_;
     return found = false, fresh;
   }
-
- private:
+  void ToSparse() {
+    dense_ = false;
+    bool found = false;
+    for (std::uint32_t klass = 0; klass < rows_.size(); ++klass)
+      for (std::uint32_t cell = 0; cell < rows_[klass].size(); ++cell)
+        if (rows_[klass][cell] != kAbsent) Sparse((std::uint64_t{cell} << 32) | klass, rows_[klass][cell], found);
+    rows_ = {};
+  }
   std::size_t Slot(std::uint64_t key) const {
     key ^= key >> 33, key *= 0xff51afd7ed558ccdULL, key ^= key >> 33;
     return static_cast<std::size_t>(key) & (keys_.size() - 1);
@@ -73,6 +102,9 @@ class NodeIndex {
       keys_[slot] = keys[i], values_[slot] = values[i];
     }
   }
+  std::uint32_t cells_;
+  bool dense_ = true;
+  std::vector<std::vector<std::uint32_t>> rows_;
   std::vector<std::uint64_t> keys_;
   std::vector<std::uint32_t> values_;
   std::size_t size_ = 0;
@@ -106,7 +138,8 @@ struct VectorHash {
 class Builder {
  public:
   Builder(const Spec& spec, unsigned memory)
-      : spec_(spec), memory_(memory), n_(spec.n()), k_(InnerCells(spec.K, spec.step, spec.offset)), k_grid_(k_) {
+      : spec_(spec), memory_(memory), n_(spec.n()), k_(InnerCells(spec.K, spec.step, spec.offset)), k_grid_(k_),
+        index_(k_grid_.size()) {
     for (const RationalVector& u : spec.inputs) {
       RationalVector b(n_, Rational(0));
       for (std::size_t i = 0; i < n_; ++i)
@@ -202,8 +235,7 @@ class Builder {
     if (r.cell.size() >= std::numeric_limits<std::uint32_t>::max() - 1)
       throw std::length_error("memory > 1: more than 2^32 nodes");
     bool found = false;
-    const std::uint32_t node =
-        index_.FindOrInsert((std::uint64_t{cell} << 32) | klass, static_cast<std::uint32_t>(r.cell.size()), found);
+    const std::uint32_t node = index_.FindOrInsert(cell, klass, static_cast<std::uint32_t>(r.cell.size()), found);
     if (!found) {
       r.cell.push_back(cell);
       r.window_class.push_back(klass);
