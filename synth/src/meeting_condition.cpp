@@ -101,21 +101,43 @@ RationalVector ImageCentre(const Spec& spec, std::span<const std::int64_t> cell,
 
 namespace {
 
-// The lifted system of a window's knowledge: variables ξ_1..ξ_l (x_s − centre(c_s)), then
-// w_1..w_{l−1} and, with `next_w`, w_l (only with a disturbance), then s. Rows: every ξ_s in
-// [−Δ/2, Δ/2) (strict upper face through s), every w_s in W, and the dynamics
-// ξ_{s+1} − A ξ_s − w_s = A centre(c_s) + B u_s − centre(c_{s+1}) as two rows.
+// The lifted system of a window's knowledge over the variables ξ_1 (x_1 − centre(c_1)), then
+// w_1..w_{l−1} and, with `next_w`, w_l (only with a disturbance), then s. The dynamics
+// ξ_{t+1} = A ξ_t + w_t + (A centre(c_t) + B u_t − centre(c_{t+1})) are substituted, so every
+// later ξ_t is an affine expression of those variables and the LP has n (+ n per disturbance
+// step) + 1 of them. Rows: every ξ_t in [−Δ/2, Δ/2) (strict upper face through s), every w_t in W.
+struct Affine {
+  std::vector<Rational> a;  // coefficients over the variables
+  Rational c;               // constant
+};
+
 struct LiftedWindow {
   std::size_t n = 0, l = 0, w0 = 0, s = 0, vars = 0;
   bool has_w = false;
+  std::vector<std::vector<Affine>> xi;  // xi[t][i]: ξ_{t+1},i
 
   LiftedWindow(const Spec& spec, const WindowLp& window, bool next_w)
       : n(spec.n()), l(window.cells.size() / spec.n()), has_w(spec.disturbance.has_value()) {
-    w0 = l * n;
+    w0 = n;
     s = w0 + (has_w ? (l - 1 + (next_w ? 1 : 0)) * n : 0);
     vars = s + 1;
+    xi.assign(l, std::vector<Affine>(n, Affine{Zero(), Rational(0)}));
+    for (std::size_t i = 0; i < n; ++i) xi[0][i].a[i] = 1;
+    for (std::size_t t = 0; t + 1 < l; ++t) {
+      const auto cell = window.cells.subspan(t * n, n), next = window.cells.subspan((t + 1) * n, n);
+      const RationalVector image = ImageCentre(spec, cell, static_cast<std::size_t>(window.inputs[t]));
+      for (std::size_t i = 0; i < n; ++i) {
+        Affine& e = xi[t + 1][i];
+        for (std::size_t j = 0; j < n; ++j) {
+          if (spec.A[i][j] == 0) continue;
+          for (std::size_t k = 0; k < vars; ++k) e.a[k] += spec.A[i][j] * xi[t][j].a[k];
+          e.c += spec.A[i][j] * xi[t][j].c;
+        }
+        if (has_w) e.a[w(t, i)] += 1;
+        e.c += image[i] - Centre(spec, i, next[i]);
+      }
+    }
   }
-  std::size_t x(std::size_t step, std::size_t i) const { return step * n + i; }
   std::size_t w(std::size_t step, std::size_t i) const { return w0 + step * n + i; }
   std::vector<Rational> Zero() const { return std::vector<Rational>(vars, Rational(0)); }
 };
@@ -130,34 +152,24 @@ void AddDisturbance(const Spec& spec, const LiftedWindow& v, std::size_t step, L
   }
 }
 
-void AddKnowledge(const Spec& spec, const WindowLp& window, const LiftedWindow& v, LinearSystem& system) {
-  const std::size_t n = v.n;
+// sign·e + (strict ? s : 0) <= bound, as a row.
+void AddBound(const LiftedWindow& v, const Affine& e, int sign, bool strict, const Rational& bound, LinearSystem& system) {
+  std::vector<Rational> row = e.a;
+  if (sign < 0)
+    for (Rational& x : row) x = -x;
+  if (strict) row[v.s] += 1;
+  system.Add(std::move(row), bound - (sign < 0 ? -e.c : e.c));
+}
+
+void AddKnowledge(const Spec& spec, const LiftedWindow& v, LinearSystem& system) {
   for (std::size_t t = 0; t < v.l; ++t)
-    for (std::size_t i = 0; i < n; ++i) {
+    for (std::size_t i = 0; i < v.n; ++i) {
       const Rational half = spec.step[i] / 2;
-      auto lower = v.Zero(), upper = v.Zero();
-      lower[v.x(t, i)] = -1;  // ξ_t,i >= −Δ_i/2
-      upper[v.x(t, i)] = 1;   // ξ_t,i + s <= Δ_i/2
-      upper[v.s] = 1;
-      system.Add(std::move(lower), half);
-      system.Add(std::move(upper), half);
+      AddBound(v, v.xi[t][i], -1, false, half, system);  // ξ_t,i >= −Δ_i/2
+      AddBound(v, v.xi[t][i], 1, true, half, system);    // ξ_t,i + s <= Δ_i/2
     }
-  for (std::size_t t = 0; t + 1 < v.l; ++t) {
+  for (std::size_t t = 0; t + 1 < v.l; ++t)
     if (v.has_w) AddDisturbance(spec, v, t, system);
-    const auto cell = window.cells.subspan(t * n, n), next = window.cells.subspan((t + 1) * n, n);
-    const RationalVector image = ImageCentre(spec, cell, static_cast<std::size_t>(window.inputs[t]));
-    for (std::size_t i = 0; i < n; ++i) {
-      auto row = v.Zero();
-      row[v.x(t + 1, i)] = 1;
-      for (std::size_t j = 0; j < n; ++j) row[v.x(t, j)] -= spec.A[i][j];
-      if (v.has_w) row[v.w(t, i)] = -1;
-      const Rational rhs = image[i] - Centre(spec, i, next[i]);
-      auto negated = row;
-      for (Rational& a : negated) a = -a;
-      system.Add(std::move(row), rhs);
-      system.Add(std::move(negated), -rhs);
-    }
-  }
   auto bounded = v.Zero(), positive = v.Zero();
   bounded[v.s] = 1;  // s <= 1: a bounded objective
   positive[v.s] = -1;  // s >= 0
@@ -171,20 +183,21 @@ bool LpWindowMeets(const Spec& spec, const WindowLp& window, std::size_t input, 
   const LiftedWindow v(spec, window, true);
   const std::size_t n = v.n;
   LinearSystem system(v.vars);
-  AddKnowledge(spec, window, v, system);
+  AddKnowledge(spec, v, system);
   if (v.has_w) AddDisturbance(spec, v, v.l - 1, system);
   // η_i = (A ξ_l)_i + w_l,i + d_i, d = A·centre(c_l) + B·u − centre(target): −Δ_i/2 <= η_i, η_i + s <= Δ_i/2.
   const RationalVector image = ImageCentre(spec, window.cells.subspan((v.l - 1) * n, n), input);
   for (std::size_t i = 0; i < n; ++i) {
-    const Rational half = spec.step[i] / 2, d = image[i] - Centre(spec, i, target[i]);
-    auto eta = v.Zero();
-    for (std::size_t j = 0; j < n; ++j) eta[v.x(v.l - 1, j)] = spec.A[i][j];
-    if (v.has_w) eta[v.w(v.l - 1, i)] = 1;
-    auto minus_eta = eta;
-    for (Rational& a : minus_eta) a = -a;
-    system.Add(std::move(minus_eta), half + d);
-    eta[v.s] = 1;
-    system.Add(std::move(eta), half - d);
+    Affine eta{v.Zero(), image[i] - Centre(spec, i, target[i])};
+    for (std::size_t j = 0; j < n; ++j) {
+      if (spec.A[i][j] == 0) continue;
+      for (std::size_t k = 0; k < v.vars; ++k) eta.a[k] += spec.A[i][j] * v.xi[v.l - 1][j].a[k];
+      eta.c += spec.A[i][j] * v.xi[v.l - 1][j].c;
+    }
+    if (v.has_w) eta.a[v.w(v.l - 1, i)] += 1;
+    const Rational half = spec.step[i] / 2;
+    AddBound(v, eta, -1, false, half, system);
+    AddBound(v, eta, 1, true, half, system);
   }
   return system.PositiveSlackFeasible();
 }
@@ -192,13 +205,10 @@ bool LpWindowMeets(const Spec& spec, const WindowLp& window, std::size_t input, 
 bool LpWindowBeyond(const Spec& spec, const WindowLp& window, std::size_t axis, const Rational& bound, bool above) {
   const LiftedWindow v(spec, window, false);
   LinearSystem system(v.vars);
-  AddKnowledge(spec, window, v, system);
+  AddKnowledge(spec, v, system);
   // x = centre + ξ: above, ξ > bound − centre as −ξ + s <= centre − bound; below, ξ + s <= bound − centre.
   const Rational relative = bound - Centre(spec, axis, window.cells[(v.l - 1) * v.n + axis]);
-  auto row = v.Zero();
-  row[v.x(v.l - 1, axis)] = above ? -1 : 1;
-  row[v.s] = 1;
-  system.Add(std::move(row), above ? -relative : relative);
+  AddBound(v, v.xi[v.l - 1][axis], above ? -1 : 1, true, above ? -relative : relative, system);
   return system.PositiveSlackFeasible();
 }
 

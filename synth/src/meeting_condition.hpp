@@ -38,8 +38,9 @@ struct WindowLp {
 };
 
 /// Whether some state of the window's knowledge, under `input` and some w in W, lands in the
-/// half-open target cell: one exact LP over the lifted variables (ξ_1..ξ_l, w_1..w_l, s), ξ_s the
-/// state relative to its cell's centre, strict faces through the slack s (0 <= s <= 1, maximised).
+/// half-open target cell: one exact LP over (ξ_1, w_1..w_l, s), ξ_t the state relative to its
+/// cell's centre (the later ones substituted through the dynamics), strict faces through the
+/// slack s (0 <= s <= 1, maximised).
 bool LpWindowMeets(const Spec& spec, const WindowLp& window, std::size_t input, std::span<const std::int64_t> target);
 
 /// Whether some state of the window's knowledge has x_l,axis > bound (`above`) or < bound: one
