@@ -73,6 +73,23 @@ TEST(WindowAbstraction, AgreesWithTheReferenceOnRandomSystems) {
   }
 }
 
+// The node index's open-addressing fallback (budgets 0: never dense; 12 entries: dense for the
+// first two classes of 5 cells, then moved over) numbers the nodes exactly as the dense rows do.
+TEST(WindowAbstraction, NodeIndexFallbackGivesTheSameGraph) {
+  const Spec spec = ReadSpec(QSC_SOURCE_DIR "/specs/memory_scalar.json");
+  const WindowAbstraction dense = BuildWindowAbstraction(spec, 3);
+  for (const std::uint64_t budget : {std::uint64_t{0}, std::uint64_t{12}}) {
+    const WindowAbstraction sparse = BuildWindowAbstraction(spec, 3, budget);
+    ASSERT_EQ(sparse.node_count(), dense.node_count()) << budget;
+    EXPECT_EQ(sparse.cell, dense.cell);
+    EXPECT_EQ(sparse.window_class, dense.window_class);
+    EXPECT_EQ(sparse.safe, dense.safe);
+    for (std::uint32_t v = 0; v < dense.node_count(); ++v)
+      for (std::uint32_t u = 0; u < dense.graph.input_count(); ++u)
+        EXPECT_EQ(sparse.graph.successors(sparse.graph.Pair(v, u)), dense.graph.successors(dense.graph.Pair(v, u)));
+  }
+}
+
 // Memory 1 is the memoryless abstraction: node = cell, the same successors.
 TEST(WindowAbstraction, MemoryOneIsTheMemorylessAbstraction) {
   std::mt19937 rng(11);

@@ -40,19 +40,18 @@ std::int64_t ToInt64(const Integer& value, const char* what) {
 }
 
 // Node ids by (current cell, class): a node is looked up once per transition. While classes ×
-// cells stays within a budget, one dense row of cells per class (successors of neighbouring
+// cells stays within the budget, one dense row of cells per class (successors of neighbouring
 // nodes are neighbouring cells); beyond it, open addressing over (cell, class) keys.
 class NodeIndex {
  public:
   static constexpr std::uint64_t kEmpty = std::numeric_limits<std::uint64_t>::max();
   static constexpr std::uint32_t kAbsent = std::numeric_limits<std::uint32_t>::max();
-  static constexpr std::uint64_t kDenseBudget = std::uint64_t{1} << 27;  // entries (512 MiB)
-
-  explicit NodeIndex(std::uint32_t cells) : cells_(cells), keys_(1024, kEmpty), values_(1024) {}
+  NodeIndex(std::uint32_t cells, std::uint64_t dense_budget)
+      : cells_(cells), dense_budget_(dense_budget), keys_(1024, kEmpty), values_(1024) {}
   // The node of (cell, klass), or `fresh` (which is then stored) when it has none; `found` says which.
   std::uint32_t FindOrInsert(std::uint32_t cell, std::uint32_t klass, std::uint32_t fresh, bool& found) {
     if (dense_ && klass >= rows_.size()) {
-      if ((std::uint64_t{klass} + 1) * cells_ > kDenseBudget) {
+      if ((std::uint64_t{klass} + 1) * cells_ > dense_budget_) {
         ToSparse();
       } else {
         rows_.resize(klass + 1);
@@ -103,6 +102,7 @@ class NodeIndex {
     }
   }
   std::uint32_t cells_;
+  std::uint64_t dense_budget_;
   bool dense_ = true;
   std::vector<std::vector<std::uint32_t>> rows_;
   std::vector<std::uint64_t> keys_;
@@ -137,9 +137,9 @@ struct VectorHash {
 
 class Builder {
  public:
-  Builder(const Spec& spec, unsigned memory)
+  Builder(const Spec& spec, unsigned memory, std::uint64_t dense_index_budget)
       : spec_(spec), memory_(memory), n_(spec.n()), k_(InnerCells(spec.K, spec.step, spec.offset)), k_grid_(k_),
-        index_(k_grid_.size()) {
+        index_(k_grid_.size(), dense_index_budget) {
     for (const RationalVector& u : spec.inputs) {
       RationalVector b(n_, Rational(0));
       for (std::size_t i = 0; i < n_; ++i)
@@ -373,9 +373,9 @@ class Builder {
 
 }  // namespace
 
-WindowAbstraction BuildWindowAbstraction(const Spec& spec, unsigned memory) {
+WindowAbstraction BuildWindowAbstraction(const Spec& spec, unsigned memory, std::uint64_t dense_index_budget) {
   if (memory < 1) throw std::invalid_argument("BuildWindowAbstraction: memory must be at least 1");
-  return Builder(spec, memory).Build();
+  return Builder(spec, memory, dense_index_budget).Build();
 }
 
 }  // namespace qsc::synth

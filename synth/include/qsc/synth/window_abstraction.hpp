@@ -56,7 +56,12 @@ struct WindowAbstraction {
   Window WindowOf(std::uint32_t node) const;
 };
 
+/// Node ids are kept in one dense row of K's cells per class while classes × cells stays within
+/// this many entries, by open addressing beyond.
+inline constexpr std::uint64_t kDenseNodeIndexBudget = std::uint64_t{1} << 27;
+
 /// Builds the nodes reachable from the start windows, with exact successors, out flags and Safe.
-WindowAbstraction BuildWindowAbstraction(const Spec& spec, unsigned memory);
+WindowAbstraction BuildWindowAbstraction(const Spec& spec, unsigned memory,
+                                         std::uint64_t dense_index_budget = kDenseNodeIndexBudget);
 
 }  // namespace qsc::synth
