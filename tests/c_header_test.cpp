@@ -50,6 +50,19 @@ class ScratchDir {
   fs::path path_;
 };
 
+fs::path Executable(const ScratchDir& dir, const std::string& name) { return dir.path() / fs::path(name).stem(); }
+
+// Writes `header` as controller.h and `source` as `name` beside it, and compiles the source
+// warning-free with nothing linked: strict C99 for a .c file, C++17 otherwise. The compiler's
+// exit status; the executable is Executable(dir, name).
+int CompileAgainst(const ScratchDir& dir, const std::string& header, const std::string& name, const std::string& source) {
+  std::ofstream(dir.path() / "controller.h") << header;
+  std::ofstream(dir.path() / name) << source;
+  const std::string compiler = fs::path(name).extension() == ".c" ? "cc -std=c99" : "c++ -std=c++17";
+  return Shell(compiler + " -Wall -Wextra -Werror -pedantic " + (dir.path() / name).string() + " -o " +
+               Executable(dir, name).string());
+}
+
 // Writes the header of `table` and builds examples/embedded_lookup/main.c against it as strict
 // C99, without -lm; returns the executable.
 fs::path BuildExample(const runtime::ControllerTable& table, const ScratchDir& dir) {
@@ -294,16 +307,11 @@ TEST(ControllerHeader, CompilesAsStrictC99AndCpp) {
   ScratchDir dir;
   for (const char* spec : {"scalar_unstable.json", "canon_unstable.json", "canon3.json", "two_input.json"}) {
     SCOPED_TRACE(spec);
-    std::ofstream(dir.path() / "controller.h") << ControllerHeader(Table(spec), "controller.qsct");
-    std::ofstream(dir.path() / "use.c") << "#include \"controller.h\"\nint main(void) { double x[QSC_N] = {0};\n"
-                                           "  return qsc_lookup(x) < -2 || qsc_input(0) == 0; }\n";
-    fs::copy_file(dir.path() / "use.c", dir.path() / "use.cpp", fs::copy_options::overwrite_existing);
-    EXPECT_EQ(Shell("cc -std=c99 -Wall -Wextra -Werror -pedantic " + (dir.path() / "use.c").string() + " -o " +
-                    (dir.path() / "use_c").string()),
-              0);
-    EXPECT_EQ(Shell("c++ -std=c++17 -Wall -Wextra -Werror -pedantic " + (dir.path() / "use.cpp").string() + " -o " +
-                    (dir.path() / "use_cpp").string()),
-              0);
+    const std::string header = ControllerHeader(Table(spec), "controller.qsct");
+    const std::string source = "#include \"controller.h\"\nint main(void) { double x[QSC_N] = {0};\n"
+                               "  return qsc_lookup(x) < -2 || qsc_input(0) == 0; }\n";
+    EXPECT_EQ(CompileAgainst(dir, header, "use_cpp.cpp", source), 0);
+    EXPECT_EQ(CompileAgainst(dir, header, "use_c.c", source), 0);
     EXPECT_EQ(Shell((dir.path() / "use_c").string()), 0);
   }
 }
@@ -319,14 +327,14 @@ TEST(ControllerHeader, LargeBoxKeepsTheExactQuantizer) {
   EXPECT_NE(header.find("controller.qsct"), std::string::npos);
   EXPECT_EQ(header.find("qsc_table["), std::string::npos);
   EXPECT_EQ(header.find("qsc_lookup"), std::string::npos);
-  std::ofstream(dir.path() / "controller.h") << header;
-  std::ofstream(dir.path() / "cell.c") << "#include <stdio.h>\n#include \"controller.h\"\n"
-                                          "int main(void) { double x[QSC_N]; long long c[QSC_N];\n"
-                                          "  while (scanf(\"%lf %lf\", &x[0], &x[1]) == 2) {\n"
-                                          "    if (qsc_cell(x, c) < 0) printf(\"-1\\n\"); else printf(\"%lld %lld\\n\", c[0], c[1]); }\n"
-                                          "  return 0; }\n";
-  const fs::path exe = dir.path() / "cell";
-  ASSERT_EQ(Shell("cc -std=c99 -Wall -Wextra -Werror -pedantic " + (dir.path() / "cell.c").string() + " -o " + exe.string()), 0);
+  ASSERT_EQ(CompileAgainst(dir, header, "cell.c",
+                           "#include <stdio.h>\n#include \"controller.h\"\n"
+                           "int main(void) { double x[QSC_N]; long long c[QSC_N];\n"
+                           "  while (scanf(\"%lf %lf\", &x[0], &x[1]) == 2) {\n"
+                           "    if (qsc_cell(x, c) < 0) printf(\"-1\\n\"); else printf(\"%lld %lld\\n\", c[0], c[1]); }\n"
+                           "  return 0; }\n"),
+            0);
+  const fs::path exe = Executable(dir, "cell.c");
   const Grid grid{{"1/20", "1/3"}, {"1/30", "-3/7"}, {0, 0}, {2100, 2100}};
   const std::vector<double> first = FacePoints(grid, 0), second = FacePoints(grid, 1);
   std::mt19937 rng(7);
@@ -357,11 +365,8 @@ TEST(ControllerHeader, RefersToTheBinaryTableWhenTooLarge) {
   EXPECT_EQ(header.find("qsc_table["), std::string::npos);
   EXPECT_EQ(header.find("qsc_cell"), std::string::npos);
   EXPECT_LT(header.size(), 10000u);
-  std::ofstream(dir.path() / "controller.h") << header;
-  std::ofstream(dir.path() / "use.c") << "#include \"controller.h\"\nint main(void) { return qsc_input(0)[0] != qsc_alphabet[0][0]; }\n";
-  EXPECT_EQ(Shell("cc -std=c99 -Wall -Wextra -Werror -pedantic " + (dir.path() / "use.c").string() + " -o " +
-                  (dir.path() / "use").string() + " && " + (dir.path() / "use").string()),
-            0);
+  ASSERT_EQ(CompileAgainst(dir, header, "use.c", "#include \"controller.h\"\nint main(void) { return qsc_input(0)[0] != qsc_alphabet[0][0]; }\n"), 0);
+  EXPECT_EQ(Shell(Executable(dir, "use.c").string()), 0);
 }
 
 // The table without its exact grid cannot give an exact header.
@@ -437,13 +442,8 @@ int main(void) {
 // Writes the memory header of `table` and builds the driver against it (strict C99, nothing
 // linked); returns the executable.
 fs::path BuildMachine(const runtime::MemoryTable& table, const ScratchDir& dir) {
-  std::ofstream(dir.path() / "controller.h") << MemoryControllerHeader(table, "controller.qsct");
-  std::ofstream(dir.path() / "machine.c") << kMachineDriver;
-  const fs::path exe = dir.path() / "machine";
-  EXPECT_EQ(Shell("cc -std=c99 -Wall -Wextra -Werror -pedantic " + (dir.path() / "machine.c").string() + " -o " +
-                  exe.string()),
-            0);
-  return exe;
+  EXPECT_EQ(CompileAgainst(dir, MemoryControllerHeader(table, "controller.qsct"), "machine.c", kMachineDriver), 0);
+  return Executable(dir, "machine.c");
 }
 
 std::string CellLine(const std::vector<std::int64_t>& cell) {
@@ -544,15 +544,14 @@ TEST(MemoryControllerHeader, CompilesAsCppWithTheExactQuantizer) {
   EXPECT_NE(header.find("#define QSC_MEMORY 2"), std::string::npos);
   EXPECT_NE(header.find("static inline int qsc_cell("), std::string::npos);
   EXPECT_EQ(header.find("qsc_lookup"), std::string::npos);
-  std::ofstream(dir.path() / "controller.h") << header;
-  std::ofstream(dir.path() / "use.cpp") << "#include \"controller.h\"\nint main() {\n"
-                                           "  const double x[QSC_N] = {0.1, 0.2};\n  long long cell[QSC_N];\n"
-                                           "  qsc_state s;\n  qsc_reset(&s);\n"
-                                           "  if (qsc_cell(x, cell) != 0 || cell[0] != 0 || cell[1] != 0) return 1;\n"
-                                           "  const int u = qsc_step(&s, cell);\n  return u < 0 || qsc_input(u) == 0;\n}\n";
-  EXPECT_EQ(Shell("c++ -std=c++17 -Wall -Wextra -Werror -pedantic " + (dir.path() / "use.cpp").string() + " -o " +
-                  (dir.path() / "use").string() + " && " + (dir.path() / "use").string()),
+  ASSERT_EQ(CompileAgainst(dir, header, "use.cpp",
+                           "#include \"controller.h\"\nint main() {\n"
+                           "  const double x[QSC_N] = {0.1, 0.2};\n  long long cell[QSC_N];\n"
+                           "  qsc_state s;\n  qsc_reset(&s);\n"
+                           "  if (qsc_cell(x, cell) != 0 || cell[0] != 0 || cell[1] != 0) return 1;\n"
+                           "  const int u = qsc_step(&s, cell);\n  return u < 0 || qsc_input(u) == 0;\n}\n"),
             0);
+  EXPECT_EQ(Shell(Executable(dir, "use.cpp").string()), 0);
   ASSERT_NE(table.Start(std::vector<std::int64_t>{0, 0}), runtime::MemoryTable::kNone);
 }
 
@@ -577,11 +576,8 @@ TEST(MemoryControllerHeader, RefersToTheBinaryTableWhenTooLarge) {
   EXPECT_NE(header.find("controller.qsct"), std::string::npos);
   EXPECT_EQ(header.find("qsc_step"), std::string::npos);
   EXPECT_LT(header.size(), 10000u);
-  std::ofstream(dir.path() / "controller.h") << header;
-  std::ofstream(dir.path() / "use.c") << "#include \"controller.h\"\nint main(void) { return qsc_input(0)[0] != qsc_alphabet[0][0]; }\n";
-  EXPECT_EQ(Shell("cc -std=c99 -Wall -Wextra -Werror -pedantic " + (dir.path() / "use.c").string() + " -o " +
-                  (dir.path() / "use").string() + " && " + (dir.path() / "use").string()),
-            0);
+  ASSERT_EQ(CompileAgainst(dir, header, "use.c", "#include \"controller.h\"\nint main(void) { return qsc_input(0)[0] != qsc_alphabet[0][0]; }\n"), 0);
+  EXPECT_EQ(Shell(Executable(dir, "use.c").string()), 0);
 }
 
 }  // namespace

@@ -23,13 +23,6 @@ namespace testing = synth::testing;
 
 const std::string kSpecs = std::string(QSC_SOURCE_DIR) + "/specs/";
 
-// The controller.json text says everything a table holds (doubles to 17 digits): equal texts,
-// equal tables.
-void ExpectSameTable(const MemoryTable& a, const MemoryTable& b) {
-  EXPECT_TRUE(static_cast<const TableHeader&>(a) == static_cast<const TableHeader&>(b));
-  EXPECT_EQ(MemoryControllerJson(a), MemoryControllerJson(b));
-}
-
 // The file with its checksum recomputed, so that the reader gets past it to what was edited.
 std::string Resealed(std::string bytes) {
   std::uint64_t h = 1469598103934665603ull;
@@ -62,7 +55,7 @@ TEST(MemoryControllerBinary, ReferenceTablesRoundTrip) {
     ASSERT_GT(table.nodes.size(), 10u);
     const std::string bytes = MemoryControllerBinary(table);
     const MemoryTable back = ParseMemoryControllerBinary(bytes);
-    ExpectSameTable(back, table);
+    testing::ExpectSameTable(back, table);
     EXPECT_EQ(MemoryControllerBinary(back), bytes);
     for (std::uint32_t v = 0; v < table.nodes.size(); ++v) {
       if (table.nodes[v].cells.size() == spec.n()) EXPECT_EQ(back.Start(table.nodes[v].cells), v);
@@ -82,11 +75,11 @@ TEST(MemoryControllerBinary, SentinelsAndExtremesRoundTrip) {
   table.nodes.push_back({{kMin, 0, kMax}, {0, 12}, 3, 7, {{{0}, 0}}});
   table.memory = 3;
   ASSERT_TRUE(table.Index());
-  ExpectSameTable(ParseMemoryControllerBinary(MemoryControllerBinary(table)), table);
+  testing::ExpectSameTable(ParseMemoryControllerBinary(MemoryControllerBinary(table)), table);
   table.nodes.clear();
   ASSERT_TRUE(table.Index());
   const MemoryTable empty = ParseMemoryControllerBinary(MemoryControllerBinary(table));
-  ExpectSameTable(empty, table);
+  testing::ExpectSameTable(empty, table);
   EXPECT_EQ(empty.Start(std::vector<std::int64_t>{0}), MemoryTable::kNone);
 }
 
@@ -203,8 +196,8 @@ TEST(MemoryControllerBinary, ReadAnyControllerReadsMemoryFiles) {
   const auto from_json = ReadAnyController(json), from_binary = ReadAnyController(binary);
   ASSERT_TRUE(std::holds_alternative<MemoryTable>(from_binary));
   ASSERT_TRUE(std::holds_alternative<MemoryTable>(from_json));
-  ExpectSameTable(std::get<MemoryTable>(from_binary), table);
-  ExpectSameTable(std::get<MemoryTable>(from_json), std::get<MemoryTable>(from_binary));
+  testing::ExpectSameTable(std::get<MemoryTable>(from_binary), table);
+  testing::ExpectSameTable(std::get<MemoryTable>(from_json), std::get<MemoryTable>(from_binary));
   EXPECT_NE(Error([&] { ReadController(binary); }).find("$.memory: a controller with memory 2"), std::string::npos);
   std::filesystem::remove(json);
   std::filesystem::remove(binary);

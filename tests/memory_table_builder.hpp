@@ -8,6 +8,8 @@
 // —, so that every chosen successor outside the target has a smaller rank; steps by a plain
 // longest-path recursion over the chosen successors (0 on the target), and `next` from them.
 
+#include <gtest/gtest.h>
+
 #include <algorithm>
 #include <cstdint>
 #include <functional>
@@ -54,6 +56,21 @@ inline runtime::MemoryTable HandMemoryTable() {
   };
   if (!table.Index()) throw std::logic_error("hand table: two start nodes for one cell");
   return table;
+}
+
+/// Field by field: equal headers, windows, inputs, steps and next entries.
+inline void ExpectSameTable(const runtime::MemoryTable& a, const runtime::MemoryTable& b) {
+  EXPECT_TRUE(static_cast<const runtime::TableHeader&>(a) == static_cast<const runtime::TableHeader&>(b));
+  EXPECT_EQ(a.memory, b.memory);
+  ASSERT_EQ(a.nodes.size(), b.nodes.size());
+  for (std::size_t v = 0; v < a.nodes.size(); ++v) {
+    SCOPED_TRACE(v);
+    EXPECT_EQ(a.nodes[v].cells, b.nodes[v].cells);
+    EXPECT_EQ(a.nodes[v].inputs, b.nodes[v].inputs);
+    EXPECT_EQ(a.nodes[v].input, b.nodes[v].input);
+    EXPECT_EQ(a.nodes[v].steps, b.nodes[v].steps);
+    EXPECT_EQ(a.nodes[v].next, b.nodes[v].next);
+  }
 }
 
 /// A memory table from the reference at `memory`: the basin nodes, each with its chosen input.

@@ -17,20 +17,6 @@ namespace testing = synth::testing;
 
 const std::string kSpecs = std::string(QSC_SOURCE_DIR) + "/specs/";
 
-void ExpectSameTable(const MemoryTable& a, const MemoryTable& b) {
-  EXPECT_TRUE(static_cast<const TableHeader&>(a) == static_cast<const TableHeader&>(b));
-  EXPECT_EQ(a.memory, b.memory);
-  ASSERT_EQ(a.nodes.size(), b.nodes.size());
-  for (std::size_t v = 0; v < a.nodes.size(); ++v) {
-    SCOPED_TRACE(v);
-    EXPECT_EQ(a.nodes[v].cells, b.nodes[v].cells);
-    EXPECT_EQ(a.nodes[v].inputs, b.nodes[v].inputs);
-    EXPECT_EQ(a.nodes[v].input, b.nodes[v].input);
-    EXPECT_EQ(a.nodes[v].steps, b.nodes[v].steps);
-    EXPECT_EQ(a.nodes[v].next, b.nodes[v].next);
-  }
-}
-
 TEST(MemoryTable, StartAndNextFollowTheWindows) {
   const MemoryTable table = testing::HandMemoryTable();
   const std::vector<std::int64_t> minus{-1}, zero{0}, one{1}, two{2};
@@ -51,7 +37,7 @@ TEST(MemoryTable, JsonRoundTrip) {
   const MemoryTable hand = testing::HandMemoryTable();
   const std::string text = MemoryControllerJson(hand);
   const MemoryTable parsed = ParseMemoryControllerJson(text);
-  ExpectSameTable(parsed, hand);
+  testing::ExpectSameTable(parsed, hand);
   EXPECT_EQ(MemoryControllerJson(parsed), text);
   EXPECT_EQ(parsed.Start(std::vector<std::int64_t>{1}), 2u);
   // Tables from the reference at memory 2 and 3.
@@ -62,7 +48,7 @@ TEST(MemoryTable, JsonRoundTrip) {
     const std::string json = MemoryControllerJson(table);
     EXPECT_EQ(ControllerMemory(json), memory);
     const MemoryTable back = ParseMemoryControllerJson(json);
-    ExpectSameTable(back, table);
+    testing::ExpectSameTable(back, table);
     EXPECT_EQ(MemoryControllerJson(back), json);
     for (std::uint32_t v = 0; v < table.nodes.size(); ++v)
       if (table.nodes[v].cells.size() == 1) EXPECT_EQ(back.Start(table.nodes[v].cells), v);
