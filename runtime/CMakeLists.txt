@@ -3,6 +3,7 @@ add_library(qsc_runtime
   src/json_tree.cpp
   src/quantizer.cpp
   src/atomic_write.cpp
+  src/interruption.cpp
   src/svg.cpp
   src/system.cpp
   src/closed_loop.cpp

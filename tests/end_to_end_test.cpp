@@ -6,6 +6,8 @@
 #include <unistd.h>
 
 #include <array>
+#include <chrono>
+#include <csignal>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -14,6 +16,7 @@
 #include <regex>
 #include <set>
 #include <sstream>
+#include <thread>
 
 #include "memory_table_builder.hpp"
 #include "qsc/runtime/atomic_write.hpp"
@@ -767,6 +770,71 @@ TEST(EndToEnd, SweepOverMemories) {
   EXPECT_EQ(memoryless.status, 10) << memoryless.output;
   EXPECT_EQ(Execute("sweep " + spec + " --h 1:1.5:0.5 --memory 0 -o " + out.string()).status, 64);
   fs::remove_all(out);
+}
+
+
+// Starts qsc-synth with `args` (output discarded); its pid.
+pid_t Spawn(const std::vector<std::string>& args) {
+  const pid_t child = ::fork();
+  if (child == 0) {
+    std::vector<char*> argv{const_cast<char*>(QSC_SYNTH_EXE)};
+    for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+    argv.push_back(nullptr);
+    std::freopen("/dev/null", "w", stdout);
+    ::execv(QSC_SYNTH_EXE, argv.data());
+    ::_exit(127);
+  }
+  return child;
+}
+
+int WaitExit(pid_t child) {
+  int status = 0;
+  ::waitpid(child, &status, 0);
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+std::vector<std::string> DirectoryNames(const fs::path& dir) {
+  std::vector<std::string> names;
+  for (const auto& entry : fs::directory_iterator(dir)) names.push_back(entry.path().filename().string());
+  std::sort(names.begin(), names.end());
+  return names;
+}
+
+// SIGINT and SIGTERM sent to a running P4 synthesis (10^8 cells) end it within a second with
+// 130 / 143, its lock removed and the outputs of an earlier run untouched.
+TEST(EndToEnd, SignalsStopAP4SynthesisAtOnce) {
+  using Clock = std::chrono::steady_clock;
+  for (const int signal : {SIGINT, SIGTERM}) {
+    SCOPED_TRACE(signal);
+    const fs::path out = TempDir("signal_" + std::to_string(signal));
+    fs::create_directories(out);
+    std::ofstream(out / "report.json") << "earlier run";
+    const pid_t child = Spawn({"synth", (kSpecs / "bench" / "P4.json").string(), "-o", out.string()});
+    const auto started = Clock::now();
+    while (!fs::exists(out / qsc::runtime::OutputDirectoryLock::kLockName) && Clock::now() - started < std::chrono::seconds(20))
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    ASSERT_TRUE(fs::exists(out / qsc::runtime::OutputDirectoryLock::kLockName));
+    std::this_thread::sleep_for(std::chrono::seconds(1));  // into the abstraction
+    const auto sent = Clock::now();
+    ::kill(child, signal);
+    EXPECT_EQ(WaitExit(child), signal == SIGINT ? 130 : 143);
+    EXPECT_LT(std::chrono::duration<double>(Clock::now() - sent).count(), 1.0);
+    EXPECT_EQ(DirectoryNames(out), std::vector<std::string>{"report.json"});
+    EXPECT_EQ(Slurp(out / "report.json"), "earlier run");
+    fs::remove_all(out);
+  }
+}
+
+// --timeout stops a P4 synthesis at its deadline (exit 124); the output directory it created is gone.
+TEST(EndToEnd, TimeoutStopsAP4Synthesis) {
+  const fs::path out = TempDir("timeout");
+  const auto started = std::chrono::steady_clock::now();
+  const pid_t child = Spawn({"synth", (kSpecs / "bench" / "P4.json").string(), "-o", (out / "inner").string(), "--timeout", "1.5"});
+  EXPECT_EQ(WaitExit(child), 124);
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  EXPECT_GE(seconds, 1.5);
+  EXPECT_LT(seconds, 4.0);  // start-up and exit, on a loaded machine
+  EXPECT_FALSE(fs::exists(out));
 }
 
 }  // namespace

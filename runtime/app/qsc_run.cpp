@@ -11,6 +11,7 @@
 #include "qsc/runtime/command_line.hpp"
 #include "qsc/runtime/exit_codes.hpp"
 #include "qsc/runtime/friction/testbed.hpp"
+#include "qsc/runtime/interruption.hpp"
 #include "qsc/runtime/memory_table.hpp"
 #include "qsc/runtime/simulation_report.hpp"
 #include "qsc/runtime/table_binary.hpp"
@@ -149,10 +150,15 @@ int main(int argc, char** argv) {
   friction->add_option("--experiment", experiment, "1..4, 0 = all")->check(CLI::Range(0, 4));
   friction->add_option("-o,--output", out_dir, "Output directory (results.json, CSV, report.html)");
   friction->add_flag("--bench", bench, "Time one controller update and one simulated second");
+  double timeout = 0;
+  for (CLI::App* command : {simulate, friction})
+    command->add_option("--timeout", timeout, "Stop after this many seconds, writing nothing (exit 124; 0: no limit)")
+        ->check(CLI::NonNegativeNumber);
   if (const auto code = runtime::ParseCommandLine(app, argc, argv, [&] {
         if (friction->parsed() && !bench && out_dir.empty()) throw CLI::RequiredError("--output");
       }))
     return *code;
+  runtime::StopCleanlyOnSignals("qsc-run", timeout > 0 ? std::optional(timeout) : std::nullopt);
   try {
     // The output directory is checked and taken before any work, until the outputs are in place.
     std::optional<runtime::OutputDirectoryLock> output;

@@ -8,6 +8,8 @@
 #include <cerrno>
 #include <cstring>
 
+#include "qsc/runtime/interruption.hpp"
+
 namespace qsc::runtime {
 namespace {
 
@@ -15,8 +17,16 @@ namespace {
 // while the next file is produced); the open descriptor, or -1 on an error. Exceptions of the
 // producer pass through (the file is closed first).
 int WriteStartingWriteback(const std::filesystem::path& path, const OutputFile& file) {
-  const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-  if (fd < 0) return -1;
+  int fd = -1;
+  {
+    const StopDeferred creating;  // a stop finds the file registered, or not yet created
+    RemoveOnStop(path);
+    fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  }
+  if (fd < 0) {
+    KeepOnStop(path);
+    return -1;
+  }
   bool written = true;
   const ByteSink sink = [&](std::string_view piece) {
     while (written && !piece.empty()) {
@@ -108,7 +118,10 @@ AtomicOutputs::AtomicOutputs(std::filesystem::path dir) : dir_(std::move(dir)) {
 
 AtomicOutputs::~AtomicOutputs() {
   std::error_code error;
-  for (const std::filesystem::path& t : temporaries_) std::filesystem::remove(t, error);
+  for (const std::filesystem::path& t : temporaries_) {
+    std::filesystem::remove(t, error);
+    KeepOnStop(t);
+  }
 }
 
 void AtomicOutputs::Stage(const std::vector<OutputFile>& files) {
@@ -121,7 +134,10 @@ void AtomicOutputs::Stage(const std::vector<OutputFile>& files) {
     for (int fd : open_files)
       if (fd >= 0) ::close(fd);
     std::error_code error;
-    for (std::size_t i = first; i < temporaries_.size(); ++i) fs::remove(temporaries_[i], error);
+    for (std::size_t i = first; i < temporaries_.size(); ++i) {
+      fs::remove(temporaries_[i], error);
+      KeepOnStop(temporaries_[i]);
+    }
     temporaries_.resize(first);
     names_.resize(first);
   };
@@ -155,6 +171,7 @@ void AtomicOutputs::Stage(const std::vector<OutputFile>& files) {
 
 void AtomicOutputs::Commit() {
   namespace fs = std::filesystem;
+  const StopDeferred whole;  // a stop comes before or after, never between two renames
   std::error_code error;
   std::vector<fs::path> backups(names_.size()), placed;
   auto roll_back = [&] {
@@ -190,6 +207,7 @@ void AtomicOutputs::Commit() {
     }
     placed.push_back(target);
   }
+  for (const fs::path& t : temporaries_) KeepOnStop(t);
   temporaries_.clear();
   names_.clear();
   for (const fs::path& b : backups)
@@ -218,7 +236,12 @@ OutputDirectoryLock::OutputDirectoryLock(std::filesystem::path dir,
       if (p == p.parent_path()) break;
     }
     for (auto p = missing.rbegin(); p != missing.rend(); ++p) {
-      if (fs::create_directory(*p, error)) created_.push_back(*p);
+      const StopDeferred creating;
+      RemoveOnStop(*p);  // removed by a stop if still empty
+      if (fs::create_directory(*p, error))
+        created_.push_back(*p);
+      else
+        KeepOnStop(*p);
       if (error) throw OutputError("cannot create output directory " + dir_.string() + ": " + error.message());
     }
     if (!fs::is_directory(dir_, error))
@@ -248,6 +271,7 @@ OutputDirectoryLock::OutputDirectoryLock(std::filesystem::path dir,
     if (::fstat(fd, &held) == 0 && ::stat(lock_path.c_str(), &named) == 0 && held.st_dev == named.st_dev &&
         held.st_ino == named.st_ino) {
       fd_ = fd;
+      RemoveOnStop(lock_path);  // only once held: a waiting run must not remove its holder's
       break;
     }
     ::close(fd);
@@ -256,8 +280,11 @@ OutputDirectoryLock::OutputDirectoryLock(std::filesystem::path dir,
 }
 
 OutputDirectoryLock::~OutputDirectoryLock() {
+  const StopDeferred releasing;
   ::unlink((dir_ / kLockName).c_str());
+  KeepOnStop(dir_ / kLockName);
   ::close(fd_);
+  for (const std::filesystem::path& p : created_) KeepOnStop(p);
   for (auto p = created_.rbegin(); p != created_.rend(); ++p)
     if (::rmdir(p->c_str()) != 0) break;  // not empty: the run wrote there
 }

@@ -23,6 +23,7 @@
 #include "qsc/runtime/atomic_write.hpp"
 #include "qsc/runtime/command_line.hpp"
 #include "qsc/runtime/exit_codes.hpp"
+#include "qsc/runtime/interruption.hpp"
 #include "qsc/runtime/memory_table_binary.hpp"
 #include "qsc/runtime/table_binary.hpp"
 #include "qsc/synth/c_header.hpp"
@@ -217,6 +218,7 @@ int RunBench(const std::vector<std::string>& spec_paths, const std::string& out_
     const pid_t child = ::fork();
     if (child < 0) throw std::runtime_error("fork failed");
     if (child == 0) {
+      qsc::runtime::StopCleanlyOnSignals("qsc-synth");  // the watcher thread did not fork with it
       ::close(pipe_ends[0]);
       int code = kInternal;
       std::string dir;
@@ -254,6 +256,7 @@ int RunBench(const std::vector<std::string>& spec_paths, const std::string& out_
       (void)!::write(pipe_ends[1], text.data(), text.size());
       ::_exit(code);
     }
+    qsc::runtime::StopWithMe(child);
     ::close(pipe_ends[1]);
     std::string text;
     char buffer[4096];
@@ -262,6 +265,7 @@ int RunBench(const std::vector<std::string>& spec_paths, const std::string& out_
     int status = 0;
     struct rusage usage {};
     ::wait4(child, &status, 0, &usage);
+    qsc::runtime::ForgetChild(child);
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     const int code = WIFEXITED(status) ? WEXITSTATUS(status) : kInternal;
     if (const std::size_t end = text.find('\n'); end != std::string::npos) {
@@ -439,7 +443,13 @@ int main(int argc, char** argv) {
   certify->add_option("SPEC", spec_path, "Spec file (qsc: 1)")->required();
   certify->add_option("CONTROLLER", controller_path, "controller.json or controller.qsct")->required();
 
+  double timeout = 0;
+  for (CLI::App* command : {synth_cmd, sweep, bench, certify})
+    command->add_option("--timeout", timeout, "Stop after this many seconds, writing nothing (exit 124; 0: no limit)")
+        ->check(CLI::NonNegativeNumber);
+
   if (const auto code = qsc::runtime::ParseCommandLine(app, argc, argv)) return *code;
+  qsc::runtime::StopCleanlyOnSignals("qsc-synth", timeout > 0 ? std::optional(timeout) : std::nullopt);
 
   try {
     if (check->parsed()) return RunCheck(spec_path);

@@ -11,5 +11,8 @@ inline constexpr int kInvalidInput = 65;  // invalid spec, table or config (mess
 inline constexpr int kUnreadable = 66;
 inline constexpr int kInternal = 70;
 inline constexpr int kCannotWrite = 73;
+inline constexpr int kTimedOut = 124;     // --timeout reached (as coreutils' timeout)
+inline constexpr int kInterrupted = 130;  // SIGINT (128 + 2)
+inline constexpr int kTerminated = 143;   // SIGTERM (128 + 15)
 
 }  // namespace qsc::runtime::exit_code
