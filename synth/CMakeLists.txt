@@ -1,6 +1,7 @@
 add_library(qsc_synth
   src/exact.cpp
   src/spec.cpp
+  src/memory_budget.cpp
   src/grid.cpp
   src/image_shape.cpp
   src/successor_patterns.cpp

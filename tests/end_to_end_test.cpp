@@ -838,3 +838,29 @@ TEST(EndToEnd, TimeoutStopsAP4Synthesis) {
 }
 
 }  // namespace
+
+namespace {
+
+// --max-memory: P4 (about 3.2 GiB) refused at once within 1 GiB, before the abstraction is
+// built; P1 at memory 2 refused while its windows are enumerated; a bad size is a usage error.
+TEST(EndToEnd, MaxMemoryRefusesBeyondTheBudget) {
+  const fs::path out = TempDir("max_memory");
+  CommandResult run = Execute("synth " + (kSpecs / "bench" / "P4.json").string() + " -o " + out.string() + " --max-memory 1G");
+  EXPECT_EQ(run.status, 65) << run.output;
+  EXPECT_NE(run.output.find("refused for its size: $.sets.K: the synthesis over K's 104060401 cells x 9 inputs needs about"),
+            std::string::npos)
+      << run.output;
+  EXPECT_NE(run.output.find("more than the memory budget of 1 GiB (--max-memory)"), std::string::npos) << run.output;
+  EXPECT_FALSE(fs::exists(out));
+  run = Execute("synth " + (kSpecs / "bench" / "P1.json").string() + " --memory 2 -o " + out.string() + " --max-memory 512M");
+  EXPECT_EQ(run.status, 65) << run.output;
+  EXPECT_NE(run.output.find("$.synthesis.memory: memory 2: the synthesis over the "), std::string::npos) << run.output;
+  EXPECT_FALSE(fs::exists(out));
+  run = Execute("synth " + (kSpecs / "memory_scalar.json").string() + " -o " + out.string() + " --max-memory 64M");
+  EXPECT_EQ(run.status, 0) << run.output;
+  run = Execute("synth " + (kSpecs / "memory_scalar.json").string() + " -o " + out.string() + " --max-memory lots");
+  EXPECT_EQ(run.status, 64) << run.output;
+  fs::remove_all(out);
+}
+
+}  // namespace

@@ -28,6 +28,7 @@
 #include "qsc/runtime/table_binary.hpp"
 #include "qsc/synth/c_header.hpp"
 #include "qsc/synth/certify_memory.hpp"
+#include "qsc/synth/memory_budget.hpp"
 #include "qsc/synth/report.hpp"
 #include "qsc/synth/sweep.hpp"
 #include "qsc/synth/synthesis.hpp"
@@ -285,7 +286,8 @@ int RunBench(const std::vector<std::string>& spec_paths, const std::string& out_
 }
 
 int RunSweep(const std::string& spec_path, const std::string& h_range, const std::string& j_range,
-             const std::vector<unsigned>& memories, const std::string& out_dir, unsigned threads) {
+             const std::vector<unsigned>& memories, const std::string& out_dir,
+             const synth::AbstractionOptions& options) {
   const synth::Spec spec = synth::ReadSpec(spec_path);
   std::vector<synth::Rational> h_values, j_values;
   try {
@@ -295,8 +297,6 @@ int RunSweep(const std::string& spec_path, const std::string& h_range, const std
     std::cerr << "qsc-synth sweep: " << e.what() << "\n";
     return kUsage;
   }
-  synth::AbstractionOptions options;
-  options.threads = threads;
   synth::SweepResult result;
   try {
     result = synth::Sweep(spec, h_values, j_values, options, memories);
@@ -447,6 +447,21 @@ int main(int argc, char** argv) {
   for (CLI::App* command : {synth_cmd, sweep, bench, certify})
     command->add_option("--timeout", timeout, "Stop after this many seconds, writing nothing (exit 124; 0: no limit)")
         ->check(CLI::NonNegativeNumber);
+  std::string max_memory;
+  const CLI::Validator byte_count(
+      [](std::string& text) {
+        try {
+          synth::ParseByteCount(text);
+          return std::string();
+        } catch (const std::invalid_argument& e) {
+          return std::string(e.what());
+        }
+      },
+      "SIZE");
+  for (CLI::App* command : {synth_cmd, sweep, bench})
+    command->add_option("--max-memory", max_memory,
+                        "Refuse (exit 65) a synthesis estimated to need more, e.g. 8G, 512M (default: 75 % of physical memory)")
+        ->check(byte_count);
 
   if (const auto code = qsc::runtime::ParseCommandLine(app, argc, argv)) return *code;
   qsc::runtime::StopCleanlyOnSignals("qsc-synth", timeout > 0 ? std::optional(timeout) : std::nullopt);
@@ -460,14 +475,18 @@ int main(int argc, char** argv) {
     options.method = method_name == "rounding" ? synth::Method::kRounding : synth::Method::kMaximal;
     if (memory > 0) options.memory = memory;
     options.abstraction.threads = threads;
+    if (!max_memory.empty()) options.abstraction.memory_budget = synth::ParseByteCount(max_memory);
     options.abstraction.storage = storage_name == "explicit" ? synth::Storage::kExplicit : synth::Storage::kAuto;
     options.certify = !no_certify;
     options.keep_engine_arrays = false;  // the commands only need the table and the summaries
     if (synth_cmd->parsed()) return RunSynth(spec_path, out_dir, std::move(options));
     if (bench->parsed()) return RunBench(bench_specs, out_dir, options);
     if (analyze->parsed()) return RunAnalyze(spec_path);
-    if (sweep->parsed()) return RunSweep(spec_path, h_range, j_range, sweep_memories, out_dir, threads);
+    if (sweep->parsed()) return RunSweep(spec_path, h_range, j_range, sweep_memories, out_dir, options.abstraction);
     if (certify->parsed()) return RunCertify(spec_path, controller_path);
+  } catch (const synth::BudgetExceeded& e) {
+    std::cerr << "qsc-synth: spec " << spec_path << " refused for its size: " << e.what() << "\n";
+    return kInvalidInput;
   } catch (const synth::SpecError& e) {
     std::cerr << "qsc-synth: invalid spec " << spec_path << ": " << e.what() << "\n";
     return kInvalidInput;

@@ -8,6 +8,8 @@
 #include <string>
 #include <thread>
 
+#include "qsc/synth/memory_budget.hpp"
+
 namespace qsc::synth {
 
 Abstraction::Abstraction() = default;
@@ -147,7 +149,10 @@ Abstraction BuildAbstraction(const Spec& spec, const AbstractionOptions& options
     abstraction.storage_note_ = "explicit lists (requested)";
   }
 
+  const std::string pairs_text = "K's " + std::to_string(grid.size()) + " cells x " + std::to_string(inputs) + " inputs";
   if (const SuccessorPatterns* patterns = abstraction.patterns_.get()) {
+    CheckMemoryBudget("$.sets.K", PatternedSynthesisBytes(grid.size(), inputs), options.memory_budget,
+                      "the synthesis over " + pairs_text);
     abstraction.arithmetic_ = patterns->arithmetic();
     abstraction.normal_count_ = patterns->normal_count();
     abstraction.max_successors_ = patterns->max_successors();
@@ -170,13 +175,10 @@ Abstraction BuildAbstraction(const Spec& spec, const AbstractionOptions& options
     return abstraction;
   }
 
-  // Offsets (8 bytes), an out flag and a counter per pair, before any successor is stored.
-  const Integer explicit_bytes = Integer(static_cast<unsigned long>(abstraction.pair_count())) * 10;
-  const Integer available(std::to_string(PhysicalMemoryBytes()));
-  if (explicit_bytes > available)
-    throw SpecError("$.sets.K", "the abstraction must be stored explicitly (" + abstraction.storage_note_ +
-                                    ") and needs at least " + GiB(explicit_bytes) + ", more than the " +
-                                    GiB(available) + " of this machine");
+  // At least one successor per pair, before any is computed; then the counted ones.
+  const std::string stored = "stored explicitly (" + abstraction.storage_note_ + "), the synthesis over " + pairs_text;
+  CheckMemoryBudget("$.sets.K", ExplicitSynthesisBytes(grid.size(), inputs, Integer(std::to_string(abstraction.pair_count()))),
+                    options.memory_budget, stored);
   const ImageShape shape(spec, grid.range(), options.arithmetic);
   abstraction.arithmetic_ = shape.arithmetic();
   abstraction.normal_count_ = shape.normal_count();
@@ -190,6 +192,8 @@ Abstraction BuildAbstraction(const Spec& spec, const AbstractionOptions& options
 
   std::uint64_t total = 0;
   for (const Chunk& c : chunks) total += c.targets.size();
+  CheckMemoryBudget("$.sets.K", ExplicitSynthesisBytes(grid.size(), inputs, Integer(std::to_string(total))),
+                    options.memory_budget, stored + " with its " + std::to_string(total) + " transitions");
   abstraction.offsets_.reserve(std::uint64_t{grid.size()} * inputs + 1);
   abstraction.targets_.reserve(total);
   abstraction.out_.reserve(std::uint64_t{grid.size()} * inputs);

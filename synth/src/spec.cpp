@@ -202,22 +202,16 @@ Objective ReadObjective(const JsonNode& node, const std::string& path) {
                   "expected one of \"practical_stability\", \"invariance\", \"reach\"");
 }
 
-// Even without stored transitions the fixed points keep a counter byte per (cell, input) pair and
-// about 32 bytes per cell (sets, ranks, the controller): refuse what cannot fit. The explicit
-// storage, where successor patterns do not apply, checks its own larger need (BuildAbstraction).
+// Cell and pair ids are 32-bit. (Whether the abstraction fits in memory is decided against the
+// run's memory budget when it is built: memory_budget.hpp.)
 void CheckSize(const Spec& spec, const CellRange& k_cells) {
   const Integer cells = k_cells.Count();
   const Integer pairs = cells * Integer(static_cast<unsigned long>(spec.inputs.size()));
-  const Integer bytes = pairs + cells * 32;
-  const std::string what = "K has " + cells.get_str() + " cells x " +
-                           std::to_string(spec.inputs.size()) + " inputs = " + pairs.get_str() +
-                           " pairs; the abstraction would need at least " + GiB(bytes);
   if (cells >= Integer(std::numeric_limits<std::uint32_t>::max()) ||
       pairs >= Integer(std::numeric_limits<std::uint32_t>::max()))
-    throw SpecError("$.sets.K", what + " and more than 2^32 - 1 cells or pairs (32-bit ids)");
-  const Integer available(std::to_string(PhysicalMemoryBytes()));
-  if (bytes > available)
-    throw SpecError("$.sets.K", what + ", more than the " + GiB(available) + " of this machine");
+    throw SpecError("$.sets.K", "K has " + cells.get_str() + " cells x " + std::to_string(spec.inputs.size()) +
+                                    " inputs = " + pairs.get_str() + " pairs (at least " + GiB(cells * 24 + pairs) +
+                                    "), more than 2^32 - 1 cells or pairs (32-bit ids)");
 }
 
 CellRange CellsOrError(const Box& box, const Spec& spec, const std::string& path, bool inner) {

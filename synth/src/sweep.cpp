@@ -103,7 +103,7 @@ SweepResult Sweep(const Spec& spec, const std::vector<Rational>& h_values, std::
       sweep.nodes = grid.size();
       judge(abstraction, [&](const Rational& h) { return CellsOf(grid, InnerCells(Hypercube(h, n), spec.step, spec.offset)); });
     } else {
-      const WindowAbstraction windows = BuildWindowAbstraction(spec, memory);
+      const WindowAbstraction windows = BuildWindowAbstraction(spec, memory, kDenseNodeIndexBudget, options.memory_budget);
       sweep.nodes = windows.node_count();
       // A node is safe in H_h when every coordinate of its knowledge lies in [-h, h].
       std::vector<Rational> radius;

@@ -79,7 +79,7 @@ SynthesisResult SynthesizeWithMemory(const Spec& spec, const SynthesisOptions& o
   result.memory = memory;
   auto start = std::chrono::steady_clock::now();
   phase("abstraction");
-  result.windows = BuildWindowAbstraction(spec, memory);
+  result.windows = BuildWindowAbstraction(spec, memory, kDenseNodeIndexBudget, options.abstraction.memory_budget);
   result.abstraction = std::move(result.windows.graph);
   result.abstraction_seconds = SecondsSince(start);
   result.abstraction_summary = result.abstraction.summary();

@@ -6,6 +6,7 @@
 #include <stdexcept>
 #include <unordered_map>
 
+#include "qsc/synth/memory_budget.hpp"
 #include "qsc/synth/polyhedron.hpp"
 
 namespace qsc::synth {
@@ -165,7 +166,7 @@ class Builder {
         throw std::invalid_argument("memory > 1: A in cell units over its common denominator exceeds 2^60");
   }
 
-  WindowAbstraction Build() {
+  WindowAbstraction Build(std::uint64_t memory_budget) {
     WindowAbstraction& r = result_;
     r.memory = memory_;
     r.n = n_;
@@ -183,7 +184,13 @@ class Builder {
     std::vector<std::uint32_t> targets, list;
     std::vector<std::uint8_t> out;
     std::vector<std::int64_t> floor_a(n_), residue(n_ + 1), successor(n_);
+    auto check_budget = [&] {
+      CheckMemoryBudget("$.synthesis.memory", WindowSynthesisBytes(r.node_count(), targets.size()), memory_budget,
+                        "memory " + std::to_string(memory_) + ": the synthesis over the " + std::to_string(r.node_count()) +
+                            " nodes and " + std::to_string(targets.size()) + " transitions found so far");
+    };
     for (std::uint32_t v = 0; v < r.node_count(); ++v) {
+      if (v % (1u << 16) == 0) check_budget();
       const CellIndex c = k_grid_.Index(r.cell[v]);
       const std::uint32_t klass = r.window_class[v];
       const WindowClass& wc = classes_[klass];
@@ -223,6 +230,7 @@ class Builder {
         offsets.push_back(targets.size());
       }
     }
+    check_budget();
     r.patterns = patterns_.size();
     r.graph = Abstraction::FromCsr(Grid(CellRange{{0}, {std::int64_t{r.node_count()} - 1}}), inputs, std::move(offsets),
                                    std::move(targets), std::move(out));
@@ -373,9 +381,10 @@ class Builder {
 
 }  // namespace
 
-WindowAbstraction BuildWindowAbstraction(const Spec& spec, unsigned memory, std::uint64_t dense_index_budget) {
+WindowAbstraction BuildWindowAbstraction(const Spec& spec, unsigned memory, std::uint64_t dense_index_budget,
+                                         std::uint64_t memory_budget) {
   if (memory < 1) throw std::invalid_argument("BuildWindowAbstraction: memory must be at least 1");
-  return Builder(spec, memory, dense_index_budget).Build();
+  return Builder(spec, memory, dense_index_budget).Build(memory_budget);
 }
 
 }  // namespace qsc::synth

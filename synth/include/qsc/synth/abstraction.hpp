@@ -28,6 +28,8 @@ struct AbstractionOptions {
   unsigned threads = 0;  // 0: all hardware threads
   Storage storage = Storage::kAuto;
   std::optional<Arithmetic> arithmetic;  // force wider exact arithmetic (tests)
+  /// Bytes the synthesis may use (0: 75 % of physical memory); beyond it BudgetExceeded.
+  std::uint64_t memory_budget = 0;
   /// Called about five times a second with (cells done, cells total), from a helper thread.
   std::function<void(std::uint64_t, std::uint64_t)> progress;
 };

@@ -61,7 +61,10 @@ struct WindowAbstraction {
 inline constexpr std::uint64_t kDenseNodeIndexBudget = std::uint64_t{1} << 27;
 
 /// Builds the nodes reachable from the start windows, with exact successors, out flags and Safe.
+/// Throws BudgetExceeded at $.synthesis.memory as soon as the nodes and transitions found so far make
+/// the synthesis's estimate (WindowSynthesisBytes) exceed `memory_budget` (0: the default).
 WindowAbstraction BuildWindowAbstraction(const Spec& spec, unsigned memory,
-                                         std::uint64_t dense_index_budget = kDenseNodeIndexBudget);
+                                         std::uint64_t dense_index_budget = kDenseNodeIndexBudget,
+                                         std::uint64_t memory_budget = 0);
 
 }  // namespace qsc::synth
