@@ -864,3 +864,42 @@ TEST(EndToEnd, MaxMemoryRefusesBeyondTheBudget) {
 }
 
 }  // namespace
+
+namespace {
+
+// report.json without what measures the run: its timings and the thread count.
+nlohmann::json DeterministicReport(const fs::path& file) {
+  nlohmann::json report = nlohmann::json::parse(Slurp(file));
+  report.erase("timing");
+  report["abstraction"].erase("seconds");
+  report["abstraction"].erase("threads");
+  report["certificate"].erase("seconds");
+  return report;
+}
+
+// The same spec gives byte-identical controller files and the same report (less its timings)
+// with 1 and 2 threads and from run to run: memoryless with patterns and with explicit lists,
+// and memory controllers.
+TEST(EndToEnd, OutputsAreDeterministic) {
+  const std::vector<std::pair<std::string, std::string>> runs = {
+      {"bench/P1.json", ""}, {"two_input.json", "--storage explicit"}, {"canon3.json", ""},
+      {"memory_coarse_velocity.json", ""}, {"memory_scalar.json", "--memory 3"}};
+  for (const auto& [spec, extra] : runs) {
+    SCOPED_TRACE(spec + " " + extra);
+    std::vector<fs::path> outs;
+    for (const char* threads : {"1", "2", "2"}) {
+      outs.push_back(TempDir("determinism_" + std::to_string(outs.size())));
+      const CommandResult run = Execute("synth " + (kSpecs / spec).string() + " " + extra + " --threads " + threads +
+                                        " -o " + outs.back().string());
+      ASSERT_EQ(run.status, 0) << run.output;
+    }
+    for (std::size_t k = 1; k < outs.size(); ++k) {
+      for (const char* file : {"controller.json", "controller.qsct", "controller.h"})
+        EXPECT_TRUE(Slurp(outs[0] / file) == Slurp(outs[k] / file)) << file << " differs in run " << k;
+      EXPECT_EQ(DeterministicReport(outs[0] / "report.json"), DeterministicReport(outs[k] / "report.json")) << k;
+    }
+    for (const fs::path& out : outs) fs::remove_all(out);
+  }
+}
+
+}  // namespace
