@@ -386,14 +386,14 @@ TEST(EndToEnd, FrictionExperimentsWriteResultsAndRejectBadConfigs) {
   EXPECT_TRUE(results["experiment_1"]["proposed"].contains("rms_mu_minus_f"));
   EXPECT_TRUE(fs::exists(out / "exp1_proposed.csv"));
   EXPECT_EQ(std::system(("xmllint --noout " + (out / "report.html").string()).c_str()), 0);
-  std::ofstream(out / "bad.json") << R"({"qsc_testbed": 1, "plant": {"motor_inertia": -0.2}})";
+  std::ofstream(out / "bad.json") << R"({"qsc_testbed": 2, "plant": {"motor_inertia": -0.2}})";
   const CommandResult bad = Execute("friction --config " + (out / "bad.json").string() + " -o " + (out / "x").string(), QSC_RUN_EXE);
   EXPECT_EQ(bad.status, 65);
   EXPECT_NE(bad.output.find("$.plant.motor_inertia"), std::string::npos) << bad.output;
   EXPECT_FALSE(fs::exists(out / "x"));
-  std::ofstream(out / "zero.json") << R"({"qsc_testbed": 1, "loop": {"sample_rate": 0}})";
+  std::ofstream(out / "zero.json") << R"({"qsc_testbed": 2, "loop": {"sample_rate": 0}})";
   EXPECT_EQ(Execute("friction --config " + (out / "zero.json").string() + " -o " + out.string(), QSC_RUN_EXE).status, 65);
-  std::ofstream(out / "unknown.json") << R"({"qsc_testbed": 1, "gains": {"gain": 3}})";
+  std::ofstream(out / "unknown.json") << R"({"qsc_testbed": 2, "gains": {"gain": 3}})";
   EXPECT_EQ(Execute("friction --config " + (out / "unknown.json").string() + " -o " + out.string(), QSC_RUN_EXE).status, 65);
   EXPECT_EQ(Execute("friction --config /nonexistent.json -o " + out.string(), QSC_RUN_EXE).status, 66);
   EXPECT_EQ(Execute("friction --experiment 7 -o " + out.string(), QSC_RUN_EXE).status, 64);

@@ -86,7 +86,7 @@ TEST(TrackingController, UpdateAllocatesNothing) {
 }
 
 // A 2-DOF arm with configuration-dependent inertia, Coriolis and gravity terms: the model-based
-// torque (43) equals M(q)(q̈d + α1 ė1 + α2 e2) + Vm q̇ + G + kc sgn(q̇) + kv q̇, computed here by hand.
+// torque (43) equals M(q)(q̈d + α1 ė1 + α2 e2) + Vm q̇ + G + kc sgn(q̇) + kv q̇ + ks q, computed here by hand.
 class TwoLink final : public EulerLagrangeModel {
  public:
   int dof() const override { return 2; }
@@ -112,8 +112,8 @@ TEST(TrackingController, ModelBasedTorqueForATwoLinkArm) {
   const TwoLink model;
   const Ramp trajectory;
   Gains gains;
-  gains.kc = 2;
-  gains.kv = 0.5;
+  gains.model_based = {.alpha1 = 30, .alpha2 = 40, .kc = 2, .kv = 0.5, .k_static = 0.3};
+  const ModelBasedGains& g = gains.model_based;
   TrackingController controller;
   controller.Configure(ControllerKind::kModelBased, gains, model, trajectory, 1e-3);
   Eigen::VectorXd q0(2), q1(2);
@@ -124,15 +124,16 @@ TEST(TrackingController, ModelBasedTorqueForATwoLinkArm) {
   const Eigen::VectorXd tau = controller.Update(1e-3, q1);
   EXPECT_EQ(g_allocations.load(), before + 1);  // only the copy into `tau` above
   const double qd0 = (q1(0) - q0(0)) / 1e-3, qd1 = (q1(1) - q0(1)) / 1e-3;
-  const double e1[2] = {0.1e-3 - q1(0), -0.2e-3 - q1(1)}, e1d[2] = {0.1 - qd0, -0.2 - qd1};
+  const double q_des[2] = {0.1e-3, -0.2e-3}, qd_des[2] = {0.1, -0.2};
+  const double e1[2] = {q_des[0] - q1(0), q_des[1] - q1(1)}, e1d[2] = {qd_des[0] - qd0, qd_des[1] - qd1};
   double w[2], tau_expected[2];
-  for (int i = 0; i < 2; ++i) w[i] = gains.alpha1 * e1d[i] + gains.alpha2 * (e1d[i] + gains.alpha1 * e1[i]);
+  for (int i = 0; i < 2; ++i) w[i] = g.alpha1 * e1d[i] + g.alpha2 * (e1d[i] + g.alpha1 * e1[i]);
   const double M[2][2] = {{2 + std::cos(q1(1)), 0.5}, {0.5, 1}};
   const double Vm[2][2] = {{-std::sin(q1(1)) * qd1, 0}, {std::sin(q1(1)) * qd0, 0}};
   const double G[2] = {9.81 * std::cos(q1(0)), 1.0}, qd[2] = {qd0, qd1};
   for (int i = 0; i < 2; ++i)
     tau_expected[i] = M[i][0] * w[0] + M[i][1] * w[1] + Vm[i][0] * qd[0] + Vm[i][1] * qd[1] + G[i] +
-                      gains.kc * (qd[i] > 0 ? 1 : -1) + gains.kv * qd[i];
+                      g.kc * (qd[i] > 0 ? 1 : -1) + g.kv * qd[i] + g.k_static * q1(i);
   EXPECT_NEAR(tau(0), tau_expected[0], 1e-9 * (1 + std::abs(tau_expected[0])));
   EXPECT_NEAR(tau(1), tau_expected[1], 1e-9 * (1 + std::abs(tau_expected[1])));
 }
@@ -146,6 +147,7 @@ TEST(TrackingController, MuFollowsEquation12) {
   LoopConfig loop;
   loop.duration = 8;
   const Gains gains;
+  const ProposedGains& g = gains.proposed;
   const PaperTrajectory trajectory;
   const TrackingRun run = Simulate(plant, loop, ControllerKind::kProposed, gains);
   std::vector<double> e2(run.t.size());
@@ -154,14 +156,14 @@ TEST(TrackingController, MuFollowsEquation12) {
     trajectory.At(run.t[k], q, qd, qdd);
     const double resolution = 2 * M_PI / loop.counts_per_revolution;  // the encoder's reading
     const double e1 = q(0) - std::round(run.q_deg[k] * M_PI / 180 / resolution) * resolution;
-    e2[k] = (qd(0) - run.velocity_measured[k]) + gains.alpha1 * e1;
+    e2[k] = (qd(0) - run.velocity_measured[k]) + g.alpha1 * e1;
   }
-  const double T = 1e-3, k1 = gains.ks + 1;
+  const double T = 1e-3, k1 = g.ks + 1;
   double error = 0, scale = 0;
   for (std::size_t start = 1; start + 100 < run.t.size(); start += 100) {
     double integral = 0;
     for (std::size_t k = start; k < start + 100; ++k)
-      integral += T * (k1 * gains.alpha2 * e2[k] + gains.beta * (e2[k] > 0 ? 1 : e2[k] < 0 ? -1 : 0));
+      integral += T * (k1 * g.alpha2 * e2[k] + g.beta * (e2[k] > 0 ? 1 : e2[k] < 0 ? -1 : 0));
     const double expected = k1 * (e2[start + 100] - e2[start]) + integral;
     const double actual = run.mu[start + 100] - run.mu[start];
     error += (actual - expected) * (actual - expected);
@@ -249,15 +251,29 @@ TEST(ParseTestbedConfig, RejectsBadConfigsNamingThePath) {
     }
     return std::string("(accepted)");
   };
-  EXPECT_EQ(message(R"({"qsc_testbed": 1})"), "(accepted)");
-  EXPECT_NE(message(R"({"qsc_testbed": 1, "plant": {"motor_inertia": -1}})").find("$.plant.motor_inertia"), std::string::npos);
-  EXPECT_NE(message(R"({"qsc_testbed": 1, "loop": {"sample_rate": 0}})").find("$.loop.sample_rate"), std::string::npos);
-  EXPECT_NE(message(R"({"qsc_testbed": 1, "gains": {"kq": 1}})").find("$.gains.kq: unknown key"), std::string::npos);
-  EXPECT_NE(message(R"({"qsc_testbed": 1, "colour": 1})").find("$.colour"), std::string::npos);
-  EXPECT_NE(message(R"({"qsc_testbed": 1, "plant": {"gamma_load": [1, 2]}})").find("$.plant.gamma_load"), std::string::npos);
-  EXPECT_NE(message(R"({"qsc_testbed": 2})").find("$.qsc_testbed"), std::string::npos);
-  EXPECT_NE(message(R"({"qsc_testbed": 1, "loop": {"substeps": 1e10}})").find("$.loop.substeps"), std::string::npos);
-  EXPECT_NE(message(R"({"qsc_testbed": 1, "loop": {"duration": 3600, "sample_rate": 1e6}})").find("$.loop"),
+  EXPECT_EQ(message(R"({"qsc_testbed": 2})"), "(accepted)");
+  EXPECT_NE(message(R"({"qsc_testbed": 2, "plant": {"motor_inertia": -1}})").find("$.plant.motor_inertia"), std::string::npos);
+  EXPECT_NE(message(R"({"qsc_testbed": 2, "loop": {"sample_rate": 0}})").find("$.loop.sample_rate"), std::string::npos);
+  EXPECT_NE(message(R"({"qsc_testbed": 2, "gains": {"kq": 1}})").find("$.gains.kq: unknown key"), std::string::npos);
+  // Each controller reads only its own gains.
+  EXPECT_NE(message(R"({"qsc_testbed": 2, "gains": {"pd": {"alpha1": 1}}})").find("$.gains.pd.alpha1: unknown key"),
+            std::string::npos);
+  EXPECT_NE(message(R"({"qsc_testbed": 2, "gains_load": {"model_based": {"ks": 1}}})")
+                .find("$.gains_load.model_based.ks: unknown key"),
+            std::string::npos);
+  EXPECT_NE(message(R"({"qsc_testbed": 2, "gains_load": {"model_based": {"alpha2": 0}}})")
+                .find("$.gains_load.model_based.alpha2: must be positive"),
+            std::string::npos);
+  EXPECT_NE(message(R"({"qsc_testbed": 2, "gains": {"proposed": {"beta": "big"}}})").find("$.gains.proposed.beta: expected a number"),
+            std::string::npos);
+  EXPECT_NE(message(R"({"qsc_testbed": 2, "gains": {"proposed": 3}})").find("$.gains.proposed: expected an object"),
+            std::string::npos);
+  EXPECT_NE(message(R"({"qsc_testbed": 2, "colour": 1})").find("$.colour"), std::string::npos);
+  EXPECT_NE(message(R"({"qsc_testbed": 2, "plant": {"gamma_load": [1, 2]}})").find("$.plant.gamma_load"), std::string::npos);
+  // Version 1 had one flat block of gains for all three controllers.
+  EXPECT_NE(message(R"({"qsc_testbed": 1, "gains": {"ks": 200}})").find("$.qsc_testbed: expected 2"), std::string::npos);
+  EXPECT_NE(message(R"({"qsc_testbed": 2, "loop": {"substeps": 1e10}})").find("$.loop.substeps"), std::string::npos);
+  EXPECT_NE(message(R"({"qsc_testbed": 2, "loop": {"duration": 3600, "sample_rate": 1e6}})").find("$.loop"),
             std::string::npos);
   EXPECT_NE(message("{").find("malformed JSON"), std::string::npos);
   EXPECT_NO_THROW(ReadTestbedConfig(std::string(QSC_SOURCE_DIR) + "/specs/rotor_testbed.json"));

@@ -45,18 +45,38 @@ std::array<double, 6> Gamma(const json& object, const std::string& path, const c
   return g;
 }
 
+// One experiment's gains, a block per controller; keys not given keep `base`'s values.
 Gains ReadGains(const json& object, const std::string& path, const Gains& base) {
-  AllowedKeys(object, path, {"ks", "beta", "alpha1", "alpha2", "kp", "kd", "kc", "kv", "k_static"});
+  AllowedKeys(object, path, {"pd", "model_based", "proposed"});
   Gains g = base;
-  g.ks = Positive(object, path, "ks", g.ks);
-  g.beta = Positive(object, path, "beta", g.beta, true);
-  g.alpha1 = Positive(object, path, "alpha1", g.alpha1);
-  g.alpha2 = Positive(object, path, "alpha2", g.alpha2);
-  g.kp = Positive(object, path, "kp", g.kp);
-  g.kd = Positive(object, path, "kd", g.kd, true);
-  g.kc = Positive(object, path, "kc", g.kc, true);
-  g.kv = Positive(object, path, "kv", g.kv, true);
-  g.k_static = Positive(object, path, "k_static", g.k_static, true);
+  if (object.contains("pd")) {
+    const json& o = object["pd"];
+    const std::string at = path + ".pd";
+    AllowedKeys(o, at, {"kp", "kd"});
+    g.pd.kp = Positive(o, at, "kp", g.pd.kp);
+    g.pd.kd = Positive(o, at, "kd", g.pd.kd, true);
+  }
+  if (object.contains("model_based")) {
+    const json& o = object["model_based"];
+    const std::string at = path + ".model_based";
+    AllowedKeys(o, at, {"alpha1", "alpha2", "kc", "kv", "k_static"});
+    ModelBasedGains& m = g.model_based;
+    m.alpha1 = Positive(o, at, "alpha1", m.alpha1);
+    m.alpha2 = Positive(o, at, "alpha2", m.alpha2);
+    m.kc = Positive(o, at, "kc", m.kc, true);
+    m.kv = Positive(o, at, "kv", m.kv, true);
+    m.k_static = Positive(o, at, "k_static", m.k_static, true);
+  }
+  if (object.contains("proposed")) {
+    const json& o = object["proposed"];
+    const std::string at = path + ".proposed";
+    AllowedKeys(o, at, {"alpha1", "alpha2", "ks", "beta"});
+    ProposedGains& p = g.proposed;
+    p.alpha1 = Positive(o, at, "alpha1", p.alpha1);
+    p.alpha2 = Positive(o, at, "alpha2", p.alpha2);
+    p.ks = Positive(o, at, "ks", p.ks);
+    p.beta = Positive(o, at, "beta", p.beta, true);
+  }
   return g;
 }
 
@@ -115,8 +135,9 @@ TestbedConfig ParseTestbedConfig(const std::string& text) {
     throw ConfigError(std::string("$: malformed JSON: ") + e.what());
   }
   AllowedKeys(root, "$", {"qsc_testbed", "plant", "loop", "gains", "gains_load", "fit_initial"});
-  if (!root.contains("qsc_testbed") || root["qsc_testbed"] != 1)
-    throw ConfigError("$.qsc_testbed: expected 1 (format version)");
+  // Version 2 groups the gains per controller (version 1 had one flat block for all three).
+  if (!root.contains("qsc_testbed") || root["qsc_testbed"] != 2)
+    throw ConfigError("$.qsc_testbed: expected 2 (format version)");
   TestbedConfig c;
   if (root.contains("plant")) {
     const json& p = root["plant"];

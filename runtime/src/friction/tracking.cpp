@@ -62,26 +62,27 @@ const Eigen::VectorXd& TrackingController::Update(double t, const Eigen::VectorX
   trajectory_->At(t, q_des_, qd_des_, qdd_des_);
   e1_ = q_des_ - q;
   e1_dot_ = qd_des_ - qd_;
-  e2_ = e1_dot_ + gains_.alpha1 * e1_;
   model_->Inertia(q, inertia_);
   model_->Coriolis(q, qd_, coriolis_);
   model_->Gravity(q, gravity_);
-  const double k = gains_.ks + 1;
   switch (kind_) {
     case ControllerKind::kPD:
-      tau_ = gains_.kd * e1_dot_ + gains_.kp * e1_;
+      tau_ = gains_.pd.kd * e1_dot_ + gains_.pd.kp * e1_;
       break;
-    case ControllerKind::kModelBased:
-      work_ = qdd_des_ + gains_.alpha1 * e1_dot_ + gains_.alpha2 * e2_;
-      tau_.noalias() = inertia_ * work_;
-      tau_.noalias() += coriolis_ * qd_;
-      tau_ += gravity_ + gains_.kv * qd_ + gains_.k_static * q;
-      for (int i = 0; i < tau_.size(); ++i) tau_(i) += gains_.kc * Sign(qd_(i));
+    case ControllerKind::kModelBased: {
+      const ModelBasedGains& g = gains_.model_based;
+      ComputedTorque(g.alpha1, g.alpha2);
+      tau_ += g.kv * qd_ + g.k_static * q;
+      for (int i = 0; i < tau_.size(); ++i) tau_(i) += g.kc * Sign(qd_(i));
       break;
-    case ControllerKind::kProposed:
+    }
+    case ControllerKind::kProposed: {
+      const ProposedGains& g = gains_.proposed;
+      const double k = g.ks + 1;
+      ComputedTorque(g.alpha1, g.alpha2);
       // μ = (ks+1)(e2 − e2(0)) + ∫ (ks+1) α2 e2 + β sgn(e2), trapezoidal; e2(0) is latched at the
       // first sample with a valid velocity, where the integral starts.
-      for (int i = 0; i < mu_.size(); ++i) work_(i) = k * gains_.alpha2 * e2_(i) + gains_.beta * Sign(e2_(i));
+      for (int i = 0; i < mu_.size(); ++i) work_(i) = k * g.alpha2 * e2_(i) + g.beta * Sign(e2_(i));
       if (samples_ == 1) {
         e2_initial_ = e2_;
       } else if (samples_ > 1) {
@@ -89,14 +90,20 @@ const Eigen::VectorXd& TrackingController::Update(double t, const Eigen::VectorX
       }
       integrand_prev_ = work_;
       if (samples_ >= 1) mu_ = k * (e2_ - e2_initial_) + integral_;
-      work_ = qdd_des_ + gains_.alpha1 * e1_dot_ + gains_.alpha2 * e2_;
-      tau_.noalias() = inertia_ * work_;
-      tau_.noalias() += coriolis_ * qd_;
-      tau_ += gravity_ + mu_;
+      tau_ += mu_;
       break;
+    }
   }
   ++samples_;
   return tau_;
+}
+
+void TrackingController::ComputedTorque(double alpha1, double alpha2) noexcept {
+  e2_ = e1_dot_ + alpha1 * e1_;
+  work_ = qdd_des_ + alpha1 * e1_dot_ + alpha2 * e2_;
+  tau_.noalias() = inertia_ * work_;
+  tau_.noalias() += coriolis_ * qd_;
+  tau_ += gravity_;
 }
 
 }  // namespace qsc::runtime::friction

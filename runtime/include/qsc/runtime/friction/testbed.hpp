@@ -24,14 +24,14 @@ struct TestbedConfig {
   LoopConfig loop;
   Gains gains = [] {
     Gains g;
-    g.kc = 32;
-    g.kv = 10;
+    g.model_based.kc = 32;
+    g.model_based.kv = 10;
     return g;
   }();
   Gains gains_load = [] {  // experiment 2 (and 3)
     Gains g;
-    g.kc = 75;
-    g.kv = 20;
+    g.model_based.kc = 75;
+    g.model_based.kv = 20;
     return g;
   }();
   std::array<double, 6> fit_initial{1, 50, 5, 10, 50, 1};  // experiment 4 starting point

@@ -51,13 +51,35 @@ enum class ControllerKind {
   kModelBased,  // (43)
 };
 
-struct Gains {
-  double ks = 200, beta = 50, alpha1 = 20, alpha2 = 20;  // proposed (and α's of model-based)
-  double kp = 2500, kd = 50;                              // PD
-  /// Model-based (43): k_c sgn(q̇) + k_v q̇ + k_s q. The k_s q term is implemented as written in the
-  /// paper but defaults to 0: a static-friction force proportional to position has no physical
-  /// basis (it acts as an extra proportional gain on q, not on the error).
+/// PD (42): τ = k_d ė1 + k_p e1.
+struct PdGains {
+  double kp = 2500, kd = 50;
+  bool operator==(const PdGains&) const = default;
+};
+
+/// Model-based (43): τ = M(q̈d + α1 ė1 + α2 e2) + V_m q̇ + G + k_c sgn(q̇) + k_v q̇ + k_s q, with gains
+/// of its own (the feedback M α1 α2, M (α1 + α2) need not be the proposed controller's).
+/// The k_s q term is implemented as written in the paper but defaults to 0: a static-friction force
+/// proportional to position has no physical basis (it acts as an extra proportional gain on q, not
+/// on the error).
+struct ModelBasedGains {
+  double alpha1 = 20, alpha2 = 20;
   double kc = 0, kv = 0, k_static = 0;
+  bool operator==(const ModelBasedGains&) const = default;
+};
+
+/// The proposed controller: (8) with the integral feedback μ(t) of (11).
+struct ProposedGains {
+  double alpha1 = 20, alpha2 = 20, ks = 200, beta = 50;
+  bool operator==(const ProposedGains&) const = default;
+};
+
+/// The gains of the three controllers of one experiment.
+struct Gains {
+  PdGains pd;
+  ModelBasedGains model_based;
+  ProposedGains proposed;
+  bool operator==(const Gains&) const = default;
 };
 
 class TrackingController {
@@ -73,6 +95,9 @@ class TrackingController {
   const Eigen::VectorXd& error() const { return e1_; }
 
  private:
+  // e2 = ė1 + α1 e1 and the part of (8) and (43) common to both: τ = M(q̈d + α1 ė1 + α2 e2) + V_m q̇ + G.
+  void ComputedTorque(double alpha1, double alpha2) noexcept;
+
   ControllerKind kind_ = ControllerKind::kProposed;
   Gains gains_;
   const EulerLagrangeModel* model_ = nullptr;
