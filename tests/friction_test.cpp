@@ -86,7 +86,8 @@ TEST(TrackingController, UpdateAllocatesNothing) {
 }
 
 // A 2-DOF arm with configuration-dependent inertia, Coriolis and gravity terms: the model-based
-// torque (43) equals M(q)(q̈d + α1 ė1 + α2 e2) + Vm q̇ + G + kc sgn(q̇) + kv q̇ + ks q, computed here by hand.
+// torque (43) equals M(q)(q̈d + α1 ė1 + α2 e2) + Vm q̇ + G + kc sgn(q̇d) + kv q̇d + ks qd, computed here
+// by hand (the friction feed-forward from the desired trajectory, the rest from the measurements).
 class TwoLink final : public EulerLagrangeModel {
  public:
   int dof() const override { return 2; }
@@ -133,7 +134,7 @@ TEST(TrackingController, ModelBasedTorqueForATwoLinkArm) {
   const double G[2] = {9.81 * std::cos(q1(0)), 1.0}, qd[2] = {qd0, qd1};
   for (int i = 0; i < 2; ++i)
     tau_expected[i] = M[i][0] * w[0] + M[i][1] * w[1] + Vm[i][0] * qd[0] + Vm[i][1] * qd[1] + G[i] +
-                      g.kc * (qd[i] > 0 ? 1 : -1) + g.kv * qd[i] + g.k_static * q1(i);
+                      g.kc * (qd_des[i] > 0 ? 1 : -1) + g.kv * qd_des[i] + g.k_static * q_des[i];
   EXPECT_NEAR(tau(0), tau_expected[0], 1e-9 * (1 + std::abs(tau_expected[0])));
   EXPECT_NEAR(tau(1), tau_expected[1], 1e-9 * (1 + std::abs(tau_expected[1])));
 }

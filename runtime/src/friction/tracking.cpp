@@ -72,8 +72,9 @@ const Eigen::VectorXd& TrackingController::Update(double t, const Eigen::VectorX
     case ControllerKind::kModelBased: {
       const ModelBasedGains& g = gains_.model_based;
       ComputedTorque(g.alpha1, g.alpha2);
-      tau_ += g.kv * qd_ + g.k_static * q;
-      for (int i = 0; i < tau_.size(); ++i) tau_(i) += g.kc * Sign(qd_(i));
+      // The friction feed-forward from the desired trajectory (see ModelBasedGains).
+      tau_ += g.kv * qd_des_ + g.k_static * q_des_;
+      for (int i = 0; i < tau_.size(); ++i) tau_(i) += g.kc * Sign(qd_des_(i));
       break;
     }
     case ControllerKind::kProposed: {

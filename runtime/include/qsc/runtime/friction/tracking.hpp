@@ -57,11 +57,14 @@ struct PdGains {
   bool operator==(const PdGains&) const = default;
 };
 
-/// Model-based (43): τ = M(q̈d + α1 ė1 + α2 e2) + V_m q̇ + G + k_c sgn(q̇) + k_v q̇ + k_s q, with gains
+/// Model-based (43): τ = M(q̈d + α1 ė1 + α2 e2) + V_m q̇ + G + k_c sgn(q̇d) + k_v q̇d + k_s qd, with gains
 /// of its own (the feedback M α1 α2, M (α1 + α2) need not be the proposed controller's).
-/// The k_s q term is implemented as written in the paper but defaults to 0: a static-friction force
-/// proportional to position has no physical basis (it acts as an extra proportional gain on q, not
-/// on the error).
+/// The friction terms are a feed-forward from the desired trajectory, not from the measured
+/// backward-difference velocity: that velocity is quantized to one encoder count per sample and
+/// reads 0 whenever the rotor creeps slower, so sgn(q̇) would switch the whole Coulomb term on and
+/// off at every direction reversal; sgn(q̇d) changes sign once per reversal.
+/// The k_s term is implemented as the paper writes it but defaults to 0: a static-friction force
+/// proportional to position has no physical basis (it acts as a position feed-forward, not as friction).
 struct ModelBasedGains {
   double alpha1 = 20, alpha2 = 20;
   double kc = 0, kv = 0, k_static = 0;
