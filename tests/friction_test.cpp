@@ -280,5 +280,17 @@ TEST(ParseTestbedConfig, RejectsBadConfigsNamingThePath) {
   EXPECT_NO_THROW(ReadTestbedConfig(std::string(QSC_SOURCE_DIR) + "/specs/rotor_testbed.json"));
 }
 
+TestbedConfig ShippedConfig() { return ReadTestbedConfig(std::string(QSC_SOURCE_DIR) + "/specs/rotor_testbed.json"); }
+
+// qsc-run friction without --config runs what the shipped config says.
+TEST(TestbedConfig, DefaultsAreTheShippedConfig) {
+  const TestbedConfig shipped = ShippedConfig(), built_in;
+  EXPECT_TRUE(shipped.gains == built_in.gains);
+  EXPECT_TRUE(shipped.gains_load == built_in.gains_load);
+  EXPECT_EQ(shipped.plant.makkar.gamma, built_in.plant.makkar.gamma);
+  EXPECT_EQ(shipped.gamma_load, built_in.gamma_load);
+  EXPECT_EQ(shipped.fit_initial, built_in.fit_initial);
+}
+
 }  // namespace
 }  // namespace qsc::runtime::friction

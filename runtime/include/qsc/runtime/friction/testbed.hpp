@@ -13,7 +13,8 @@
 
 namespace qsc::runtime::friction {
 
-/// Defaults: the paper's rotor with the assumed friction parameters and starting gains.
+/// Defaults: the shipped specs/rotor_testbed.json (the paper's rotor with the assumed friction
+/// parameters and the gains chosen for them; README "Friction testbed" says why).
 struct TestbedConfig {
   PlantConfig plant = [] {
     PlantConfig p;
@@ -22,16 +23,17 @@ struct TestbedConfig {
   }();
   std::array<double, 6> gamma_load{10, 100, 10, 75, 200, 20};
   LoopConfig loop;
-  Gains gains = [] {
+  Gains gains = [] {  // experiment 1
     Gains g;
-    g.model_based.kc = 32;
+    g.model_based.kc = 32;  // γ4 and γ6 of the unloaded friction
     g.model_based.kv = 10;
     return g;
   }();
   Gains gains_load = [] {  // experiment 2 (and 3)
     Gains g;
-    g.model_based.kc = 75;
+    g.model_based.kc = 75;  // γ4 and γ6 of the loaded friction
     g.model_based.kv = 20;
+    g.proposed.beta = 115;  // the bound (20) on β grows 2.3-fold with the loaded friction
     return g;
   }();
   std::array<double, 6> fit_initial{1, 50, 5, 10, 50, 1};  // experiment 4 starting point

@@ -66,7 +66,7 @@ struct PdGains {
 /// The k_s term is implemented as the paper writes it but defaults to 0: a static-friction force
 /// proportional to position has no physical basis (it acts as a position feed-forward, not as friction).
 struct ModelBasedGains {
-  double alpha1 = 20, alpha2 = 20;
+  double alpha1 = 84, alpha2 = 84;  // the rotor (M = 0.358) gets the PD's stiffness: M α1 α2 ≈ k_p
   double kc = 0, kv = 0, k_static = 0;
   bool operator==(const ModelBasedGains&) const = default;
 };
