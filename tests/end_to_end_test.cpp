@@ -383,6 +383,8 @@ TEST(EndToEnd, FrictionExperimentsWriteResultsAndRejectBadConfigs) {
   for (const char* controller : {"pd", "model_based", "proposed"})
     for (const char* key : {"rms_error_deg", "max_error_deg", "rms_torque"})
       EXPECT_TRUE(results["experiment_1"][controller].contains(key)) << controller << " " << key;
+  EXPECT_EQ(results["experiment_1"]["model_based"]["paper"]["rms_error_deg"], 0.051);  // Table I
+  EXPECT_EQ(results["experiment_1"]["pd"]["paper"]["rms_torque"], 33.77);
   EXPECT_TRUE(results["experiment_1"]["proposed"].contains("rms_mu_minus_f"));
   EXPECT_TRUE(fs::exists(out / "exp1_proposed.csv"));
   EXPECT_EQ(std::system(("xmllint --noout " + (out / "report.html").string()).c_str()), 0);

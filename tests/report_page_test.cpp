@@ -67,5 +67,12 @@ TEST(HtmlPage, IsWellFormedAndEscapes) {
   EXPECT_TRUE(WellFormed(page));
 }
 
+TEST(HtmlGrid, HasAHeaderRowAndEscapesCells) {
+  const std::string grid = HtmlGrid({"", "a<b"}, {{"x", "1 & 2"}, {"y", "3"}});
+  EXPECT_EQ(grid, "<table>\n<tr><th></th><th>a&lt;b</th></tr>\n<tr><td>x</td><td>1 &amp; 2</td></tr>\n"
+                  "<tr><td>y</td><td>3</td></tr>\n</table>\n");
+  EXPECT_TRUE(WellFormed(HtmlPage("grid", grid)));
+}
+
 }  // namespace
 }  // namespace qsc::runtime

@@ -104,15 +104,16 @@ int RunFriction(const std::string& config_path, int experiment, const std::strin
   files.emplace_back("results.json", fr::ResultsJson(config, results));
   files.emplace_back("report.html", fr::ReportHtml(config, results));
   runtime::WriteFilesAtomically(out_dir, files);
-  auto line = [](const char* name, const fr::ControllerRuns& r) {
-    std::cout << name << ": RMS error [deg] PD " << r.pd.rms_error_deg << ", model-based " << r.model_based.rms_error_deg
-              << ", proposed " << r.proposed.rms_error_deg << " (PD/proposed " << r.pd.rms_error_deg / r.proposed.rms_error_deg
-              << ", model-based/proposed " << r.model_based.rms_error_deg / r.proposed.rms_error_deg
-              << "); RMS torque PD " << r.pd.rms_torque << ", proposed " << r.proposed.rms_torque
-              << "; identification RMS(mu - f)/RMS(f) = " << r.proposed.rms_mu_minus_f / r.proposed.rms_f << "\n";
+  auto line = [](const char* name, const fr::ControllerRuns& r, const fr::PublishedTable& paper) {
+    std::cout << name << ": RMS error [deg] PD " << r.pd.rms_error_deg << " (paper " << paper.pd.rms_error_deg
+              << "), model-based " << r.model_based.rms_error_deg << " (" << paper.model_based.rms_error_deg << "), proposed "
+              << r.proposed.rms_error_deg << " (" << paper.proposed.rms_error_deg << "); RMS torque [N m] PD " << r.pd.rms_torque
+              << " (" << paper.pd.rms_torque << "), model-based " << r.model_based.rms_torque << " ("
+              << paper.model_based.rms_torque << "), proposed " << r.proposed.rms_torque << " (" << paper.proposed.rms_torque
+              << "); identification RMS(mu - f)/RMS(f) = " << r.proposed.rms_mu_minus_f / r.proposed.rms_f << "\n";
   };
-  if (results.ran.count(1)) line("experiment 1", results.exp1);
-  if (results.ran.count(2)) line("experiment 2", results.exp2);
+  if (results.ran.count(1)) line("experiment 1", results.exp1, fr::kPaperTableI);
+  if (results.ran.count(2)) line("experiment 2", results.exp2, fr::kPaperTableII);
   if (results.ran.count(4)) {
     std::cout << "experiment 4: gamma fit";
     for (double g : results.fit.gamma) std::cout << " " << g;

@@ -28,6 +28,18 @@ std::string HtmlTable(const std::vector<std::pair<std::string, std::string>>& ro
   return html + "</table>\n";
 }
 
+std::string HtmlGrid(const std::vector<std::string>& header, const std::vector<std::vector<std::string>>& rows) {
+  std::string html = "<table>\n<tr>";
+  for (const std::string& cell : header) html += "<th>" + XmlEscape(cell) + "</th>";
+  html += "</tr>\n";
+  for (const auto& row : rows) {
+    html += "<tr>";
+    for (const std::string& cell : row) html += "<td>" + XmlEscape(cell) + "</td>";
+    html += "</tr>\n";
+  }
+  return html + "</table>\n";
+}
+
 namespace {
 
 std::string StepsColour(std::uint32_t steps, std::uint32_t max_steps) {

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <fstream>
+#include <iomanip>
 #include <set>
 #include <sstream>
 
@@ -277,8 +278,11 @@ TestbedResults RunExperiments(const TestbedConfig& config, int experiment) {
 
 namespace {
 
-json RunJson(const TrackingRun& run, bool identification) {
-  json j = {{"rms_error_deg", run.rms_error_deg}, {"max_error_deg", run.max_error_deg}, {"rms_torque", run.rms_torque}};
+json RunJson(const TrackingRun& run, const PublishedResult& paper, bool identification) {
+  json j = {{"rms_error_deg", run.rms_error_deg},
+            {"max_error_deg", run.max_error_deg},
+            {"rms_torque", run.rms_torque},
+            {"paper", {{"rms_error_deg", paper.rms_error_deg}, {"rms_torque", paper.rms_torque}}}};
   if (identification) {
     j["rms_mu_minus_f"] = run.rms_mu_minus_f;
     j["rms_f"] = run.rms_f;
@@ -287,10 +291,10 @@ json RunJson(const TrackingRun& run, bool identification) {
   return j;
 }
 
-json Comparison(const ControllerRuns& runs) {
-  return {{"pd", RunJson(runs.pd, false)},
-          {"model_based", RunJson(runs.model_based, false)},
-          {"proposed", RunJson(runs.proposed, true)},
+json Comparison(const ControllerRuns& runs, const PublishedTable& paper) {
+  return {{"pd", RunJson(runs.pd, paper.pd, false)},
+          {"model_based", RunJson(runs.model_based, paper.model_based, false)},
+          {"proposed", RunJson(runs.proposed, paper.proposed, true)},
           {"pd_over_proposed_rms_error", runs.pd.rms_error_deg / runs.proposed.rms_error_deg},
           {"model_based_over_proposed_rms_error", runs.model_based.rms_error_deg / runs.proposed.rms_error_deg},
           {"proposed_over_pd_rms_torque", runs.proposed.rms_torque / runs.pd.rms_torque}};
@@ -304,8 +308,8 @@ std::string ResultsJson(const TestbedConfig& config, const TestbedResults& r) {
   j["plant_friction"] = config.plant.friction == PlantFriction::kMakkar ? "makkar"
                         : config.plant.friction == PlantFriction::kLuGre ? "lugre" : "stribeck";
   j["inertia"] = RotorModel(config.plant.motor_inertia, config.plant.disk_mass, config.plant.disk_radius).inertia();
-  if (r.ran.count(1)) j["experiment_1"] = Comparison(r.exp1);
-  if (r.ran.count(2)) j["experiment_2"] = Comparison(r.exp2);
+  if (r.ran.count(1)) j["experiment_1"] = Comparison(r.exp1, kPaperTableI);
+  if (r.ran.count(2)) j["experiment_2"] = Comparison(r.exp2, kPaperTableII);
   if (r.ran.count(3)) {
     std::vector<double> true_net;
     MakkarFriction loaded{config.gamma_load};
@@ -344,11 +348,63 @@ std::vector<std::pair<std::string, std::string>> TimeSeriesCsv(const TestbedResu
   return files;
 }
 
+namespace {
+
+std::string Significant(double x, int digits) {
+  std::ostringstream s;
+  s.precision(digits);
+  s << x;
+  return s.str();
+}
+
+std::string GainsText(const Gains& g) {
+  const auto f = [](double x) { return Significant(x, 6); };
+  return "PD k_p " + f(g.pd.kp) + ", k_d " + f(g.pd.kd) + "; model-based α1 " + f(g.model_based.alpha1) + ", α2 " +
+         f(g.model_based.alpha2) + ", k_c " + f(g.model_based.kc) + ", k_v " + f(g.model_based.kv) + ", k_s " +
+         f(g.model_based.k_static) + " (friction feed-forward from q̇_d); proposed α1 " + f(g.proposed.alpha1) + ", α2 " +
+         f(g.proposed.alpha2) + ", k_s " + f(g.proposed.ks) + ", β " + f(g.proposed.beta);
+}
+
+// One of the paper's tables, laid out as the paper does (a column per controller), with the
+// simulation's figures and their ratios to the published ones.
+std::string PaperComparison(const ControllerRuns& runs, const PublishedTable& paper, const std::string& caption) {
+  const auto f = [](double x) { return Significant(x, 3); };
+  const auto ratio = [](double ours, double published) {
+    std::ostringstream s;
+    s << std::fixed << std::setprecision(2) << ours / published;
+    return s.str();
+  };
+  const std::array<const TrackingRun*, 3> ours{&runs.pd, &runs.model_based, &runs.proposed};
+  const std::array<const PublishedResult*, 3> published{&paper.pd, &paper.model_based, &paper.proposed};
+  std::vector<std::vector<std::string>> rows{{"RMS error [deg]"}, {"paper"}, {"ours / paper"},
+                                             {"RMS torque [N·m]"}, {"paper"}, {"ours / paper"}};
+  for (std::size_t c = 0; c < 3; ++c) {
+    rows[0].push_back(f(ours[c]->rms_error_deg));
+    rows[1].push_back(Significant(published[c]->rms_error_deg, 6));  // as printed
+    rows[2].push_back(ratio(ours[c]->rms_error_deg, published[c]->rms_error_deg));
+    rows[3].push_back(f(ours[c]->rms_torque));
+    rows[4].push_back(Significant(published[c]->rms_torque, 6));
+    rows[5].push_back(ratio(ours[c]->rms_torque, published[c]->rms_torque));
+  }
+  return "<figure><figcaption>" + caption + "</figcaption>\n" +
+         HtmlGrid({"", "PD (42)", "model-based (43)", "proposed (8)+(11)"}, rows) + "</figure>\n";
+}
+
+}  // namespace
+
 std::string ReportHtml(const TestbedConfig& config, const TestbedResults& r) {
   std::string body = "<p>Rotor testbed of Makkar et al. in simulation (1 kHz, zero-order hold, encoder " +
                      std::to_string(static_cast<long>(config.loop.counts_per_revolution)) +
-                     " counts/rev, backward-difference velocity). The friction parameters are assumed (the paper does "
-                     "not publish its own).</p>\n";
+                     " counts/rev, backward-difference velocity). The friction parameters and the gains are assumed "
+                     "(the paper publishes neither).</p>\n";
+  if (r.ran.count(1) || r.ran.count(2)) {
+    body += "<h2>Tables I and II: the simulation beside the paper</h2>\n";
+    if (r.ran.count(1)) body += PaperComparison(r.exp1, kPaperTableI, "Table I: no external load (experiment 1)");
+    if (r.ran.count(2)) body += PaperComparison(r.exp2, kPaperTableII, "Table II: external load (experiment 2)");
+    body += "<p>RMS over the whole 0 to " + Significant(config.loop.duration, 6) +
+            " s run. With assumed parameters only the shape can be compared: RMS error PD &gt; model-based &gt; "
+            "proposed, each within a factor 2 of the paper's, and RMS torque within ±25 %.</p>\n";
+  }
   const char* blue = "#1f77b4";
   const char* orange = "#ff7f0e";
   const char* green = "#2ca02c";
@@ -360,24 +416,16 @@ std::string ReportHtml(const TestbedConfig& config, const TestbedResults& r) {
                         {"proposed (8)+(11)", Series(runs.proposed.t, runs.proposed.error_deg, 20), green, true, false}}) +
            "</figure>\n";
   };
-  auto table = [&](const ControllerRuns& runs) {
-    auto f = [](double x) {
-      std::ostringstream s;
-      s.precision(4);
-      s << x;
-      return s.str();
-    };
-    return HtmlTable({{"PD: RMS error [deg] / max after start-up / RMS torque [N·m]",
-                       f(runs.pd.rms_error_deg) + " / " + f(runs.pd.max_error_deg) + " / " + f(runs.pd.rms_torque)},
-                      {"model-based", f(runs.model_based.rms_error_deg) + " / " + f(runs.model_based.max_error_deg) + " / " +
-                                          f(runs.model_based.rms_torque)},
-                      {"proposed", f(runs.proposed.rms_error_deg) + " / " + f(runs.proposed.max_error_deg) + " / " +
-                                       f(runs.proposed.rms_torque)},
+  auto table = [&](const ControllerRuns& runs, const Gains& gains) {
+    const auto f = [](double x) { return Significant(x, 4); };
+    return HtmlTable({{"max error after start-up (t ≥ " + f(config.loop.startup) + " s) [deg]: PD / model-based / proposed",
+                       f(runs.pd.max_error_deg) + " / " + f(runs.model_based.max_error_deg) + " / " + f(runs.proposed.max_error_deg)},
                       {"identification (proposed): RMS(μ − f) / RMS(f) [N·m] over t ≥ " + f(config.loop.identification_from) + " s",
-                       f(runs.proposed.rms_mu_minus_f) + " / " + f(runs.proposed.rms_f)}});
+                       f(runs.proposed.rms_mu_minus_f) + " / " + f(runs.proposed.rms_f)},
+                      {"gains", GainsText(gains)}});
   };
   if (r.ran.count(1)) {
-    body += "<h2>Experiment 1: no load (Table I, Fig. 1)</h2>\n" + table(r.exp1) +
+    body += "<h2>Experiment 1: no load (Figs. 1 and 3)</h2>\n" + table(r.exp1, config.gains) +
             errors(r.exp1, "Fig. 1: tracking errors without load");
     PlotOptions o{"Fig. 3: identified friction μ(t) and the true friction f(q̇)", "time [s]", "torque [N·m]", 760, 380, {}, {}};
     body += "<figure>" +
@@ -386,7 +434,7 @@ std::string ReportHtml(const TestbedConfig& config, const TestbedResults& r) {
             "</figure>\n";
   }
   if (r.ran.count(2))
-    body += "<h2>Experiment 2: with load (Table II, Fig. 2)</h2>\n" + table(r.exp2) + errors(r.exp2, "Fig. 2: tracking errors with load");
+    body += "<h2>Experiment 2: with load (Fig. 2)</h2>\n" + table(r.exp2, config.gains_load) + errors(r.exp2, "Fig. 2: tracking errors with load");
   if (r.ran.count(3)) {
     PlotOptions o{"Fig. 4a: net load friction μ(Exp 2) − μ(Exp 1, Exp 2's gains)", "time [s]", "torque [N·m]", 760, 380, {}, {}};
     PlotOptions v{"Fig. 4b: net load friction against velocity", "velocity [rad/s]", "torque [N·m]", 760, 380, {}, {}};

@@ -19,6 +19,9 @@ std::string HtmlPage(const std::string& title, const std::string& body);
 /// A two-column table; values are escaped.
 std::string HtmlTable(const std::vector<std::pair<std::string, std::string>>& rows);
 
+/// A table with a header row and one row per entry of `rows`; cells are escaped.
+std::string HtmlGrid(const std::vector<std::string>& header, const std::vector<std::vector<std::string>>& rows);
+
 struct CellMapOptions {
   std::string title;
   std::size_t x_axis = 0, y_axis = 1;  // for n = 1 only x_axis is used

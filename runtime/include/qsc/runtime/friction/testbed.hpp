@@ -39,6 +39,23 @@ struct TestbedConfig {
   std::array<double, 6> fit_initial{1, 50, 5, 10, 50, 1};  // experiment 4 starting point
 };
 
+/// One controller's published row: RMS tracking error [deg] and RMS torque [N·m].
+struct PublishedResult {
+  double rms_error_deg = 0, rms_torque = 0;
+};
+
+/// One of the paper's tables, per controller.
+struct PublishedTable {
+  PublishedResult pd, model_based, proposed;
+};
+
+/// Tables I (no load, experiment 1) and II (load, experiment 2) of C. Makkar, G. Hu, W. G. Sawyer and
+/// W. E. Dixon, "Lyapunov-Based Tracking Control in the Presence of Uncertain Nonlinear
+/// Parameterizable Friction": the published reference that results.json and report.html set
+/// beside the simulation.
+inline constexpr PublishedTable kPaperTableI{{0.74, 33.77}, {0.051, 37.28}, {0.012, 32.11}};
+inline constexpr PublishedTable kPaperTableII{{1.84, 83.38}, {0.12, 103.87}, {0.019, 73.96}};
+
 /// A config that is malformed or out of range; the message names the JSON path.
 class ConfigError : public std::runtime_error {
  public:
