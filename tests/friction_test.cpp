@@ -5,6 +5,7 @@
 #include <atomic>
 #include <cmath>
 #include <cstdlib>
+#include <tuple>
 
 #include "qsc/runtime/friction/experiment.hpp"
 #include "qsc/runtime/friction/models.hpp"
@@ -290,6 +291,30 @@ TEST(TestbedConfig, DefaultsAreTheShippedConfig) {
   EXPECT_EQ(shipped.plant.makkar.gamma, built_in.plant.makkar.gamma);
   EXPECT_EQ(shipped.gamma_load, built_in.gamma_load);
   EXPECT_EQ(shipped.fit_initial, built_in.fit_initial);
+}
+
+// Tables I and II on the shipped config (one deterministic 40 s run per controller and experiment):
+// the paper's ordering PD > model-based > proposed in RMS error, each RMS error within a factor 2 of
+// the published one and each RMS torque within ±25 % of it. The gains and friction are assumed
+// (the paper gives neither), so the shape is what must hold, not the digits.
+TEST(PaperTables, ShippedConfigKeepsTheOrderingAndTheBands) {
+  const TestbedConfig config = ShippedConfig();
+  const TestbedResults one = RunExperiments(config, 1), two = RunExperiments(config, 2);
+  for (const auto& [table, runs, paper] : {std::tuple{"Table I", &one.exp1, &kPaperTableI},
+                                           std::tuple{"Table II", &two.exp2, &kPaperTableII}}) {
+    SCOPED_TRACE(table);
+    EXPECT_GT(runs->pd.rms_error_deg, runs->model_based.rms_error_deg);
+    EXPECT_GT(runs->model_based.rms_error_deg, runs->proposed.rms_error_deg);
+    for (const auto& [controller, run, published] :
+         {std::tuple{"PD", &runs->pd, &paper->pd}, std::tuple{"model-based", &runs->model_based, &paper->model_based},
+          std::tuple{"proposed", &runs->proposed, &paper->proposed}}) {
+      SCOPED_TRACE(controller);
+      EXPECT_GE(run->rms_error_deg, 0.5 * published->rms_error_deg);
+      EXPECT_LE(run->rms_error_deg, 2.0 * published->rms_error_deg);
+      EXPECT_GE(run->rms_torque, 0.75 * published->rms_torque);
+      EXPECT_LE(run->rms_torque, 1.25 * published->rms_torque);
+    }
+  }
 }
 
 }  // namespace
