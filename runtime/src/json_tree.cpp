@@ -45,7 +45,7 @@ class TreeBuilder : public nlohmann::json_sax<nlohmann::json> {
     if (stack_.empty()) return &root;
     JsonNode* parent = stack_.back();
     if (parent->kind == JsonNode::Kind::kArray) return &parent->items.emplace_back();
-    return &parent->members.emplace_back(pending_key_, JsonNode{}).second;
+    return &parent->members.emplace_back(JsonMember{pending_key_, JsonNode{}}).second;
   }
 
   bool Add(JsonNode node) {

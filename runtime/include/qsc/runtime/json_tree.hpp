@@ -10,18 +10,27 @@
 
 namespace qsc::runtime {
 
+struct JsonMember;
+
 struct JsonNode {
   enum class Kind { kNull, kBool, kNumber, kString, kArray, kObject };
 
   Kind kind = Kind::kNull;
   std::string text;  // number lexeme, string value, or "true"/"false"
   std::vector<JsonNode> items;
-  std::vector<std::pair<std::string, JsonNode>> members;  // in document order, duplicates kept
+  std::vector<JsonMember> members;  // in document order, duplicates kept
 
   /// The first member named `key`, or nullptr.
   const JsonNode* Find(std::string_view key) const;
   /// "number", "object", ... for messages.
   std::string_view KindName() const;
+};
+
+/// An object's member: its key (first) and value (second). A struct, not a std::pair, since a
+/// pair may not hold the still incomplete JsonNode inside JsonNode's own definition.
+struct JsonMember {
+  std::string first;
+  JsonNode second;
 };
 
 /// Malformed JSON: where in the document (`$`, `$.system.A[1]`, ...) and what.
