@@ -13,13 +13,28 @@
 #include "qsc/runtime/friction/tracking.hpp"
 
 // Counts heap allocations in this test binary (operator new and Eigen's aligned allocator both end
-// in malloc), to check that Update() allocates nothing.
+// in malloc), to check that Update() allocates nothing. Under AddressSanitizer, which owns malloc,
+// through its allocation hook instead.
 static std::atomic<long> g_allocations{0};
+#if defined(__SANITIZE_ADDRESS__)
+#define QSC_ADDRESS_SANITIZER 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define QSC_ADDRESS_SANITIZER 1
+#endif
+#endif
+#ifdef QSC_ADDRESS_SANITIZER
+extern "C" int __sanitizer_install_malloc_and_free_hooks(void (*)(const volatile void*, std::size_t),
+                                                         void (*)(const volatile void*));
+static const int kAllocationHook = __sanitizer_install_malloc_and_free_hooks(
+    [](const volatile void*, std::size_t) { ++g_allocations; }, [](const volatile void*) {});
+#else
 extern "C" void* __libc_malloc(std::size_t size);
 extern "C" void* malloc(std::size_t size) {
   ++g_allocations;
   return __libc_malloc(size);
 }
+#endif
 
 namespace qsc::runtime::friction {
 namespace {
