@@ -62,11 +62,14 @@ std::string CellMapSvg(const LinearSystem& system, const ControllerTable& table,
   // The plane shows the K box; one row when n = 1.
   const double x0 = system.K.lower[xa], x1 = system.K.upper[xa];
   const double y0 = n > 1 ? system.K.lower[ya] : -table.step[xa] / 2, y1 = n > 1 ? system.K.upper[ya] : table.step[xa] / 2;
-  const double size = options.size, margin = 50;
+  // Room on the left and below for the axes' values and labels.
+  const double size = options.size, margin = 50, left = 80, below = 40;
   const double scale = (size - 2 * margin) / std::max(x1 - x0, y1 - y0);
-  const double width = std::max((x1 - x0) * scale + 2 * margin, 620.0), height = (y1 - y0) * scale + 2 * margin + 50;
-  auto px = [&](double x) { return margin + (x - x0) * scale; };
-  auto py = [&](double y) { return margin + (y1 - y) * scale; };
+  const double width = std::max((x1 - x0) * scale + left + margin, 620.0),
+               height = (y1 - y0) * scale + 2 * margin + below + 50;
+  const PlotFrame frame{x0, x1, y0, y1, left, margin, (x1 - x0) * scale, (y1 - y0) * scale};
+  auto px = [&](double x) { return frame.X(x); };
+  auto py = [&](double y) { return frame.Y(y); };
 
   std::uint32_t max_steps = 0;
   for (std::size_t e = 0; e < table.size(); ++e) max_steps = std::max(max_steps, table.steps(e).value_or(0));
@@ -148,6 +151,11 @@ std::string CellMapSvg(const LinearSystem& system, const ControllerTable& table,
         << "\" stroke-width=\"2\"/>\n<text x=\"" << px(box.upper[xa]) - 4 << "\" y=\"" << py(by1) + 14
         << "\" text-anchor=\"end\" fill=\"" << colour << "\">" << label << "</text>\n";
   };
+  // Appended, not "x" + ...: GCC 12 warns falsely (-Wrestrict) about the latter here.
+  std::string x_label = "x", y_label;
+  x_label.append(std::to_string(xa + 1));
+  if (n > 1) y_label.append("x").append(std::to_string(ya + 1));
+  svg << AxesSvg(frame, x_label, y_label, n > 1);
   outline(system.K, "#333333", "K");
   outline(system.J, "#1f77b4", "J");
   outline(system.H, "#2e7d32", "H");
@@ -158,10 +166,20 @@ std::string CellMapSvg(const LinearSystem& system, const ControllerTable& table,
     svg << "\"/>\n<circle cx=\"" << px(t.states.front()[xa]) << "\" cy=\"" << py(n > 1 ? t.states.front()[ya] : 0.0)
         << "\" r=\"3\" fill=\"#000000\"/>\n";
   }
-  const double legend = py(y0) + 22;
-  svg << "<text x=\"" << margin << "\" y=\"" << legend << "\">x" << xa + 1 << " horizontal"
-      << (n > 1 ? ", x" + std::to_string(ya + 1) + " vertical" : std::string())
-      << "; dots: initial states of closed-loop runs.</text>\n<text x=\"" << margin << "\" y=\"" << legend + 16
+  const double legend = py(y0) + below + 22;
+  // For n >= 3 the plane is a slice: the cells of the other axes it shows, and their states.
+  std::string fixed;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (i == xa || i == ya) continue;
+    std::ostringstream one;
+    one << (fixed.empty() ? "; slice " : ", ") << "x" << i + 1 << " in cell " << slice[i] << " = ["
+        << table.offset[i] + (static_cast<double>(slice[i]) - 0.5) * table.step[i] << ", "
+        << table.offset[i] + (static_cast<double>(slice[i]) + 0.5) * table.step[i] << ")";
+    fixed += one.str();
+  }
+  svg << "<text x=\"" << left << "\" y=\"" << legend << "\">x" << xa + 1 << " horizontal"
+      << (n > 1 ? ", x" + std::to_string(ya + 1) + " vertical" : std::string()) << XmlEscape(fixed)
+      << "; dots: initial states of closed-loop runs.</text>\n<text x=\"" << left << "\" y=\"" << legend + 16
       << "\">Green: steps 0 (stays in H); yellow to red: steps 1.." << max_steps
       << "; purple: unbounded; grey: outside the basin.</text>\n</svg>\n";
   return svg.str();
