@@ -352,6 +352,83 @@ TEST(MemoryReferenceMemoryless, AgreesWithTheEngineAtMemoryOne) {
   }
 }
 
+// ---------------------------------------------------------------- numerical corners
+
+// Specs at the edges of the number range and of the geometry: the engine agrees with the
+// reference at L = 1 (intervals in 1-D, exact LPs in 2-D, none of the engine's code), and its
+// table passes the certificate with the reference's verdict.
+void ExpectCornerAgrees(const std::string& json) {
+  const Spec spec = ParseSpec(json);
+  SCOPED_TRACE(spec.name);
+  ExpectMemorylessAgrees(spec);
+  const SynthesisResult certified = Synthesize(spec, SynthesisOptions{});
+  ASSERT_TRUE(certified.certificate_checked);
+  EXPECT_TRUE(certified.certificate.ok) << certified.certificate.failure;
+  EXPECT_EQ(certified.certificate.j_covered, ReferenceMemory(spec, 1).j_covered);
+}
+
+std::string Scalar(const std::string& name, const std::string& a, const std::string& scale) {
+  // memory_scalar's shape (x+ = a x + u) with every length multiplied by `scale`.
+  return R"({"qsc": 1, "name": ")" + name + R"(", "system": {"A": [[)" + a + R"(]], "B": [[1]]},
+    "input": {"uniform": {"step": ["0.5e)" + scale + R"("], "lower": ["-3e)" + scale + R"("], "upper": ["3e)" + scale +
+         R"("]}},
+    "output": {"step": ["1e)" + scale + R"("]},
+    "sets": {"K": {"hypercube": "2.5e)" + scale + R"("}, "H": {"hypercube": "1e)" + scale + R"("},
+             "J": {"hypercube": "0.5e)" + scale + R"("}}})";
+}
+
+std::string Planar(const std::string& name, const std::string& a, const std::string& b, const std::string& input,
+                   const std::string& output, const std::string& sets) {
+  return R"({"qsc": 1, "name": ")" + name + R"(", "system": {"A": )" + a + R"(, "B": )" + b + R"(},
+    "input": )" + input + R"(, "output": )" + output + R"(, "sets": )" + sets + "}";
+}
+
+TEST(NumericalCorners, TinyAndHugeMagnitudes) {
+  for (const char* scale : {"-12", "12"}) {
+    ExpectCornerAgrees(Scalar(std::string("unstable_1e") + scale, "2", scale));   // unrealizable
+    ExpectCornerAgrees(Scalar(std::string("stable_1e") + scale, "0.5", scale));   // realizable
+    ExpectCornerAgrees(Scalar(std::string("flip_1e") + scale, "-1.5", scale));
+  }
+}
+
+TEST(NumericalCorners, NearlySingularAndSingularA) {
+  const std::string input = R"({"uniform": {"step": [0.5], "lower": [-1], "upper": [1]}})";
+  const std::string output = R"({"step": [0.5, 0.5]})";
+  const std::string sets = R"({"K": {"hypercube": 1.25}, "H": {"hypercube": 0.75}, "J": {"hypercube": 0.25}})";
+  ExpectCornerAgrees(Planar("nearly_singular", R"([[0.5, 0.5], [0.5, "0.500000001"]])", "[[1], [0]]", input, output, sets));
+  ExpectCornerAgrees(Planar("singular", "[[0.5, 0.5], [0.5, 0.5]]", "[[1], [0]]", input, output, sets));
+  ExpectCornerAgrees(Planar("zero_A", "[[0, 0], [0, 0]]", "[[1], [1]]", input, output, sets));
+}
+
+TEST(NumericalCorners, ZeroRowsAndColumnsInB) {
+  const std::string output = R"({"step": [0.5, 0.5]})";
+  const std::string sets = R"({"K": {"hypercube": 1.25}, "H": {"hypercube": 0.75}, "J": {"hypercube": 0.25}})";
+  const std::string a = "[[0.5, 0.25], [0, 0.5]]";
+  ExpectCornerAgrees(Planar("zero_row", a, "[[0], [1]]", R"({"uniform": {"step": [0.5], "lower": [-1], "upper": [1]}})",
+                            output, sets));
+  ExpectCornerAgrees(Planar("zero_column", a, "[[1, 0], [0, 0]]",
+                            R"({"values": [[-0.5, 0], [0, 0], [0.5, 0], [0, 1], [0, -1]]})", output, sets));
+}
+
+TEST(NumericalCorners, OneCellKAndAnAlphabetNoCellCanUse) {
+  ExpectCornerAgrees(R"({"qsc": 1, "name": "one_cell", "system": {"A": [[0.5]], "B": [[1]]},
+    "input": {"values": [[0]]}, "output": {"step": [1]},
+    "sets": {"K": {"hypercube": 0.5}, "H": {"hypercube": 0.5}, "J": {"hypercube": 0.25}}})");
+  ExpectCornerAgrees(R"({"qsc": 1, "name": "useless_alphabet", "system": {"A": [[0.5]], "B": [[1]]},
+    "input": {"values": [[-100], [100]]}, "output": {"step": [1]},
+    "sets": {"K": {"hypercube": 2.5}, "H": {"hypercube": 1.5}, "J": {"hypercube": 0.5}}})");
+}
+
+TEST(NumericalCorners, StepsNotDividingTheBoxesAndAHalfCellOffset) {
+  const std::string a = "[[0, 1], [-0.5, 1]]";
+  const std::string input = R"({"uniform": {"step": [0.5], "lower": [-1], "upper": [1]}})";
+  ExpectCornerAgrees(Planar("ragged_boxes", a, "[[0], [1]]", input, R"({"step": [0.5, 0.5]})",
+                            R"({"K": {"hypercube": 1.3}, "H": {"lower": [-0.7, -0.6], "upper": [0.8, 0.55]},
+                                "J": {"hypercube": 0.3}})"));
+  ExpectCornerAgrees(Planar("half_cell_offset", a, "[[0], [1]]", input, R"({"step": [0.5, 0.5], "offset": [0.25, 0.25]})",
+                            R"({"K": {"hypercube": 1.5}, "H": {"hypercube": 0.5}, "J": {"hypercube": 0.25}})"));
+}
+
 // ---------------------------------------------------------------- 2-D at L = 2
 
 /// A double integrator sampled at τ = 1/2 with a coarse velocity grid: 7 × 3 = 21 cells. Without
