@@ -1,9 +1,10 @@
 #include "qsc/runtime/quantizer.hpp"
 
-#include <cerrno>
+#include <charconv>
 #include <cmath>
 #include <cstdlib>
 #include <optional>
+#include <string_view>
 
 #include "qsc/runtime/table.hpp"
 
@@ -12,18 +13,22 @@ namespace {
 
 using Int128 = __int128;
 
-std::optional<std::pair<std::int64_t, std::int64_t>> ParseFraction(const std::string& text) {
+std::optional<std::int64_t> ParseInteger(std::string_view text) {
+  std::int64_t value = 0;
+  const auto [end, error] = std::from_chars(text.data(), text.data() + text.size(), value);
+  if (text.empty() || error != std::errc() || end != text.data() + text.size()) return std::nullopt;
+  return value;
+}
+
+// "p" or "p/q" with q > 0, nothing else (no spaces, no "+").
+std::optional<std::pair<std::int64_t, std::int64_t>> ParseFraction(std::string_view text) {
   const auto slash = text.find('/');
-  errno = 0;
-  char* end = nullptr;
-  const long long p = std::strtoll(text.substr(0, slash).c_str(), &end, 10);
-  if (errno != 0 || *end != '\0') return std::nullopt;
-  long long q = 1;
-  if (slash != std::string::npos) {
-    q = std::strtoll(text.substr(slash + 1).c_str(), &end, 10);
-    if (errno != 0 || *end != '\0' || q <= 0) return std::nullopt;
-  }
-  return std::make_pair(static_cast<std::int64_t>(p), static_cast<std::int64_t>(q));
+  const auto p = ParseInteger(text.substr(0, slash));
+  if (!p) return std::nullopt;
+  if (slash == std::string_view::npos) return std::make_pair(*p, std::int64_t{1});
+  const auto q = ParseInteger(text.substr(slash + 1));
+  if (!q || *q <= 0) return std::nullopt;
+  return std::make_pair(*p, *q);
 }
 
 int Bits(Int128 v) {
