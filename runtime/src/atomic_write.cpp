@@ -283,10 +283,13 @@ OutputDirectoryLock::~OutputDirectoryLock() {
   const StopDeferred releasing;
   ::unlink((dir_ / kLockName).c_str());
   KeepOnStop(dir_ / kLockName);
-  ::close(fd_);
+  // The directories go while the lock is still held: a waiting run, woken by the unlock, then
+  // finds them gone and makes (and later removes) its own, instead of putting its lock file in
+  // one this run is about to remove.
   for (const std::filesystem::path& p : created_) KeepOnStop(p);
   for (auto p = created_.rbegin(); p != created_.rend(); ++p)
     if (::rmdir(p->c_str()) != 0) break;  // not empty: the run wrote there
+  ::close(fd_);
 }
 
 void WriteFilesAtomically(const std::filesystem::path& dir, const std::vector<OutputFile>& files) {
