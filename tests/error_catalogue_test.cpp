@@ -74,13 +74,14 @@ struct CommandResult {
   std::string output;  // stdout and stderr
 };
 
-// Runs an example from the source directory, the program named by its first word, every word
-// "OUT" replaced by `out`.
+// Runs an example from the source directory, the words qsc-synth and qsc-run replaced by the
+// built commands, every word "OUT" by `out`.
 CommandResult RunExample(const std::string& example, const fs::path& out) {
   std::istringstream words(example);
   std::string word, command = "cd " + Quoted(kSource.string()) + " &&";
-  for (bool first = true; words >> word; first = false) {
-    if (first) word = word == "qsc-synth" ? QSC_SYNTH_EXE : word == "qsc-run" ? QSC_RUN_EXE : word;
+  while (words >> word) {
+    if (word == "qsc-synth") word = QSC_SYNTH_EXE;
+    if (word == "qsc-run") word = QSC_RUN_EXE;
     if (word == "OUT") word = out.string();
     command += " " + Quoted(word);
   }
