@@ -36,7 +36,7 @@ void CandidateCells(const Spec& spec, std::size_t axis, const CoordinateRange& r
 }
 
 std::int64_t ToInt64(const Integer& value, const char* what) {
-  if (!value.fits_slong_p()) throw std::invalid_argument(std::string("memory > 1: ") + what + " exceeds 64-bit integers");
+  if (!value.fits_slong_p()) throw SpecError("$.system.A", std::string("memory > 1: ") + what + " exceeds 64-bit integers");
   return value.get_si();
 }
 
@@ -157,13 +157,10 @@ class Builder {
       const Rational scaled = a * Rational(q);
       scaled_a_.push_back(ToInt64(scaled.get_num(), "A in cell units over its common denominator"));
     }
-    for (std::size_t i = 0; i < n_; ++i) {
-      const Integer reach = Integer(static_cast<long>(std::max(std::abs(k_.lower[i]), std::abs(k_.upper[i]))));
-      if (reach > Integer(1L << 40)) throw std::invalid_argument("memory > 1: K's cell indices exceed 2^40");
-    }
+    // K's cell indices are within 2^40 (Grid), so with |A'| <= 2^60 the products stay in int128.
     for (std::int64_t a : scaled_a_)
       if (a > (std::int64_t{1} << 60) || a < -(std::int64_t{1} << 60))
-        throw std::invalid_argument("memory > 1: A in cell units over its common denominator exceeds 2^60");
+        throw SpecError("$.system.A", "memory > 1: A in cell units over its common denominator exceeds 2^60");
   }
 
   WindowAbstraction Build(std::uint64_t memory_budget) {
