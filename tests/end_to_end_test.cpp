@@ -19,6 +19,7 @@
 #include <thread>
 
 #include "memory_table_builder.hpp"
+#include "shell_command.hpp"
 #include "qsc/runtime/atomic_write.hpp"
 #include "qsc/runtime/memory_table.hpp"
 #include "qsc/runtime/memory_table_binary.hpp"
@@ -28,19 +29,11 @@ namespace {
 
 namespace fs = std::filesystem;
 
-struct CommandResult {
-  int status;
-  std::string output;  // stdout and stderr
-};
+using qsc::testing::CommandResult;
 
+// stdout and stderr of `program args`.
 CommandResult Execute(const std::string& args, const std::string& program = QSC_SYNTH_EXE) {
-  const std::string command = program + " " + args + " 2>&1";
-  FILE* pipe = popen(command.c_str(), "r");
-  std::string output;
-  std::array<char, 4096> buffer;
-  while (std::size_t n = fread(buffer.data(), 1, buffer.size(), pipe)) output.append(buffer.data(), n);
-  const int status = pclose(pipe);
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, output};
+  return qsc::testing::RunShell(program + " " + args + " 2>&1");
 }
 
 std::string Slurp(const fs::path& path) {

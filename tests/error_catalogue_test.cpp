@@ -16,6 +16,8 @@
 #include <string>
 #include <vector>
 
+#include "shell_command.hpp"
+
 namespace {
 
 namespace fs = std::filesystem;
@@ -69,10 +71,7 @@ std::string Quoted(const std::string& word) {
   return q + "'";
 }
 
-struct CommandResult {
-  int status;
-  std::string output;  // stdout and stderr
-};
+using qsc::testing::CommandResult;
 
 // Runs an example from the source directory, the words qsc-synth and qsc-run replaced by the
 // built commands, every word "OUT" by `out`.
@@ -85,13 +84,7 @@ CommandResult RunExample(const std::string& example, const fs::path& out) {
     if (word == "OUT") word = out.string();
     command += " " + Quoted(word);
   }
-  command += " 2>&1 < /dev/null";
-  FILE* pipe = popen(command.c_str(), "r");
-  std::string output;
-  std::array<char, 4096> buffer;
-  while (std::size_t n = fread(buffer.data(), 1, buffer.size(), pipe)) output.append(buffer.data(), n);
-  const int status = pclose(pipe);
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, output};
+  return qsc::testing::RunShell(command + " 2>&1 < /dev/null");
 }
 
 TEST(ErrorCatalogue, EveryExampleGivesItsCodeAndMessage) {
