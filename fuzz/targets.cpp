@@ -10,6 +10,7 @@
 #include "qsc/runtime/memory_table.hpp"
 #include "qsc/runtime/memory_table_binary.hpp"
 #include "qsc/runtime/table_binary.hpp"
+#include "qsct_format.hpp"
 #include "qsc/synth/abstraction.hpp"
 #include "qsc/synth/certify.hpp"
 #include "qsc/synth/spec.hpp"
@@ -163,7 +164,7 @@ void ControllerJson(std::string_view data) {
   }
 }
 
-void ControllerBinary(std::string_view data) {
+void ParseBinaryBothKinds(std::string_view data) {
   try {
     ExpectRoundTrip(runtime::ParseControllerBinary(data), runtime::ControllerBinary,
                     [](const std::string& bytes) { return runtime::ParseControllerBinary(bytes); }, "controller.qsct");
@@ -175,6 +176,17 @@ void ControllerBinary(std::string_view data) {
                     "memory controller.qsct");
   } catch (const runtime::TableError&) {
   }
+}
+
+void ControllerBinary(std::string_view data) {
+  ParseBinaryBothKinds(data);
+  // A mutated file almost never keeps a valid checksum; resealing it lets the mutations reach
+  // the fields behind the checksum test.
+  if (data.size() < 8) return;
+  std::string resealed(data);
+  const std::uint64_t sum = runtime::qsct::Fnv1a(data.substr(0, data.size() - 8));
+  for (int k = 0; k < 8; ++k) resealed[data.size() - 8 + k] = static_cast<char>(sum >> (8 * k) & 0xff);
+  ParseBinaryBothKinds(resealed);
 }
 
 CertifyOutcome CertifyEdited(std::string_view data) {

@@ -4,7 +4,6 @@
 #include <vector>
 
 namespace qsc::runtime::qsct {
-namespace {
 
 std::uint64_t Fnv1a(std::string_view bytes) {
   std::uint64_t h = 1469598103934665603ull;
@@ -14,6 +13,8 @@ std::uint64_t Fnv1a(std::string_view bytes) {
   }
   return h;
 }
+
+namespace {
 
 std::string KindName(std::uint32_t version) {
   return version == kCellsVersion ? "a table of cells (version 1)" : "a memory table (version 2)";

@@ -55,6 +55,9 @@ class Reader {
   std::size_t at_ = 0;
 };
 
+/// The checksum that ends every file: FNV-1a (64 bit) of the bytes before it.
+std::uint64_t Fnv1a(std::string_view bytes);
+
 /// The version of a file that starts with the magic "QSCT" and a version, else 0.
 std::uint32_t Version(std::string_view bytes);
 
