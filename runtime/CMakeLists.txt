@@ -16,8 +16,12 @@ add_library(qsc_runtime
   src/qsct_format.cpp
   src/friction/models.cpp
   src/friction/tracking.cpp
+  src/friction/plant.cpp
   src/friction/experiment.cpp
-  src/friction/testbed.cpp)
+  src/friction/testbed.cpp
+  src/cascade/symbol_reference.cpp
+  src/cascade/cascade.cpp
+  src/cascade/cascade_report.cpp)
 add_library(qsc::runtime ALIAS qsc_runtime)
 set_target_properties(qsc_runtime PROPERTIES EXPORT_NAME runtime)
 target_compile_features(qsc_runtime PUBLIC cxx_std_20)

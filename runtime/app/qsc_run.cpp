@@ -7,6 +7,7 @@
 #include <variant>
 
 #include "qsc/runtime/atomic_write.hpp"
+#include "qsc/runtime/cascade/cascade_report.hpp"
 #include "qsc/runtime/closed_loop.hpp"
 #include "qsc/runtime/command_line.hpp"
 #include "qsc/runtime/exit_codes.hpp"
@@ -123,6 +124,55 @@ int RunFriction(const std::string& config_path, int experiment, const std::strin
   return kOk;
 }
 
+int RunCascade(const std::string& config_path, const std::string& controller_path, bool measure, unsigned threads,
+               const std::string& out_dir) {
+  namespace cc = runtime::cascade;
+  cc::CascadeConfig config;
+  try {
+    config = cc::ReadCascadeConfig(config_path);
+  } catch (const runtime::friction::ConfigError& e) {
+    std::cerr << "qsc-run cascade: " << config_path << ": " << e.what() << "\n";
+    return std::string(e.what()).rfind("cannot open", 0) == 0 ? kUnreadable : kInvalidInput;
+  }
+  const std::string spec = config.supervisor_spec.string();
+  try {
+    if (measure) {
+      const runtime::LinearSystem system = runtime::ReadSystem(config.supervisor_spec);
+      const std::vector<cc::Measurement> measured = cc::MeasureDisturbance(config, system, threads);
+      runtime::WriteFilesAtomically(out_dir, {{"disturbance.json", cc::DisturbanceJson(config, system, measured)}});
+      for (const cc::Measurement& m : measured)
+        std::cout << cc::ControllerName(m.kind) << ": " << m.sequences << " symbol sequences: |e| <= " << m.max_error
+                  << " deg, |e'| <= " << m.max_error_rate << " deg/s; realised |w| <= (" << m.max_w[0] << ", " << m.max_w[1]
+                  << "); with margin "
+                  << config.measurement.margin << ": W = [-" << m.suggested[0] << ", " << m.suggested[0] << "] x [-"
+                  << m.suggested[1] << ", " << m.suggested[1] << "]\n";
+      return kOk;
+    }
+    const cc::Supervisor supervisor = cc::LoadSupervisor(config.supervisor_spec, controller_path);
+    const cc::CascadeResult result = cc::RunCascade(config, supervisor, threads);
+    runtime::WriteFilesAtomically(out_dir, {{"cascade.json", cc::CascadeJson(config, supervisor, result)},
+                                            {"cascade.html", cc::CascadeHtml(config, supervisor, result)}});
+    bool all_hold = true;
+    for (const cc::InnerLoopResult& r : result.inner) {
+      std::cout << cc::ControllerName(r.kind) << ": " << r.trials.size() << " trials, " << r.violations << " violations";
+      if (r.first_violation) {
+        const cc::Trial& t = r.trials[*r.first_violation];
+        std::cout << " (first: trial " << *r.first_violation << " at " << t.violation_time << " s: " << t.violation << " at ("
+                  << t.violation_state[0] << " deg, " << t.violation_state[1] << " deg/s))";
+      }
+      std::cout << ": guarantee " << (r.guarantee_holds() ? "holds" : "broken") << "\n";
+      all_hold = all_hold && r.guarantee_holds();
+    }
+    return all_hold ? kOk : kNotSatisfied;
+  } catch (const runtime::SystemError& e) {
+    std::cerr << "qsc-run cascade: " << spec << ": " << e.what() << "\n";
+    return std::string(e.what()).rfind("cannot open", 0) == 0 ? kUnreadable : kInvalidInput;
+  } catch (const runtime::friction::ConfigError& e) {
+    std::cerr << "qsc-run cascade: " << config_path << ": " << e.what() << "\n";
+    return kInvalidInput;
+  }
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -151,21 +201,32 @@ int main(int argc, char** argv) {
   friction->add_option("--experiment", experiment, "1..4, 0 = all")->check(CLI::Range(0, 4));
   friction->add_option("-o,--output", out_dir, "Output directory (results.json, CSV, report.html)");
   friction->add_flag("--bench", bench, "Time one controller update and one simulated second");
+  std::string cascade_config;
+  bool measure = false;
+  unsigned threads = 2;
+  CLI::App* cascade = app.add_subcommand("cascade", "A memory-L supervisor over the friction-identifying tracking loop");
+  cascade->add_option("CONFIG", cascade_config, "Cascade config (e.g. examples/cascade_rotor/cascade.json)")->required();
+  cascade->add_option("--controller", controller_path, "The supervisor's table (controller.qsct or controller.json)");
+  cascade->add_flag("--measure-w", measure, "Measure the inner loops' disturbance W instead (disturbance.json)");
+  cascade->add_option("--threads", threads, "Threads")->check(CLI::Range(1u, 256u));
+  cascade->add_option("-o,--output", out_dir, "Output directory (cascade.json, cascade.html; disturbance.json)")->required();
   double timeout = 0;
-  for (CLI::App* command : {simulate, friction})
+  for (CLI::App* command : {simulate, friction, cascade})
     command->add_option("--timeout", timeout, "Stop after this many seconds, writing nothing (exit 124; 0: no limit)")
         ->check(CLI::NonNegativeNumber);
   if (const auto code = runtime::ParseCommandLine(app, argc, argv, [&] {
         if (friction->parsed() && !bench && out_dir.empty()) throw CLI::RequiredError("--output");
+        if (cascade->parsed() && !measure && controller_path.empty()) throw CLI::RequiredError("--controller");
       }))
     return *code;
   runtime::StopCleanlyOnSignals("qsc-run", timeout > 0 ? std::optional(timeout) : std::nullopt);
   try {
     // The output directory is checked and taken before any work, until the outputs are in place.
     std::optional<runtime::OutputDirectoryLock> output;
-    if (simulate->parsed() || (friction->parsed() && !bench)) output.emplace(out_dir, SayWaiting);
+    if (simulate->parsed() || cascade->parsed() || (friction->parsed() && !bench)) output.emplace(out_dir, SayWaiting);
     if (simulate->parsed()) return RunSimulate(spec_path, controller_path, options, out_dir);
     if (friction->parsed()) return RunFriction(friction_config, experiment, out_dir, bench);
+    if (cascade->parsed()) return RunCascade(cascade_config, controller_path, measure, threads, out_dir);
   } catch (const runtime::TableUnreadable& e) {
     std::cerr << "qsc-run: " << e.what() << "\n";
     return kUnreadable;

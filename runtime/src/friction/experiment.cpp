@@ -3,53 +3,10 @@
 #include <algorithm>
 #include <cmath>
 
+#include "qsc/runtime/friction/plant.hpp"
+
 namespace qsc::runtime::friction {
 namespace {
-
-// Plant state: position, velocity, LuGre bristle deflection.
-struct State {
-  double q = 0, v = 0, z = 0;
-};
-
-class Plant {
- public:
-  explicit Plant(const PlantConfig& config)
-      : config_(config), inertia_(RotorModel(config.motor_inertia, config.disk_mass, config.disk_radius).inertia()) {}
-
-  double Friction(const State& s, double t) const {
-    switch (config_.friction) {
-      case PlantFriction::kMakkar:
-        return (config_.switch_time >= 0 && t >= config_.switch_time ? config_.makkar_after : config_.makkar).Force(s.v);
-      case PlantFriction::kLuGre: return config_.lugre.Force(s.v, s.z);
-      case PlantFriction::kStribeck: return config_.stribeck.Force(s.v);
-    }
-    return 0;
-  }
-
-  State Derivative(const State& s, double tau, double t) const {
-    return {s.v, (tau - Friction(s, t)) / inertia_,
-            config_.friction == PlantFriction::kLuGre ? config_.lugre.BristleRate(s.v, s.z) : 0.0};
-  }
-
-  // Zero-order hold: τ constant over the sample, classical RK4 substeps.
-  void Advance(State& s, double tau, double t, double period, int substeps) const {
-    const double h = period / substeps;
-    auto add = [](const State& a, const State& d, double k) { return State{a.q + k * d.q, a.v + k * d.v, a.z + k * d.z}; };
-    for (int i = 0; i < substeps; ++i) {
-      const double ti = t + i * h;
-      const State k1 = Derivative(s, tau, ti);
-      const State k2 = Derivative(add(s, k1, h / 2), tau, ti + h / 2);
-      const State k3 = Derivative(add(s, k2, h / 2), tau, ti + h / 2);
-      const State k4 = Derivative(add(s, k3, h), tau, ti + h);
-      s = State{s.q + h / 6 * (k1.q + 2 * k2.q + 2 * k3.q + k4.q), s.v + h / 6 * (k1.v + 2 * k2.v + 2 * k3.v + k4.v),
-                s.z + h / 6 * (k1.z + 2 * k2.z + 2 * k3.z + k4.z)};
-    }
-  }
-
- private:
-  const PlantConfig& config_;
-  double inertia_;
-};
 
 double Rms(const std::vector<double>& x, std::size_t from) {
   double sum = 0;
@@ -60,7 +17,7 @@ double Rms(const std::vector<double>& x, std::size_t from) {
 }  // namespace
 
 TrackingRun Simulate(const PlantConfig& plant_config, const LoopConfig& loop, ControllerKind kind, const Gains& gains) {
-  const Plant plant(plant_config);
+  const RotorPlant plant(plant_config);
   const RotorModel model(plant_config.motor_inertia, plant_config.disk_mass, plant_config.disk_radius);
   const PaperTrajectory trajectory;
   const double period = 1.0 / loop.sample_rate;
@@ -72,7 +29,7 @@ TrackingRun Simulate(const PlantConfig& plant_config, const LoopConfig& loop, Co
   for (std::vector<double>* v : {&run.t, &run.q_deg, &run.q_desired_deg, &run.error_deg, &run.tau, &run.mu,
                                  &run.velocity_measured, &run.velocity, &run.friction})
     v->reserve(static_cast<std::size_t>(samples));
-  State state;
+  PlantState state;
   Eigen::VectorXd q(1), qd(1), qd_dot(1), qd_ddot(1);
   constexpr double kDegree = 180.0 / M_PI;
   for (long k = 0; k < samples; ++k) {

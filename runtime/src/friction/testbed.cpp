@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 #include <unsupported/Eigen/NonLinearOptimization>
 
+#include "config_json.hpp"
 #include "qsc/runtime/report_page.hpp"
 #include "qsc/runtime/svg.hpp"
 
@@ -16,22 +17,6 @@ namespace qsc::runtime::friction {
 namespace {
 
 using nlohmann::json;
-
-void AllowedKeys(const json& object, const std::string& path, const std::set<std::string>& keys) {
-  if (!object.is_object()) throw ConfigError(path + ": expected an object");
-  for (const auto& [key, value] : object.items())
-    if (!keys.count(key)) throw ConfigError(path + "." + key + ": unknown key");
-}
-
-double Positive(const json& object, const std::string& path, const char* key, double fallback, bool allow_zero = false) {
-  if (!object.contains(key)) return fallback;
-  const json& v = object.at(key);
-  if (!v.is_number()) throw ConfigError(path + "." + key + ": expected a number");
-  const double x = v.get<double>();
-  if (!std::isfinite(x) || x < 0 || (!allow_zero && x == 0))
-    throw ConfigError(path + "." + key + ": must be " + (allow_zero ? "non-negative" : "positive") + ", found " + v.dump());
-  return x;
-}
 
 std::array<double, 6> Gamma(const json& object, const std::string& path, const char* key, std::array<double, 6> fallback) {
   if (!object.contains(key)) return fallback;
