@@ -3,7 +3,8 @@ include(GoogleTest)
 
 set(QSC_TESTS rational json_tree exact spec grid image_shape successor_patterns abstraction fixpoint controller certify table table_binary c_header
     theory sweep svg system quantizer closed_loop report_page atomic_write friction end_to_end memory_reference window_abstraction certify_memory
-    memory_table memory_table_binary knowledge report interruption memory_budget fuzz_targets error_catalogue)
+    memory_table memory_table_binary knowledge report interruption memory_budget fuzz_targets error_catalogue
+    symbol_reference cascade cascade_report)
 foreach(name IN LISTS QSC_TESTS)
   add_executable(${name}_test ${name}_test.cpp)
   target_link_libraries(${name}_test PRIVATE qsc::synth GTest::gtest_main nlohmann_json::nlohmann_json)
@@ -16,6 +17,8 @@ foreach(name IN LISTS QSC_TESTS)
 endforeach()
 add_dependencies(end_to_end_test qsc-synth qsc-run)
 add_dependencies(error_catalogue_test qsc-synth qsc-run)
+add_dependencies(cascade_test qsc-synth)
+add_dependencies(cascade_report_test qsc-synth)
 target_link_libraries(fuzz_targets_test PRIVATE qsc_fuzz_targets)
 add_dependencies(c_header_test embedded_lookup)
 # The memory reference decides with CGAL's exact LP solver directly (qsc::synth keeps CGAL private).

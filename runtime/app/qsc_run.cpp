@@ -132,7 +132,10 @@ int RunCascade(const std::string& config_path, const std::string& controller_pat
     config = cc::ReadCascadeConfig(config_path);
   } catch (const runtime::friction::ConfigError& e) {
     std::cerr << "qsc-run cascade: " << config_path << ": " << e.what() << "\n";
-    return std::string(e.what()).rfind("cannot open", 0) == 0 ? kUnreadable : kInvalidInput;
+    // The config, or the testbed file it names ("$.testbed: <file>: cannot open <file>").
+    const std::string message = e.what();
+    return message.rfind("cannot open", 0) == 0 || message.find(": cannot open ") != std::string::npos ? kUnreadable
+                                                                                                        : kInvalidInput;
   }
   const std::string spec = config.supervisor_spec.string();
   try {

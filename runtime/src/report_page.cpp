@@ -22,6 +22,13 @@ std::string HtmlPage(const std::string& title, const std::string& body) {
          "</style>\n</head>\n<body>\n<h1>" + XmlEscape(title) + "</h1>\n" + body + "</body>\n</html>\n";
 }
 
+std::string Significant(double x, int digits) {
+  std::ostringstream s;
+  s.precision(digits);
+  s << x;
+  return s.str();
+}
+
 std::string HtmlTable(const std::vector<std::pair<std::string, std::string>>& rows) {
   std::string html = "<table>\n";
   for (const auto& [key, value] : rows) html += "<tr><th>" + XmlEscape(key) + "</th><td>" + XmlEscape(value) + "</td></tr>\n";

@@ -13,6 +13,7 @@
 #include "qsc/runtime/closed_loop.hpp"
 #include "qsc/runtime/friction/plant.hpp"
 #include "qsc/runtime/quantizer.hpp"
+#include "qsc/runtime/report_page.hpp"
 
 namespace qsc::runtime::cascade {
 namespace {
@@ -302,6 +303,8 @@ CascadeConfig ParseCascadeConfig(const std::string& text, const std::filesystem:
     const json& m = root["measurement"];
     friction::AllowedKeys(m, "$.measurement", {"sequences", "duration", "seed", "margin"});
     c.measurement.sequences = static_cast<std::uint32_t>(Count(m, "$.measurement", "sequences", c.measurement.sequences, 100000));
+    if (c.measurement.sequences < 3)
+      throw ConfigError("$.measurement.sequences: at least 3 (the two extreme levels and their alternation come first)");
     c.measurement.duration = friction::Positive(m, "$.measurement", "duration", c.measurement.duration);
     if (c.measurement.duration > 600) throw ConfigError("$.measurement.duration: at most 600 s");
     c.measurement.seed = Count(m, "$.measurement", "seed", c.measurement.seed, std::uint64_t{1} << 52);
@@ -325,11 +328,11 @@ Supervisor LoadSupervisor(const std::filesystem::path& spec, const std::filesyst
   s.generator = GeneratorOf(s.system.exact);
   auto table = ReadAnyController(table_path);
   if (!std::holds_alternative<MemoryTable>(table))
-    throw TableError(table_path.string() + ": the supervisor needs a memory table (memory >= 2): it does not see the velocity");
+    throw TableError("the supervisor needs a memory table (memory >= 2): it does not see the velocity");
   s.table = std::move(std::get<MemoryTable>(table));
   CheckTableFitsSystem(s.system, s.table);
   if (s.table.objective == "reach")
-    throw TableError(table_path.string() + ": a reach table promises no H after its steps; the cascade needs practical_stability or invariance");
+    throw TableError("a reach table promises no H after its steps; the cascade needs practical_stability or invariance");
   return s;
 }
 
@@ -338,8 +341,8 @@ namespace {
 void CheckTiming(const CascadeConfig& config, const Generator& generator) {
   const double samples = generator.period * config.testbed.loop.sample_rate;
   if (std::abs(samples - std::round(samples)) > 1e-9 * samples || std::round(samples) < 1)
-    throw ConfigError("$.testbed: the supervisor's period T = " + std::to_string(generator.period) +
-                      " s is not a whole number of inner-loop samples");
+    throw ConfigError("$.testbed: the supervisor's period T = " + Significant(generator.period, 9) +
+                      " s is not a whole number of inner-loop samples (loop.sample_rate)");
 }
 
 }  // namespace

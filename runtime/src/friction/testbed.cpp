@@ -335,12 +335,6 @@ std::vector<std::pair<std::string, std::string>> TimeSeriesCsv(const TestbedResu
 
 namespace {
 
-std::string Significant(double x, int digits) {
-  std::ostringstream s;
-  s.precision(digits);
-  s << x;
-  return s.str();
-}
 
 std::string GainsText(const Gains& g) {
   const auto f = [](double x) { return Significant(x, 6); };

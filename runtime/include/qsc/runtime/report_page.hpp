@@ -16,6 +16,9 @@ namespace qsc::runtime {
 /// A well-formed XHTML page (also parses as XML) with a small stylesheet.
 std::string HtmlPage(const std::string& title, const std::string& body);
 
+/// `x` with `digits` significant digits (shortest form, as ostream prints it).
+std::string Significant(double x, int digits);
+
 /// A two-column table; values are escaped.
 std::string HtmlTable(const std::vector<std::pair<std::string, std::string>>& rows);
 
