@@ -897,4 +897,36 @@ TEST(EndToEnd, OutputsAreDeterministic) {
   }
 }
 
+// The cascade example: its supervisor needs memory 2 (memory 1 has no velocity knowledge, so no
+// H cell); with it, the short cascade holds the guarantee with the friction-identifying loop and
+// breaks it with PD, and says so in cascade.json and the exit code.
+TEST(EndToEnd, CascadeSupervisorNeedsMemoryTwoAndHoldsOnlyWithTheIdentifyingLoop) {
+  const fs::path example = fs::path(QSC_SOURCE_DIR) / "examples" / "cascade_rotor";
+  const fs::path out = TempDir("cascade");
+  const std::string spec = (example / "supervisor.json").string();
+  EXPECT_EQ(Execute("synth " + spec + " --memory 1 -o " + (out / "m1").string()).status, 10);
+  const CommandResult synth = Execute("synth " + spec + " -o " + (out / "m2").string());
+  ASSERT_EQ(synth.status, 0) << synth.output;
+  const nlohmann::json report = nlohmann::json::parse(Slurp(out / "m2" / "report.json"));
+  EXPECT_EQ(report["memory"], 2);
+  EXPECT_EQ(report["controller"]["covers_J"], true);
+  EXPECT_EQ(report["basin"]["start_cells_memoryless_too"], 0);
+  fs::create_directories(out);
+  std::ofstream(out / "short.json") << R"({"qsc_cascade": 1, "testbed": ")" << (example / "inner_loop.json").string()
+                                    << R"(", "supervisor": ")" << spec
+                                    << R"(", "inner_controllers": ["proposed", "pd"], "trials": {"random": 2, "seed": 5}})";
+  const CommandResult run = Execute("cascade " + (out / "short.json").string() + " --controller " +
+                                        (out / "m2" / "controller.qsct").string() + " -o " + (out / "run").string(),
+                                    QSC_RUN_EXE);
+  EXPECT_EQ(run.status, 10) << run.output;  // a guarantee broke
+  EXPECT_NE(run.output.find("proposed: 6 trials, 0 violations: guarantee holds"), std::string::npos) << run.output;
+  EXPECT_NE(run.output.find("guarantee broken"), std::string::npos) << run.output;
+  const nlohmann::json cascade = nlohmann::json::parse(Slurp(out / "run" / "cascade.json"));
+  EXPECT_EQ(cascade["inner_controllers"]["proposed"]["guarantee_holds"], true);
+  EXPECT_EQ(cascade["inner_controllers"]["pd"]["guarantee_holds"], false);
+  EXPECT_TRUE(cascade["inner_controllers"]["pd"].contains("first_violation"));
+  EXPECT_EQ(std::system(("xmllint --noout " + (out / "run" / "cascade.html").string()).c_str()), 0);
+  fs::remove_all(out);
+}
+
 }  // namespace
