@@ -578,7 +578,7 @@ TEST(EndToEnd, UnknownCommandsAreNamed) {
   EXPECT_EQ(synth.output, "qsc-synth: unknown command \"foo\" (commands: check, synth, analyze, sweep, bench, certify)\n");
   const CommandResult run = Execute("simulat x y", QSC_RUN_EXE);
   EXPECT_EQ(run.status, 64);
-  EXPECT_EQ(run.output, "qsc-run: unknown command \"simulat\" (commands: simulate, friction)\n");
+  EXPECT_EQ(run.output, "qsc-run: unknown command \"simulat\" (commands: simulate, friction, cascade)\n");
 }
 
 const fs::path kTestData = fs::path(QSC_SOURCE_DIR) / "tests" / "data";

@@ -20,12 +20,44 @@ std::string KindName(std::uint32_t version) {
   return version == kCellsVersion ? "a table of cells (version 1)" : "a memory table (version 2)";
 }
 
+// Well-formed UTF-8 (no overlong forms, surrogates or code points beyond U+10FFFF): the texts of
+// a table end up in JSON, which holds nothing else.
+bool IsUtf8(std::string_view s) {
+  for (std::size_t i = 0; i < s.size();) {
+    const auto byte = [&](std::size_t k) { return static_cast<unsigned char>(s[k]); };
+    const unsigned char c = byte(i);
+    std::size_t extra = 0;
+    std::uint32_t code = 0, least = 0;
+    if (c < 0x80) {
+      ++i;
+      continue;
+    } else if ((c & 0xe0) == 0xc0) {
+      extra = 1, code = c & 0x1f, least = 0x80;
+    } else if ((c & 0xf0) == 0xe0) {
+      extra = 2, code = c & 0x0f, least = 0x800;
+    } else if ((c & 0xf8) == 0xf0) {
+      extra = 3, code = c & 0x07, least = 0x10000;
+    } else {
+      return false;
+    }
+    if (s.size() - i <= extra) return false;
+    for (std::size_t k = 1; k <= extra; ++k) {
+      if ((byte(i + k) & 0xc0) != 0x80) return false;
+      code = code << 6 | (byte(i + k) & 0x3f);
+    }
+    if (code < least || code > 0x10ffff || (code >= 0xd800 && code <= 0xdfff)) return false;
+    i += extra + 1;
+  }
+  return true;
+}
+
 }  // namespace
 
 std::string Reader::Text(const char* what) {
   const std::uint32_t length = Get<std::uint32_t>(what);
   if (bytes_.size() - at_ < length) throw TableError(std::string("qsct: bad text length in ") + what);
   std::string s(bytes_.substr(at_, length));
+  if (!IsUtf8(s)) throw TableError(std::string("qsct: the ") + what + " is not UTF-8 text");
   at_ += length;
   return s;
 }

@@ -315,11 +315,7 @@ CascadeConfig ParseCascadeConfig(const std::string& text, const std::filesystem:
 }
 
 CascadeConfig ReadCascadeConfig(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in || std::filesystem::is_directory(path)) throw ConfigError("cannot open " + path.string());
-  std::stringstream text;
-  text << in.rdbuf();
-  return ParseCascadeConfig(text.str(), path.parent_path());
+  return ParseCascadeConfig(friction::ConfigText(path), path.parent_path());
 }
 
 Supervisor LoadSupervisor(const std::filesystem::path& spec, const std::filesystem::path& table_path) {

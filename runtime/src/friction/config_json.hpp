@@ -3,7 +3,10 @@
 // as ConfigError naming the JSON path.
 
 #include <cmath>
+#include <filesystem>
+#include <fstream>
 #include <set>
+#include <sstream>
 #include <string>
 
 #include <nlohmann/json.hpp>
@@ -11,6 +14,15 @@
 #include "qsc/runtime/friction/testbed.hpp"
 
 namespace qsc::runtime::friction {
+
+/// The text of a config file; ConfigError "cannot open <file>" when it cannot be read.
+inline std::string ConfigText(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in || std::filesystem::is_directory(path)) throw ConfigError("cannot open " + path.string());
+  std::stringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
 
 inline void AllowedKeys(const nlohmann::json& object, const std::string& path, const std::set<std::string>& keys) {
   if (!object.is_object()) throw ConfigError(path + ": expected an object");

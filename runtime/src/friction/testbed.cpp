@@ -191,11 +191,7 @@ TestbedConfig ParseTestbedConfig(const std::string& text) {
 }
 
 TestbedConfig ReadTestbedConfig(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in || std::filesystem::is_directory(path)) throw ConfigError("cannot open " + path.string());
-  std::stringstream text;
-  text << in.rdbuf();
-  return ParseTestbedConfig(text.str());
+  return ParseTestbedConfig(ConfigText(path));
 }
 
 FitResult FitMakkarModel(const std::vector<double>& velocity, const std::vector<double>& friction,

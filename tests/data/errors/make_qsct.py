@@ -13,7 +13,7 @@ def fnv1a(data):
 
 
 def text(s, length=None):
-    b = s.encode()
+    b = s if isinstance(s, bytes) else s.encode()
     return struct.pack('<I', len(b) if length is None else length) + b
 
 
@@ -31,10 +31,10 @@ def node(window=1, begin=(0, 0)):
         struct.pack('<Q', b) for b in begin)
 
 
-def table(version=1, n=1, inputs=2, step=0.25, name_length=None, layout=0, body=True, memory=None, nodes=0,
+def table(version=1, n=1, inputs=2, step=0.25, name='e', name_length=None, layout=0, body=True, memory=None, nodes=0,
           raw=None):
     b = b'QSCT' + struct.pack('<IIII', version, n, 1, inputs)
-    b += text('e', name_length) + text('invariance')
+    b += text(name, name_length) + text('invariance')
     b += text('1/4') + struct.pack('<d', step) + text('0') + struct.pack('<d', 0.0)
     b += text('-1') + struct.pack('<d', -1.0) + text('0') + struct.pack('<d', 0.0)
     if memory is not None:
@@ -53,6 +53,7 @@ fixtures = {
     'qsct_implausible_dimensions.qsct': table(n=0),
     'qsct_truncated_dimensions.qsct': table(inputs=1000),
     'qsct_bad_text_length.qsct': table(name_length=1000),
+    'qsct_not_utf8.qsct': table(name=b'\xcf'),
     'qsct_negative_step.qsct': table(step=-0.25),
     'qsct_truncated.qsct': table(body=False),
     'qsct_bad_layout.qsct': table(layout=5),
