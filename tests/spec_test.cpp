@@ -122,4 +122,22 @@ TEST(ReadSpec, MissingFileIsUnreadable) {
 }
 
 }  // namespace
+// An H box holding no complete cell is an error at memory 1 only; the memory asked for on the
+// command line is the one that counts.
+TEST(ParseSpec, AnHWithoutCellsIsRefusedOnlyAtMemoryOne) {
+  const std::string text = R"({"qsc": 1, "system": {"A": [[1, 1], [0, 1]], "B": [[0.5], [1]]},
+    "input": {"values": [[-1], [0], [1]]}, "output": {"step": [1, 4]},
+    "sets": {"K": {"lower": [-4.5, -2], "upper": [4.5, 2]}, "H": {"lower": [-1.5, -1], "upper": [1.5, 1]}}})";
+  try {
+    ParseSpec(text);
+    ADD_FAILURE() << "accepted at memory 1";
+  } catch (const SpecError& e) {
+    EXPECT_EQ(e.json_path(), "$.sets.H");
+  }
+  EXPECT_EQ(ParseSpec(text, 2).memory, 2u);
+  const std::string with_memory = text.substr(0, text.size() - 1) + R"(, "synthesis": {"memory": 2}})";
+  EXPECT_EQ(ParseSpec(with_memory).memory, 2u);
+  EXPECT_THROW(ParseSpec(with_memory, 1), SpecError);
+}
+
 }  // namespace qsc::synth

@@ -173,7 +173,7 @@ int SynthesizeAndWrite(const synth::Spec& spec, synth::SynthesisOptions options,
 }
 
 int RunSynth(const std::string& spec_path, const std::string& out_dir, synth::SynthesisOptions options) {
-  const synth::Spec spec = synth::ReadSpec(spec_path);
+  const synth::Spec spec = synth::ReadSpec(spec_path, options.memory);
   const bool terminal = ::isatty(STDERR_FILENO) != 0;
   if (terminal) {
     options.phase = [](const std::string& name) { std::cerr << "\r\033[K" << name << "..." << std::flush; };

@@ -233,7 +233,7 @@ std::string_view ObjectiveName(Objective objective) {
   return "practical_stability";
 }
 
-Spec ParseSpec(std::string_view json_text) {
+Spec ParseSpec(std::string_view json_text, std::optional<unsigned> memory) {
   JsonNode root;
   try {
     root = ParseJsonTree(json_text);
@@ -287,6 +287,7 @@ Spec ParseSpec(std::string_view json_text) {
     spec.objective = ReadObjective(*synthesis, "$.synthesis");
     spec.memory = ReadMemory(*synthesis, "$.synthesis");
   }
+  if (memory) spec.memory = *memory;
 
   const CellRange k_cells = CellsOrError(spec.K, spec, "$.sets.K", true);
   if (k_cells.empty()) throw SpecError("$.sets.K", "the K box contains no complete output cell");
@@ -307,9 +308,9 @@ std::string ReadTextFile(const std::filesystem::path& path) {
   return content.str();
 }
 
-Spec ReadSpec(const std::filesystem::path& path) {
+Spec ReadSpec(const std::filesystem::path& path, std::optional<unsigned> memory) {
   if (std::filesystem::is_directory(path)) throw UnreadableInput(path.string() + " is a directory");
-  return ParseSpec(ReadTextFile(path));
+  return ParseSpec(ReadTextFile(path), memory);
 }
 
 std::uint64_t PhysicalMemoryBytes() {

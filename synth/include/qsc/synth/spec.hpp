@@ -57,11 +57,12 @@ inline constexpr std::size_t kMaxDimension = 6;
 inline constexpr unsigned kMaxMemory = runtime::kMaxMemory;
 using runtime::kMaxAlphabet;
 
-/// Parses and validates a spec text. Throws SpecError.
-Spec ParseSpec(std::string_view json_text);
+/// Parses and validates a spec text; `memory` (synth --memory) replaces synthesis.memory before
+/// the checks that depend on it. Throws SpecError.
+Spec ParseSpec(std::string_view json_text, std::optional<unsigned> memory = std::nullopt);
 
-/// Reads and validates a spec file. Throws UnreadableInput or SpecError.
-Spec ReadSpec(const std::filesystem::path& path);
+/// Reads and validates a spec file (`memory` as for ParseSpec). Throws UnreadableInput or SpecError.
+Spec ReadSpec(const std::filesystem::path& path, std::optional<unsigned> memory = std::nullopt);
 
 /// This machine's memory, and a byte count as "1.5 GiB" (size checks and their messages).
 std::uint64_t PhysicalMemoryBytes();
