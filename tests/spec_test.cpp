@@ -122,9 +122,9 @@ TEST(ReadSpec, MissingFileIsUnreadable) {
 }
 
 }  // namespace
-// An H box holding no complete cell is an error at memory 1 only; the memory asked for on the
-// command line is the one that counts.
-TEST(ParseSpec, AnHWithoutCellsIsRefusedOnlyAtMemoryOne) {
+// An H box holding no complete cell is an error at the spec's own memory 1 only: a memory asked
+// for on the command line is run (at memory 1 such a spec is then unrealizable).
+TEST(ParseSpec, AnHWithoutCellsIsRefusedOnlyAtTheSpecsMemoryOne) {
   const std::string text = R"({"qsc": 1, "system": {"A": [[1, 1], [0, 1]], "B": [[0.5], [1]]},
     "input": {"values": [[-1], [0], [1]]}, "output": {"step": [1, 4]},
     "sets": {"K": {"lower": [-4.5, -2], "upper": [4.5, 2]}, "H": {"lower": [-1.5, -1], "upper": [1.5, 1]}}})";
@@ -137,7 +137,8 @@ TEST(ParseSpec, AnHWithoutCellsIsRefusedOnlyAtMemoryOne) {
   EXPECT_EQ(ParseSpec(text, 2).memory, 2u);
   const std::string with_memory = text.substr(0, text.size() - 1) + R"(, "synthesis": {"memory": 2}})";
   EXPECT_EQ(ParseSpec(with_memory).memory, 2u);
-  EXPECT_THROW(ParseSpec(with_memory, 1), SpecError);
+  EXPECT_EQ(ParseSpec(with_memory, 1).memory, 1u);
+  EXPECT_EQ(ParseSpec(text, 1).memory, 1u);
 }
 
 }  // namespace qsc::synth

@@ -292,7 +292,8 @@ Spec ParseSpec(std::string_view json_text, std::optional<unsigned> memory) {
   const CellRange k_cells = CellsOrError(spec.K, spec, "$.sets.K", true);
   if (k_cells.empty()) throw SpecError("$.sets.K", "the K box contains no complete output cell");
   // With memory a window's knowledge can lie in H while no cell does (an unmeasured velocity).
-  if (CellsOrError(spec.H, spec, "$.sets.H", true).empty() && spec.memory == 1)
+  // A memory asked for explicitly is run whatever H holds (at memory 1 such a spec is unrealizable).
+  if (CellsOrError(spec.H, spec, "$.sets.H", true).empty() && spec.memory == 1 && !memory)
     throw SpecError("$.sets.H", "the H box contains no complete output cell (at memory 1)");
   CellsOrError(spec.J, spec, "$.sets.J", false);
   CheckSize(spec, k_cells);

@@ -57,8 +57,8 @@ inline constexpr std::size_t kMaxDimension = 6;
 inline constexpr unsigned kMaxMemory = runtime::kMaxMemory;
 using runtime::kMaxAlphabet;
 
-/// Parses and validates a spec text; `memory` (synth --memory) replaces synthesis.memory before
-/// the checks that depend on it. Throws SpecError.
+/// Parses and validates a spec text; `memory` (synth --memory) replaces synthesis.memory. An H box
+/// without a complete cell is an error only at the spec's own memory 1. Throws SpecError.
 Spec ParseSpec(std::string_view json_text, std::optional<unsigned> memory = std::nullopt);
 
 /// Reads and validates a spec file (`memory` as for ParseSpec). Throws UnreadableInput or SpecError.
