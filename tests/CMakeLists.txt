@@ -26,3 +26,15 @@ add_dependencies(c_header_test embedded_lookup)
 foreach(name IN ITEMS memory_reference certify_memory memory_table memory_table_binary c_header closed_loop end_to_end)
   target_link_libraries(${name}_test PRIVATE CGAL::CGAL)
 endforeach()
+# specs/schema.json against the reader, with Debian's python3-jsonschema (tools/setup installs
+# it; /usr/bin first, since a python3 earlier on the PATH may not see Debian's modules).
+find_program(QSC_SYSTEM_PYTHON3 python3 HINTS /usr/bin)
+if(QSC_SYSTEM_PYTHON3)
+  execute_process(COMMAND ${QSC_SYSTEM_PYTHON3} -c "import jsonschema" RESULT_VARIABLE no_jsonschema OUTPUT_QUIET ERROR_QUIET)
+endif()
+if(QSC_SYSTEM_PYTHON3 AND no_jsonschema EQUAL 0)
+  add_test(NAME Schema.AgreesWithTheReaderAndTheShippedSpecs
+           COMMAND ${QSC_SYSTEM_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/schema_test.py $<TARGET_FILE:qsc-synth> ${PROJECT_SOURCE_DIR})
+else()
+  message(WARNING "python3-jsonschema not found: the schema test is not built (tools/setup installs it)")
+endif()

@@ -177,6 +177,19 @@ TEST(OutputDirectoryLock, RefusesAFileAndAPathBelowAFile) {
   fs::remove(file);
 }
 
+// A lock file that cannot be created in a directory that exists is an error, not a reason to
+// try again (a dangling link at its name used to make the run spin forever).
+TEST(OutputDirectoryLock, RefusesALockNameThatCannotBeCreated) {
+  const fs::path dir = Fresh("lock_dangling");
+  fs::create_directories(dir);
+  fs::create_symlink("missing/lock", dir / OutputDirectoryLock::kLockName);
+  std::future<void> run = std::async(std::launch::async, [&] { OutputDirectoryLock lock(dir, NoWaiting); });
+  ASSERT_EQ(run.wait_for(std::chrono::seconds(30)), std::future_status::ready) << "the lock spins";
+  EXPECT_THROW(run.get(), OutputError);
+  EXPECT_TRUE(fs::is_symlink(dir / OutputDirectoryLock::kLockName));
+  fs::remove_all(dir);
+}
+
 // While one run holds the directory a second waits, says so once, and gets it when the first
 // lets go.
 TEST(OutputDirectoryLock, ASecondRunWaitsForTheFirst) {

@@ -74,14 +74,18 @@ std::string Quoted(const std::string& word) {
 using qsc::testing::CommandResult;
 
 // Runs an example from the source directory, the words qsc-synth and qsc-run replaced by the
-// built commands, every word "OUT" by `out`.
+// built commands, "OUT" (alone or before a '/') by `out`, "&&" joining commands that prepare it.
 CommandResult RunExample(const std::string& example, const fs::path& out) {
   std::istringstream words(example);
   std::string word, command = "cd " + Quoted(kSource.string()) + " &&";
   while (words >> word) {
+    if (word == "&&") {
+      command += " &&";
+      continue;
+    }
     if (word == "qsc-synth") word = QSC_SYNTH_EXE;
     if (word == "qsc-run") word = QSC_RUN_EXE;
-    if (word == "OUT") word = out.string();
+    if (word == "OUT" || word.starts_with("OUT/")) word = out.string() + word.substr(3);
     command += " " + Quoted(word);
   }
   return qsc::testing::RunShell(command + " 2>&1 < /dev/null");
