@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <random>
 
 #include "qsc/runtime/table.hpp"
@@ -13,9 +14,11 @@ namespace {
 
 using synth::Rational;
 
-// The exact cell of a double (a dyadic rational) by GMP: floor((x − o)/Δ + 1/2).
+// The exact cell of a double (a dyadic rational) by GMP: floor((x − o)/Δ + 1/2), saturated.
 std::int64_t ExactCell(double x, const Rational& step, const Rational& offset) {
-  return synth::Floor((Rational(x) - offset) / step + Rational(1, 2)).get_si();
+  const synth::Integer k = synth::Floor((Rational(x) - offset) / step + Rational(1, 2));
+  if (k.fits_slong_p()) return k.get_si();
+  return k > 0 ? std::numeric_limits<std::int64_t>::max() : std::numeric_limits<std::int64_t>::min();
 }
 
 ControllerTable Grid(const std::string& step, const std::string& offset) {
@@ -30,7 +33,7 @@ ControllerTable Grid(const std::string& step, const std::string& offset) {
 // Faces of non-dyadic grids, and the doubles just around them, land in the exact cell.
 TEST(Quantizer, FromTableDecidesFacesExactly) {
   for (const auto& [step, offset] : std::vector<std::pair<std::string, std::string>>{
-           {"1/10", "0"}, {"1/3", "1/7"}, {"1/20", "-3/100"}, {"1/4", "0"}}) {
+           {"1/10", "0"}, {"1/3", "1/7"}, {"1/20", "-3/100"}, {"1/4", "0"}, {"1/3", "1/6"}}) {
     SCOPED_TRACE(step + " " + offset);
     const ControllerTable table = Grid(step, offset);
     const Quantizer exact = Quantizer::FromTable(table), plain(table.step, table.offset);
@@ -45,6 +48,23 @@ TEST(Quantizer, FromTableDecidesFacesExactly) {
     }
     // The plain double formula does misplace some of these states: the exact path is needed.
     if (step == "1/10") EXPECT_GT(disagreements_of_plain, 0);
+  }
+}
+
+// Where 128-bit integers do not hold the comparison: subnormal states next to a face at 0 (the
+// grid 1/3, 1/6 has one), huge states, and exact texts beyond 64 bits.
+TEST(Quantizer, ExtremeStatesAndLargeTextsStayExact) {
+  const double tiny = std::numeric_limits<double>::denorm_min();
+  for (const auto& [step, offset] : std::vector<std::pair<std::string, std::string>>{
+           {"1/3", "1/6"}, {"1/3000000000000000000001", "1/6000000000000000000002"}, {"7/3", "-1/3"}}) {
+    SCOPED_TRACE(step + " " + offset);
+    const Quantizer q = Quantizer::FromTable(Grid(step, offset));
+    const Rational s = *synth::ParseRational(step), o = *synth::ParseRational(offset);
+    for (double x : {tiny, -tiny, 4 * tiny, -1e-300, 1e-310, 1e15, -3e17}) {
+      ASSERT_EQ(q.Cell({x})[0], ExactCell(x, s, o)) << x;
+    }
+    EXPECT_EQ(q.Cell({1e300})[0], std::numeric_limits<std::int64_t>::max());
+    EXPECT_EQ(q.Cell({-1e300})[0], std::numeric_limits<std::int64_t>::min());
   }
 }
 

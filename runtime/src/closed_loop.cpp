@@ -104,14 +104,7 @@ TrialEnd RunTrial(Policy& policy, bool reach, std::uint64_t trial, std::uint32_t
 
 std::vector<std::int64_t> ExactCell(const RationalVector& x, const RationalVector& step, const RationalVector& offset) {
   std::vector<std::int64_t> cell(x.size());
-  Rational r;
-  mpz_class k;
-  for (std::size_t i = 0; i < x.size(); ++i) {
-    r = (x[i] - offset[i]) / step[i] + Rational(1, 2);
-    mpz_fdiv_q(k.get_mpz_t(), r.get_num_mpz_t(), r.get_den_mpz_t());
-    // A cell beyond int64 has no entry: saturate.
-    cell[i] = k.fits_slong_p() ? k.get_si() : k > 0 ? std::numeric_limits<std::int64_t>::max() : std::numeric_limits<std::int64_t>::min();
-  }
+  for (std::size_t i = 0; i < x.size(); ++i) cell[i] = ExactAxisCell(x[i], step[i], offset[i]);
   return cell;
 }
 

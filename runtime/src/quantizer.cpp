@@ -3,6 +3,7 @@
 #include <charconv>
 #include <cmath>
 #include <cstdlib>
+#include <limits>
 #include <optional>
 #include <string_view>
 
@@ -66,35 +67,55 @@ Quantizer::Quantizer(std::vector<double> step, std::vector<double> offset)
 Quantizer Quantizer::FromTable(const TableHeader& table) {
   Quantizer q(table.step, table.offset);
   for (std::size_t i = 0; i < table.step.size() && i < table.step_exact.size() && i < table.offset_exact.size(); ++i) {
+    const auto step = ParseRational(table.step_exact[i]);
+    const auto offset = ParseRational(table.offset_exact[i]);
+    if (!step || !offset || *step <= 0) continue;
+    ExactAxis& a = q.exact_[i];
+    a.valid = true;
+    a.step = *step;
+    a.offset = *offset;
     const auto s = ParseFraction(table.step_exact[i]);
     const auto o = ParseFraction(table.offset_exact[i]);
-    if (!s || !o || s->first <= 0) continue;
-    q.exact_[i] = ExactAxis{true, s->first, s->second, o->first, o->second};
+    if (s && o) {
+      a.small = true;
+      a.step_num = s->first, a.step_den = s->second, a.offset_num = o->first, a.offset_den = o->second;
+    }
   }
   return q;
 }
 
+std::int64_t ExactAxisCell(const Rational& x, const Rational& step, const Rational& offset) {
+  const Rational r = (x - offset) / step + Rational(1, 2);
+  mpz_class k;
+  mpz_fdiv_q(k.get_mpz_t(), r.get_num_mpz_t(), r.get_den_mpz_t());
+  if (k.fits_slong_p()) return k.get_si();
+  return k > 0 ? std::numeric_limits<std::int64_t>::max() : std::numeric_limits<std::int64_t>::min();
+}
+
 std::int64_t Quantizer::AxisCell(std::size_t i, double x) const {
-  const std::int64_t guess = static_cast<std::int64_t>(std::floor((x - offset_[i]) / step_[i] + 0.5));
+  const double estimate = std::floor((x - offset_[i]) / step_[i] + 0.5);
   const ExactAxis& a = exact_[i];
-  if (!a.valid || !std::isfinite(x)) return guess;
-  // Lower face of cell k: o + (k − 1/2)Δ = (2·on·Δd + (2k − 1)·Δn·od) / (2·od·Δd).
-  const Int128 Q = Int128{2} * a.offset_den * a.step_den;
-  auto face = [&](std::int64_t k) { return Int128{2} * a.offset_num * a.step_den + (Int128{2} * k - 1) * a.step_num * a.offset_den; };
-  std::int64_t k = guess;
-  for (int round = 0; round < 4; ++round) {
-    const auto below = CompareExact(x, face(k), Q);       // x vs lower face of k
-    const auto above = CompareExact(x, face(k + 1), Q);   // x vs lower face of k + 1
-    if (!below || !above) return guess;
-    if (*below < 0) {
-      --k;
-    } else if (*above >= 0) {
-      ++k;
-    } else {
-      return k;
+  if (!a.valid || !std::isfinite(x)) return static_cast<std::int64_t>(estimate);
+  // The estimate, confirmed (or corrected by a cell) in 128-bit integers where they suffice.
+  if (a.small && std::abs(estimate) < 0x1p62) {
+    // Lower face of cell k: o + (k − 1/2)Δ = (2·on·Δd + (2k − 1)·Δn·od) / (2·od·Δd).
+    const Int128 Q = Int128{2} * a.offset_den * a.step_den;
+    auto face = [&](std::int64_t k) { return Int128{2} * a.offset_num * a.step_den + (Int128{2} * k - 1) * a.step_num * a.offset_den; };
+    std::int64_t k = static_cast<std::int64_t>(estimate);
+    for (int round = 0; round < 4; ++round) {
+      const auto below = CompareExact(x, face(k), Q);      // x vs lower face of k
+      const auto above = CompareExact(x, face(k + 1), Q);  // x vs lower face of k + 1
+      if (!below || !above) break;
+      if (*below < 0) {
+        --k;
+      } else if (*above >= 0) {
+        ++k;
+      } else {
+        return k;
+      }
     }
   }
-  return guess;
+  return ExactAxisCell(Rational(x), a.step, a.offset);  // a double converts to mpq exactly
 }
 
 std::vector<std::int64_t> Quantizer::Cell(const std::vector<double>& x) const {
