@@ -14,6 +14,7 @@
 #include <limits>
 
 #include "memory_table_builder.hpp"
+#include "test_support.hpp"
 #include "qsc/runtime/table_binary.hpp"
 
 namespace qsc::runtime {
@@ -23,16 +24,7 @@ namespace testing = synth::testing;
 
 const std::string kSpecs = std::string(QSC_SOURCE_DIR) + "/specs/";
 
-// The file with its checksum recomputed, so that the reader gets past it to what was edited.
-std::string Resealed(std::string bytes) {
-  std::uint64_t h = 1469598103934665603ull;
-  for (std::size_t i = 0; i + 8 < bytes.size(); ++i) {
-    h ^= static_cast<unsigned char>(bytes[i]);
-    h *= 1099511628211ull;
-  }
-  std::memcpy(&bytes[bytes.size() - 8], &h, 8);
-  return bytes;
-}
+using testing::Resealed;
 
 std::string Error(const std::function<void()>& parse) {
   try {

@@ -86,13 +86,20 @@ TEST(ControllerBinary, RefusesDimensionsTheFileCannotHold) {
   std::string bytes = ControllerBinary(Synthesized("canon_unstable.json"));
   const std::uint32_t huge = 1u << 20;
   std::memcpy(&bytes[16], &huge, 4);  // the inputs count
-  std::uint64_t h = 1469598103934665603ull;
-  for (std::size_t i = 0; i + 8 < bytes.size(); ++i) {
-    h ^= static_cast<unsigned char>(bytes[i]);
-    h *= 1099511628211ull;
-  }
-  std::memcpy(&bytes[bytes.size() - 8], &h, 8);
-  EXPECT_THROW(ParseControllerBinary(bytes), TableError);
+  EXPECT_THROW(ParseControllerBinary(synth::testing::Resealed(bytes)), TableError);
+}
+
+// The checksum is the published 64-bit FNV-1a of every byte before it, so that any FNV-1a
+// library can check a file.
+TEST(ControllerBinary, ChecksumIsTheStandardFnv1a) {
+  using synth::testing::Fnv1a64;
+  EXPECT_EQ(Fnv1a64(""), 0xcbf29ce484222325ull);  // the published test vectors
+  EXPECT_EQ(Fnv1a64("a"), 0xaf63dc4c8601ec8cull);
+  EXPECT_EQ(Fnv1a64("foobar"), 0x85944171f73967e8ull);
+  const std::string bytes = ControllerBinary(Synthesized("canon_unstable.json"));
+  std::uint64_t stored = 0;
+  std::memcpy(&stored, &bytes[bytes.size() - 8], 8);
+  EXPECT_EQ(stored, Fnv1a64(std::string_view(bytes).substr(0, bytes.size() - 8)));
 }
 
 TEST(ReadController, DetectsTheFormat) {

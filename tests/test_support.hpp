@@ -3,9 +3,11 @@
 // cell of a concrete state, and plainly written reference fixed points (repeat until stable).
 
 #include <cstdint>
+#include <cstring>
 #include <limits>
 #include <random>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "qsc/synth/abstraction.hpp"
@@ -14,6 +16,21 @@
 #include "qsc/synth/synthesis.hpp"
 
 namespace qsc::synth::testing {
+
+/// 64-bit FNV-1a (offset basis 0xcbf29ce484222325, prime 0x100000001b3), the .qsct checksum.
+inline std::uint64_t Fnv1a64(std::string_view bytes) {
+  std::uint64_t h = 0xcbf29ce484222325ull;
+  for (unsigned char c : bytes) h = (h ^ c) * 0x100000001b3ull;
+  return h;
+}
+
+/// A .qsct file with its trailing checksum recomputed, so that a reader gets past it to what a
+/// test edited.
+inline std::string Resealed(std::string bytes) {
+  const std::uint64_t h = Fnv1a64(std::string_view(bytes).substr(0, bytes.size() - 8));
+  std::memcpy(&bytes[bytes.size() - 8], &h, 8);
+  return bytes;
+}
 
 inline Rational RandomRational(std::mt19937& rng, int lo, int hi, std::vector<int> denominators) {
   std::uniform_int_distribution<int> den_pick(0, static_cast<int>(denominators.size()) - 1);

@@ -6,7 +6,7 @@
 namespace qsc::runtime::qsct {
 
 std::uint64_t Fnv1a(std::string_view bytes) {
-  std::uint64_t h = 1469598103934665603ull;
+  std::uint64_t h = 14695981039346656037ull;  // 0xcbf29ce484222325, FNV-1a's 64-bit offset basis
   for (unsigned char c : bytes) {
     h ^= c;
     h *= 1099511628211ull;

@@ -6,7 +6,7 @@ import struct
 
 
 def fnv1a(data):
-    h = 1469598103934665603
+    h = 0xcbf29ce484222325  # FNV-1a, 64 bits
     for c in data:
         h = ((h ^ c) * 1099511628211) % 2**64
     return h
