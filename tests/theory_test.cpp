@@ -53,6 +53,16 @@ TEST(Analyze, CanonicalExampleByHand) {
   EXPECT_NEAR(std::abs(t.eigenvalues[0] * t.eigenvalues[1]), 2.0, 1e-12);
 }
 
+// x+ = 2x + u with μ = 1/2, N = 6, Δ = 1: h* = (1/2 + 2)/2 = 5/4 but (6 + 1/2)(1/2)/2 − 1/2 = 9/8,
+// so no j is in the range and none is reported.
+TEST(Analyze, AnEmptyJRangeIsNotReported) {
+  const Theory t = Analyze(ReadSpec(QSC_SOURCE_DIR "/specs/memory_scalar.json"));
+  EXPECT_EQ(t.S, 2);
+  EXPECT_EQ(*t.h_star, Rational(5, 4));
+  EXPECT_FALSE(t.j_min.has_value());
+  EXPECT_FALSE(t.j_max.has_value());
+}
+
 // On random controllable systems: T carries the companion form, k is dead-beat, a is det(zI − A).
 TEST(Analyze, CanonicalFormAndDeadBeatGainAreExact) {
   std::mt19937 rng(11);

@@ -195,9 +195,10 @@ Theory Analyze(const Spec& spec) {
     const Rational delta = spec.step[0];
     t.exact_state_min_half_width = t.S <= 1 ? Rational(0) : mu / 2;
     t.h_star = (mu + delta * t.S) / 2;
-    if (t.S > 0) {
+    const Rational j_max = t.S > 0 ? (Rational(t.alphabet->N()) + Rational(1, 2)) * mu / t.S - delta / 2 : Rational(0);
+    if (t.S > 0 && *t.h_star <= j_max) {  // else the alphabet is too small for any j
       t.j_min = t.h_star;
-      t.j_max = (Rational(t.alphabet->N()) + Rational(1, 2)) * mu / t.S - delta / 2;
+      t.j_max = j_max;
     }
   }
   return t;

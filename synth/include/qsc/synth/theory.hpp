@@ -39,7 +39,7 @@ struct Theory {
   /// Canonical-coordinate bounds (canonical spec, uniform alphabet, equal steps, zero offset).
   std::optional<Rational> exact_state_min_half_width;  // μ/2, or 0 when S <= 1
   std::optional<Rational> h_star;                      // (μ + ΔS)/2
-  std::optional<Rational> j_min, j_max;                // h* <= j <= (N + 1/2)μ/S − Δ/2
+  std::optional<Rational> j_min, j_max;                // h* <= j <= (N + 1/2)μ/S − Δ/2, when not empty
 
   /// x-coordinates: dead-beat gain (A − b kᵀ)ⁿ = 0 by Ackermann, ε = μ/2 + ½ Σ|k_i|Δ_i, and the
   /// box bound of {Σ_{i<n} A_clⁱ b s_i : |s_i| <= ε}.

@@ -39,7 +39,7 @@ struct MeasurementConfig {
   std::uint32_t sequences = 200;
   double duration = 8;  // seconds of symbols per sequence
   std::uint64_t seed = 7;
-  double margin = 1.5;  // W = margin × the bound from the measured |e| and |ė|
+  double margin = 1.5;  // W = margin × the largest measured |w|
 };
 
 struct CascadeConfig {
