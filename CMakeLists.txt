@@ -8,9 +8,18 @@ endif()
 option(QSC_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(QSC_BUILD_BENCHMARKS "Build the Google Benchmark micro-benchmarks" ON)
 option(QSC_BUILD_FUZZERS "Build the libFuzzer harnesses (clang; see tools/fuzz)" OFF)
+option(QSC_BUILD_PYTHON "Build the Python module qsc when pybind11 is found" ON)
 
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
+
+# Debian's interpreter first: a python3 earlier on the PATH (pyenv, a venv) may not see the Debian
+# packages (python3-pybind11, python3-numpy, python3-jsonschema) that tools/setup installs.
+find_program(QSC_SYSTEM_PYTHON3 python3 HINTS /usr/bin)
+if(QSC_BUILD_PYTHON)
+  # The module links the static libraries into a shared object.
+  set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+endif()
 
 find_package(Threads REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)
@@ -25,6 +34,9 @@ add_subdirectory(runtime)
 add_subdirectory(synth)
 add_subdirectory(examples)
 add_subdirectory(fuzz)
+if(QSC_BUILD_PYTHON)
+  add_subdirectory(python)
+endif()
 if(QSC_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED)
   add_subdirectory(benchmarks)
@@ -47,3 +59,17 @@ write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/qscConfigVersion.cm
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/qscConfig.cmake
               ${CMAKE_CURRENT_BINARY_DIR}/qscConfigVersion.cmake
         DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/qsc)
+
+# cpack -G DEB: qsc_<version>_amd64.deb with both commands, the libraries and headers, the CMake
+# package and the Python module, under /usr.
+set(CPACK_GENERATOR DEB)
+set(CPACK_PACKAGE_NAME qsc)
+set(CPACK_PACKAGE_CONTACT "qsc developers <qsc@localhost>")
+set(CPACK_PACKAGE_DESCRIPTION_SUMMARY "exact symbolic control under given input and output quantization")
+set(CPACK_PACKAGING_INSTALL_PREFIX /usr)
+set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)
+set(CPACK_DEBIAN_PACKAGE_SECTION science)
+set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)
+# What the headers and the CMake package need (find_package(qsc)), and the Python module.
+set(CPACK_DEBIAN_PACKAGE_RECOMMENDS "libcgal-dev, libeigen3-dev, libboost-graph-dev, nlohmann-json3-dev, libgmp-dev, libmpfr-dev, python3, python3-numpy")
+include(CPack)

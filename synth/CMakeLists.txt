@@ -20,7 +20,8 @@ add_library(qsc_synth
   src/synthesis.cpp
   src/theory.cpp
   src/sweep.cpp
-  src/report.cpp)
+  src/report.cpp
+  src/outputs.cpp)
 add_library(qsc::synth ALIAS qsc_synth)
 set_target_properties(qsc_synth PROPERTIES EXPORT_NAME synth)
 target_compile_features(qsc_synth PUBLIC cxx_std_20)

@@ -26,9 +26,7 @@ add_dependencies(c_header_test embedded_lookup)
 foreach(name IN ITEMS memory_reference certify_memory memory_table memory_table_binary c_header closed_loop end_to_end)
   target_link_libraries(${name}_test PRIVATE CGAL::CGAL)
 endforeach()
-# specs/schema.json against the reader, with Debian's python3-jsonschema (tools/setup installs
-# it; /usr/bin first, since a python3 earlier on the PATH may not see Debian's modules).
-find_program(QSC_SYSTEM_PYTHON3 python3 HINTS /usr/bin)
+# specs/schema.json against the reader, with Debian's python3-jsonschema (tools/setup installs it).
 if(QSC_SYSTEM_PYTHON3)
   execute_process(COMMAND ${QSC_SYSTEM_PYTHON3} -c "import jsonschema" RESULT_VARIABLE no_jsonschema OUTPUT_QUIET ERROR_QUIET)
 endif()
@@ -37,4 +35,17 @@ if(QSC_SYSTEM_PYTHON3 AND no_jsonschema EQUAL 0)
            COMMAND ${QSC_SYSTEM_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/schema_test.py $<TARGET_FILE:qsc-synth> ${PROJECT_SOURCE_DIR})
 else()
   message(WARNING "python3-jsonschema not found: the schema test is not built (tools/setup installs it)")
+endif()
+
+if(TARGET qsc_python)
+  add_test(NAME Python.Bindings COMMAND ${QSC_SYSTEM_PYTHON3} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python)
+  set_tests_properties(Python.Bindings PROPERTIES ENVIRONMENT
+    "PYTHONPATH=$<TARGET_FILE_DIR:qsc_python>;QSC_SOURCE_DIR=${PROJECT_SOURCE_DIR};QSC_SYNTH=$<TARGET_FILE:qsc-synth>;MPLBACKEND=Agg")
+endif()
+
+add_test(NAME Package.DebUnpacksAndItsCommandsRun
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/package_test.sh ${PROJECT_BINARY_DIR} ${PROJECT_VERSION}
+                 ${PROJECT_SOURCE_DIR}/specs/scalar_unstable.json)
+if(TARGET qsc_python)
+  set_tests_properties(Package.DebUnpacksAndItsCommandsRun PROPERTIES ENVIRONMENT "QSC_PYTHON=${QSC_SYSTEM_PYTHON3}")
 endif()

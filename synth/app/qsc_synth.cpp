@@ -24,11 +24,9 @@
 #include "qsc/runtime/command_line.hpp"
 #include "qsc/runtime/exit_codes.hpp"
 #include "qsc/runtime/interruption.hpp"
-#include "qsc/runtime/memory_table_binary.hpp"
-#include "qsc/runtime/table_binary.hpp"
-#include "qsc/synth/c_header.hpp"
 #include "qsc/synth/certify_memory.hpp"
 #include "qsc/synth/memory_budget.hpp"
+#include "qsc/synth/outputs.hpp"
 #include "qsc/synth/report.hpp"
 #include "qsc/synth/sweep.hpp"
 #include "qsc/synth/synthesis.hpp"
@@ -119,24 +117,8 @@ int SynthesizeAndWrite(const synth::Spec& spec, synth::SynthesisOptions options,
   const bool certify = options.certify;
   options.certify = false;
   result = SynthesizeSpec(spec, options);
-  using qsc::runtime::ByteSink;
-  using qsc::runtime::OutputFile;
-  auto whole = [](std::string name, std::function<std::string()> text) {
-    return OutputFile{std::move(name), [text = std::move(text)](const ByteSink& write) { write(text()); }};
-  };
   qsc::runtime::AtomicOutputs outputs(out_dir);
-  std::future<void> staged = std::async(std::launch::async, [&] {
-    // controller.json is streamed a megabyte at a time; each file exists only while written.
-    if (result.memory > 1) {  // the finite-state machine
-      outputs.Stage({whole("controller.json", [&] { return qsc::runtime::MemoryControllerJson(result.memory_table); }),
-                     whole("controller.qsct", [&] { return qsc::runtime::MemoryControllerBinary(result.memory_table); }),
-                     whole("controller.h", [&] { return synth::MemoryControllerHeader(result.memory_table, "controller.qsct"); })});
-      return;
-    }
-    outputs.Stage({{"controller.json", [&](const ByteSink& write) { qsc::runtime::WriteControllerJson(result.table, write); }},
-                   whole("controller.qsct", [&] { return qsc::runtime::ControllerBinary(result.table); }),
-                   whole("controller.h", [&] { return synth::ControllerHeader(result.table, "controller.qsct"); })});
-  });
+  std::future<void> staged = std::async(std::launch::async, [&] { outputs.Stage(synth::ControllerFiles(result)); });
   if (certify) {
     if (options.phase) options.phase("certificate");
     synth::CertifyTable(spec, result);
@@ -147,14 +129,12 @@ int SynthesizeAndWrite(const synth::Spec& spec, synth::SynthesisOptions options,
   } catch (...) {
     staging_failed = std::current_exception();
   }
-  const std::vector<OutputFile> reports{whole("report.json", [&] { return synth::ReportJson(spec, result); }),
-                                        whole("report.html", [&] { return synth::ReportHtml(spec, result); })};
-  const bool rejected = result.certificate_checked && !result.certificate.ok;
+  const bool rejected = !synth::ControllerMayBeWritten(result);
   if (rejected) {  // the staged controller files are dropped either way
-    qsc::runtime::WriteFilesAtomically(out_dir, reports);
+    qsc::runtime::WriteFilesAtomically(out_dir, synth::ReportFiles(spec, result));
   } else {
     if (staging_failed) std::rethrow_exception(staging_failed);
-    outputs.Stage(reports);
+    outputs.Stage(synth::ReportFiles(spec, result));
     outputs.Commit();
   }
   status << synth::Verdict(result) << "\n";

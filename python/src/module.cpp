@@ -1,0 +1,456 @@
+// The Python module `qsc`: specs, synthesis with its sets as NumPy arrays over the grid of K, the
+// certificate, the output files, controller tables (memoryless and memory L) and closed-loop runs.
+
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+#include <pybind11/stl/filesystem.h>
+
+#include <memory>
+#include <optional>
+#include <string>
+#include <variant>
+#include <vector>
+
+#include "qsc/runtime/atomic_write.hpp"
+#include "qsc/runtime/closed_loop.hpp"
+#include "qsc/runtime/memory_table.hpp"
+#include "qsc/runtime/quantizer.hpp"
+#include "qsc/synth/memory_budget.hpp"
+#include "qsc/synth/outputs.hpp"
+#include "qsc/synth/report.hpp"
+#include "qsc/synth/spec.hpp"
+#include "qsc/synth/synthesis.hpp"
+
+namespace py = pybind11;
+
+namespace qsc::python {
+namespace {
+
+using synth::CellIndex;
+
+py::array_t<double> Doubles(const synth::RationalVector& v) {
+  py::array_t<double> a(static_cast<py::ssize_t>(v.size()));
+  for (std::size_t i = 0; i < v.size(); ++i) a.mutable_at(i) = synth::ToDouble(v[i]);
+  return a;
+}
+
+py::array_t<double> Doubles(const synth::RationalMatrix& rows, std::size_t columns) {
+  py::array_t<double> a({static_cast<py::ssize_t>(rows.size()), static_cast<py::ssize_t>(columns)});
+  for (std::size_t i = 0; i < rows.size(); ++i)
+    for (std::size_t j = 0; j < columns; ++j) a.mutable_at(i, j) = synth::ToDouble(rows[i][j]);
+  return a;
+}
+
+py::array_t<double> Doubles(const std::vector<double>& v) { return py::array_t<double>(static_cast<py::ssize_t>(v.size()), v.data()); }
+
+py::tuple BoxArrays(const synth::Box& box) { return py::make_tuple(Doubles(box.lower), Doubles(box.upper)); }
+
+// A spec from a path (str or os.PathLike) or from a dict, which is read as its JSON text (so a
+// float is the number its shortest text names: 0.1 is 1/10).
+synth::Spec ReadSpec(const py::object& source, std::optional<unsigned> memory) {
+  if (py::isinstance<synth::Spec>(source)) {
+    synth::Spec spec = source.cast<synth::Spec>();
+    if (memory) spec.memory = *memory;
+    return spec;
+  }
+  if (py::isinstance<py::dict>(source)) {
+    const std::string text = py::module_::import("json").attr("dumps")(source).cast<std::string>();
+    return synth::ParseSpec(text, memory);
+  }
+  const std::string path = py::module_::import("os").attr("fspath")(source).cast<std::string>();
+  return synth::ReadSpec(path, memory);
+}
+
+// A synthesis with the spec it was made for (the arrays and the files need both).
+struct Result {
+  synth::Spec spec;
+  synth::SynthesisResult result;
+  synth::Grid grid;  // the cells of K
+};
+
+std::vector<py::ssize_t> Shape(const synth::Grid& grid) {
+  std::vector<py::ssize_t> shape;
+  for (std::size_t i = 0; i < grid.dimension(); ++i) shape.push_back(grid.extent(i));
+  return shape;
+}
+
+// A per-cell array over the K grid (C order: the last axis fastest, as the grid's ids).
+template <typename T, typename F>
+py::array_t<T> OverGrid(const synth::Grid& grid, F value) {
+  py::array_t<T> a(Shape(grid));
+  T* data = a.mutable_data();
+  for (std::uint32_t id = 0; id < grid.size(); ++id) data[id] = value(id);
+  return a;
+}
+
+py::array_t<bool> CellsIn(const Result& r, const synth::CellRange& range) {
+  return OverGrid<bool>(r.grid, [&](std::uint32_t id) { return range.Contains(r.grid.Index(id)); });
+}
+
+py::array_t<bool> Invariant(const Result& r) {
+  const synth::SynthesisResult& s = r.result;
+  if (s.memory == 1) return OverGrid<bool>(r.grid, [&](std::uint32_t id) { return s.fixpoint.invariant[id] != 0; });
+  std::vector<char> cells(r.grid.size(), 0);  // current cells of invariant nodes
+  for (std::uint32_t v = 0; v < s.windows.node_count(); ++v)
+    if (s.fixpoint.invariant[v]) cells[s.windows.cell[v]] = 1;
+  return OverGrid<bool>(r.grid, [&](std::uint32_t id) { return cells[id] != 0; });
+}
+
+// Start nodes have their cells' grid ids, so at memory L the basin over cells is theirs.
+py::array_t<bool> Basin(const Result& r) {
+  return OverGrid<bool>(r.grid, [&](std::uint32_t id) { return r.result.fixpoint.basin[id] != 0; });
+}
+
+// The emitted table's input index (-1: none) and steps (-1: no entry or no bound) per K cell.
+std::pair<py::array_t<std::int32_t>, py::array_t<std::int64_t>> InputsAndSteps(const Result& r) {
+  const synth::SynthesisResult& s = r.result;
+  py::array_t<std::int32_t> inputs(Shape(r.grid));
+  py::array_t<std::int64_t> steps(Shape(r.grid));
+  for (std::uint32_t id = 0; id < r.grid.size(); ++id) {
+    const CellIndex cell = r.grid.Index(id);
+    std::int32_t input = -1;
+    std::int64_t bound = -1;
+    if (s.memory == 1) {
+      if (const std::size_t e = s.table.Find(cell); e != runtime::ControllerTable::kNotFound) {
+        input = s.table.input(e);
+        if (const auto k = s.table.steps(e)) bound = *k;
+      }
+    } else if (const std::uint32_t node = s.memory_table.Start(cell); node != runtime::MemoryTable::kNone) {
+      input = s.memory_table.nodes[node].input;
+      if (const auto k = s.memory_table.nodes[node].steps) bound = *k;
+    }
+    inputs.mutable_data()[id] = input;
+    steps.mutable_data()[id] = bound;
+  }
+  return {inputs, steps};
+}
+
+// The faces of the K cells per axis: extent + 1 values, for plots (pcolormesh).
+py::list Edges(const Result& r) {
+  py::list edges;
+  for (std::size_t i = 0; i < r.grid.dimension(); ++i) {
+    const double step = synth::ToDouble(r.spec.step[i]), offset = synth::ToDouble(r.spec.offset[i]);
+    py::array_t<double> e(r.grid.extent(i) + 1);
+    for (std::int64_t k = 0; k <= r.grid.extent(i); ++k)
+      e.mutable_at(k) = offset + (static_cast<double>(r.grid.range().lower[i] + k) - 0.5) * step;
+    edges.append(e);
+  }
+  return edges;
+}
+
+py::dict CertificateDict(const synth::Certificate& c) {
+  py::dict d;
+  d["ok"] = c.ok;
+  d["j_covered"] = c.j_covered;
+  d["undecided"] = c.undecided;
+  d["failure"] = c.failure;
+  d["failing_cell"] = c.failing_cell;
+  d["entries"] = c.entries;
+  d["transitions"] = c.transitions;
+  d["max_steps"] = c.max_steps;
+  d["unbounded_entries"] = c.unbounded_entries;
+  d["seconds"] = c.seconds;
+  return d;
+}
+
+// A controller table of either kind, with its exact quantizer; a memory table also keeps the
+// node it is in (step() moves it on).
+class Controller {
+ public:
+  explicit Controller(std::variant<runtime::ControllerTable, runtime::MemoryTable> table)
+      : table_(std::move(table)), quantizer_(runtime::Quantizer::FromTable(header())) {}
+
+  const runtime::TableHeader& header() const {
+    return std::visit([](const auto& t) -> const runtime::TableHeader& { return t; }, table_);
+  }
+  unsigned memory() const { return Memory() ? Memory()->memory : 1; }
+  const std::variant<runtime::ControllerTable, runtime::MemoryTable>& table() const { return table_; }
+
+  std::vector<std::int64_t> Cell(const std::vector<double>& x) const {
+    CheckLength(x.size(), "x");
+    return quantizer_.Cell(x);
+  }
+
+  // The alphabet index for a cell: memoryless, its entry's; memory L, its start node's. -1: none.
+  std::int32_t LookupCell(const std::vector<std::int64_t>& cell) const {
+    CheckLength(cell.size(), "cell");
+    if (const runtime::MemoryTable* m = Memory()) {
+      const std::uint32_t node = m->Start(cell);
+      return node == runtime::MemoryTable::kNone ? -1 : m->nodes[node].input;
+    }
+    const auto& t = std::get<runtime::ControllerTable>(table_);
+    const std::size_t e = t.Find(cell);
+    return e == runtime::ControllerTable::kNotFound ? -1 : t.input(e);
+  }
+
+  py::object Input(std::int32_t index) const {
+    if (index < 0) return py::none();
+    return Doubles(header().inputs[static_cast<std::size_t>(index)]);
+  }
+
+  py::object Lookup(const std::vector<double>& x) const {
+    if (Memory()) throw py::type_error("a memory controller keeps a state: use reset() and step(cell)");
+    return Input(LookupCell(Cell(x)));
+  }
+
+  // Memory L: the input for the cell observed now, moving to the next node (after reset(), the
+  // cell's start node). None when the cell leaves the controller's domain; reset() to start again.
+  py::object Step(const std::vector<std::int64_t>& cell) {
+    const runtime::MemoryTable* m = Memory();
+    if (!m) throw py::type_error("a memoryless controller has no state: use lookup(x) or lookup_cell(cell)");
+    CheckLength(cell.size(), "cell");
+    if (lost_) return py::none();
+    node_ = node_ == runtime::MemoryTable::kNone ? m->Start(cell) : m->Next(node_, cell);
+    lost_ = node_ == runtime::MemoryTable::kNone;
+    return lost_ ? py::none() : Input(m->nodes[node_].input);
+  }
+
+  void Reset() {
+    node_ = runtime::MemoryTable::kNone;
+    lost_ = false;
+  }
+
+  py::object Node() const {
+    if (!Memory() || node_ == runtime::MemoryTable::kNone) return py::none();
+    const runtime::MemoryNode& node = Memory()->nodes[node_];
+    py::dict d;
+    const std::size_t n = header().step.size();
+    py::list cells;
+    for (std::size_t i = 0; i < node.cells.size(); i += n)
+      cells.append(std::vector<std::int64_t>(node.cells.begin() + static_cast<long>(i), node.cells.begin() + static_cast<long>(i + n)));
+    d["cells"] = cells;
+    d["inputs"] = node.inputs;
+    d["input"] = node.input;
+    d["steps"] = node.steps;
+    return d;
+  }
+
+ private:
+  const runtime::MemoryTable* Memory() const { return std::get_if<runtime::MemoryTable>(&table_); }
+  void CheckLength(std::size_t length, const char* what) const {
+    if (length != header().step.size())
+      throw py::value_error(std::string(what) + " has " + std::to_string(length) + " coordinates, the controller's grid " +
+                            std::to_string(header().step.size()));
+  }
+
+  std::variant<runtime::ControllerTable, runtime::MemoryTable> table_;
+  runtime::Quantizer quantizer_;
+  std::uint32_t node_ = runtime::MemoryTable::kNone;
+  bool lost_ = false;
+};
+
+Controller ControllerOf(const Result& r) {
+  if (r.result.memory > 1) return Controller(r.result.memory_table);
+  return Controller(r.result.table);
+}
+
+py::dict SimulationDict(const runtime::SimulationResult& s) {
+  py::dict d;
+  d["memory"] = s.memory;
+  d["trials"] = s.trials;
+  d["steps"] = s.steps;
+  d["from_corners"] = s.from_corners;
+  d["from_lower_faces"] = s.from_lower_faces;
+  d["from_random"] = s.from_random;
+  d["skipped_outside_table"] = s.skipped_outside_table;
+  d["violations"] = s.violations;
+  d["numerical_artefacts"] = s.numerical_artefacts;
+  d["certified_max_steps"] = s.certified_max_steps;
+  d["max_steps_seen"] = s.max_steps_seen;
+  auto states = [](const runtime::Trajectory& t) {
+    const std::size_t n = t.states.empty() ? 0 : t.states[0].size();
+    py::array_t<double> a({static_cast<py::ssize_t>(t.states.size()), static_cast<py::ssize_t>(n)});
+    for (std::size_t i = 0; i < t.states.size(); ++i)
+      for (std::size_t j = 0; j < n; ++j) a.mutable_at(i, j) = t.states[i][j];
+    py::dict d;
+    d["steps"] = t.steps;
+    d["states"] = a;
+    return d;
+  };
+  py::list trajectories;
+  for (const runtime::Trajectory& t : s.trajectories) trajectories.append(states(t));
+  d["trajectories"] = trajectories;
+  if (s.first_violation) {
+    py::dict v;
+    v["trial"] = s.first_violation->trial;
+    v["step"] = s.first_violation->step;
+    v["what"] = s.first_violation->what;
+    v["trajectory"] = states(s.first_violation->trajectory);
+    d["first_violation"] = v;
+  } else {
+    d["first_violation"] = py::none();
+  }
+  return d;
+}
+
+// "$.cells[3].input: expected ..." -> "$.cells[3].input"; "" when the message names no path.
+std::string PathOf(const std::string& message) {
+  if (message.empty() || message[0] != '$') return "";
+  return message.substr(0, message.find(": "));
+}
+
+}  // namespace
+}  // namespace qsc::python
+
+PYBIND11_MODULE(qsc, m) {
+  using namespace qsc;
+  using namespace qsc::python;
+  m.doc() = "Exact symbolic control under given input and output quantization (qsc).";
+
+  static py::exception<synth::SpecError> spec_error(m, "SpecError", PyExc_ValueError);
+  static py::exception<synth::BudgetExceeded> budget_error(m, "BudgetExceeded", spec_error.ptr());
+  static py::exception<runtime::TableError> table_error(m, "TableError", PyExc_ValueError);
+  py::register_exception_translator([](std::exception_ptr p) {
+    auto raise = [](const py::object& type, const std::string& message, const std::string& path) {
+      py::object error = type(message);
+      error.attr("json_path") = path;
+      PyErr_SetObject(type.ptr(), error.ptr());
+    };
+    try {
+      if (p) std::rethrow_exception(p);
+    } catch (const synth::BudgetExceeded& e) {
+      raise(budget_error, e.what(), e.json_path());
+    } catch (const synth::SpecError& e) {
+      raise(spec_error, e.what(), e.json_path());
+    } catch (const runtime::TableUnreadable& e) {
+      PyErr_SetString(PyExc_OSError, e.what());
+    } catch (const runtime::TableError& e) {
+      raise(table_error, e.what(), PathOf(e.what()));
+    } catch (const synth::UnreadableInput& e) {
+      PyErr_SetString(PyExc_OSError, e.what());
+    } catch (const runtime::OutputError& e) {
+      PyErr_SetString(PyExc_OSError, e.what());
+    }
+  });
+
+  py::class_<synth::Spec>(m, "Spec", "A validated problem spec (exact data; the arrays are nearest doubles).")
+      .def_readonly("name", &synth::Spec::name)
+      .def_property_readonly("n", &synth::Spec::n, "state dimension")
+      .def_property_readonly("m", &synth::Spec::m, "input dimension")
+      .def_readonly("memory", &synth::Spec::memory, "output words of this many cells")
+      .def_property_readonly("objective", [](const synth::Spec& s) { return std::string(synth::ObjectiveName(s.objective)); })
+      .def_property_readonly("A", [](const synth::Spec& s) { return Doubles(s.A, s.n()); })
+      .def_property_readonly("B", [](const synth::Spec& s) { return Doubles(s.B, s.m()); })
+      .def_property_readonly("alphabet", [](const synth::Spec& s) { return Doubles(s.inputs, s.m()); },
+                             "the inputs, one row each, in the order of the input indices")
+      .def_property_readonly("step", [](const synth::Spec& s) { return Doubles(s.step); })
+      .def_property_readonly("offset", [](const synth::Spec& s) { return Doubles(s.offset); })
+      .def_property_readonly("K", [](const synth::Spec& s) { return BoxArrays(s.K); }, "(lower, upper)")
+      .def_property_readonly("H", [](const synth::Spec& s) { return BoxArrays(s.H); }, "(lower, upper)")
+      .def_property_readonly("J", [](const synth::Spec& s) { return BoxArrays(s.J); }, "(lower, upper)")
+      .def_property_readonly("W", [](const synth::Spec& s) -> py::object {
+        if (!s.disturbance) return py::none();
+        return BoxArrays(*s.disturbance);
+      }, "(lower, upper) of the disturbance, or None");
+
+  m.def("read_spec", &ReadSpec, py::arg("source"), py::arg("memory") = py::none(),
+        "Reads and validates a spec: a path, or a dict of the JSON format (docs/spec.md). Raises SpecError, "
+        "whose json_path names the key at fault, or OSError.");
+
+  py::class_<Result, std::shared_ptr<Result>>(m, "Result", "A synthesis: sets, inputs and steps as arrays over the K grid.")
+      .def_property_readonly("spec", [](const Result& r) { return r.spec; })
+      .def_property_readonly("memory", [](const Result& r) { return r.result.memory; })
+      .def_property_readonly("realizable", [](const Result& r) { return r.result.realizable; },
+                             "every J cell is in the basin")
+      .def_property_readonly("verdict", [](const Result& r) { return synth::Verdict(r.result); })
+      .def_property_readonly("certified", [](const Result& r) -> py::object {
+        if (!r.result.certificate_checked) return py::none();
+        return py::bool_(r.result.certificate.solves_spec());
+      }, "None before certify(); then whether the certificate passed and the table covers J")
+      .def_property_readonly("lower", [](const Result& r) { return r.grid.range().lower; },
+                             "the cell index of element [0, ..., 0] of the arrays")
+      .def_property_readonly("shape", [](const Result& r) { return py::tuple(py::cast(Shape(r.grid))); })
+      .def_property_readonly("edges", &Edges, "per axis, the faces of the K cells (shape[i] + 1 values)")
+      .def_property_readonly("h", [](const Result& r) {
+        return CellsIn(r, synth::InnerCells(r.spec.H, r.spec.step, r.spec.offset));
+      }, "the cells inside H")
+      .def_property_readonly("j", [](const Result& r) {
+        return CellsIn(r, synth::OuterCells(r.spec.J, r.spec.step, r.spec.offset));
+      }, "the cells that meet J")
+      .def_property_readonly("invariant", &Invariant,
+                             "the maximal controlled-invariant set in H (memory L: the current cells of its nodes)")
+      .def_property_readonly("basin", &Basin, "the basin of the objective (memory L: cells whose start node is in it)")
+      .def_property_readonly("inputs", [](const Result& r) { return InputsAndSteps(r).first; },
+                             "the table's input index per cell (memory L: the start node's), -1 for none")
+      .def_property_readonly("steps", [](const Result& r) { return InputsAndSteps(r).second; },
+                             "the certified worst-case steps into H per cell, -1 without entry or bound")
+      .def("certify", [](Result& r) {
+        {
+          py::gil_scoped_release release;
+          synth::CertifyTable(r.spec, r.result);
+        }
+        return CertificateDict(r.result.certificate);
+      }, "Runs the independent certificate on the table; returns its findings (and sets `certified`).")
+      .def("write", [](const Result& r, const std::filesystem::path& dir) {
+        py::gil_scoped_release release;
+        return synth::WriteOutputs(r.spec, r.result, dir);
+      }, py::arg("dir"),
+           "Writes what qsc-synth synth writes, all or nothing (the controller files only if the certificate "
+           "passed or was not run); returns the file names.")
+      .def("controller", [](const Result& r) { return ControllerOf(r); }, "The emitted table as a Controller.");
+
+  m.def("synthesize", [](const py::object& source, std::optional<unsigned> memory, unsigned threads) {
+    auto r = std::make_shared<Result>();
+    r->spec = ReadSpec(source, memory);
+    synth::SynthesisOptions options;
+    options.certify = false;
+    options.abstraction.threads = threads;
+    {
+      py::gil_scoped_release release;
+      r->result = synth::Synthesize(r->spec, options);
+    }
+    r->grid = synth::Grid(synth::InnerCells(r->spec.K, r->spec.step, r->spec.offset));
+    return r;
+  }, py::arg("spec"), py::arg("memory") = py::none(), py::arg("threads") = 2,
+        "Synthesizes the maximal controller (memory: output words of this many cells, default the spec's). "
+        "The certificate is not run: call certify().");
+
+  py::class_<Controller>(m, "Controller", "A controller table (memoryless or memory L) with its exact quantizer.")
+      .def_property_readonly("memory", &Controller::memory)
+      .def_property_readonly("alphabet", [](const Controller& c) {
+        const auto& h = c.header();
+        py::list rows;
+        for (std::size_t u = 0; u < h.inputs.size(); ++u) rows.append(Doubles(h.inputs[u]));
+        return py::module_::import("numpy").attr("array")(rows);
+      })
+      .def_property_readonly("spec_name", [](const Controller& c) { return c.header().spec_name; })
+      .def("cell", &Controller::Cell, py::arg("x"), "The cell of a state, decided exactly.")
+      .def("lookup_cell", &Controller::LookupCell, py::arg("cell"),
+           "The input index of a cell (memory L: of its start node); -1 outside the table.")
+      .def("lookup", &Controller::Lookup, py::arg("x"), "Memoryless: the input for a state, or None outside the table.")
+      .def("step", &Controller::Step, py::arg("cell"),
+           "Memory L: the input for the cell observed now; None once the cell leaves the table.")
+      .def("reset", &Controller::Reset, "Memory L: forget the window; the next step() starts afresh.")
+      .def_property_readonly("node", &Controller::Node, "Memory L: the current node's window, or None");
+
+  m.def("load_controller", [](const std::filesystem::path& path) { return Controller(runtime::ReadAnyController(path)); },
+        py::arg("path"), "Reads controller.json or controller.qsct (memoryless or memory L). Raises TableError or OSError.");
+
+  m.def("simulate", [](const py::object& source, const Controller& controller, std::uint64_t trials, std::uint32_t steps,
+                       std::uint64_t seed) {
+    const synth::Spec spec = ReadSpec(source, std::nullopt);
+    const runtime::LinearSystem system = synth::ToRuntimeSystem(spec);
+    runtime::SimulationOptions options;
+    options.trials = trials;
+    options.steps = steps;
+    options.seed = seed;
+    const auto warnings = std::visit([&](const auto& t) { return runtime::CheckTableFitsSystem(system, t); }, controller.table());
+    for (const std::string& w : warnings) PyErr_WarnEx(PyExc_UserWarning, w.c_str(), 1);
+    runtime::SimulationResult result;
+    {
+      py::gil_scoped_release release;
+      result = std::visit(
+          [&](const auto& t) {
+            if constexpr (std::is_same_v<std::decay_t<decltype(t)>, runtime::MemoryTable>)
+              return runtime::SimulateMemory(system, t, options);
+            else
+              return runtime::Simulate(system, t, options);
+          },
+          controller.table());
+    }
+    return SimulationDict(result);
+  }, py::arg("spec"), py::arg("controller"), py::arg("trials") = 10000, py::arg("steps") = 0, py::arg("seed") = 1,
+        "Closed-loop runs of a controller on the concrete system, as qsc-run simulate (steps 0: the certified "
+        "largest steps + 20). Violations are confirmed by an exact replay.");
+}

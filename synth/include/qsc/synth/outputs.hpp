@@ -1,0 +1,26 @@
+#pragma once
+/// The files `synth` writes for a result: the controller files and the reports.
+
+#include <filesystem>
+#include <vector>
+
+#include "qsc/runtime/atomic_write.hpp"
+#include "qsc/synth/spec.hpp"
+#include "qsc/synth/synthesis.hpp"
+
+namespace qsc::synth {
+
+/// controller.json (streamed), controller.qsct and controller.h, memoryless or memory L.
+std::vector<runtime::OutputFile> ControllerFiles(const SynthesisResult& result);
+
+/// report.json and report.html.
+std::vector<runtime::OutputFile> ReportFiles(const Spec& spec, const SynthesisResult& result);
+
+/// Whether the controller files may go out: the certificate passed, or it was not run.
+bool ControllerMayBeWritten(const SynthesisResult& result);
+
+/// Writes into `dir`, all or nothing, the reports and, when ControllerMayBeWritten, the controller
+/// files; returns the names written. Throws runtime::OutputError.
+std::vector<std::string> WriteOutputs(const Spec& spec, const SynthesisResult& result, const std::filesystem::path& dir);
+
+}  // namespace qsc::synth
