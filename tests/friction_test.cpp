@@ -293,6 +293,10 @@ TEST(ParseTestbedConfig, RejectsBadConfigsNamingThePath) {
   EXPECT_NE(message(R"({"qsc_testbed": 2, "loop": {"duration": 3600, "sample_rate": 1e6}})").find("$.loop"),
             std::string::npos);
   EXPECT_NE(message("{").find("malformed JSON"), std::string::npos);
+  // A key given twice, at any depth, is refused (a JSON parser would keep one of the two).
+  EXPECT_EQ(message(R"({"qsc_testbed": 2, "loop": {"duration": 10, "duration": 20}})"), "$.loop.duration: duplicate key");
+  EXPECT_EQ(message(R"({"qsc_testbed": 2, "qsc_testbed": 2})"), "$.qsc_testbed: duplicate key");
+  EXPECT_EQ(message(R"({"qsc_testbed": 2, "fit_initial": [1, {"a": 1, "a": 2}]})"), "$.fit_initial[1].a: duplicate key");
   EXPECT_NO_THROW(ReadTestbedConfig(std::string(QSC_SOURCE_DIR) + "/specs/rotor_testbed.json"));
 }
 

@@ -253,12 +253,7 @@ Generator GeneratorOf(const ExactSystem& s) {
 }
 
 CascadeConfig ParseCascadeConfig(const std::string& text, const std::filesystem::path& directory) {
-  json root;
-  try {
-    root = json::parse(text);
-  } catch (const json::exception& e) {
-    throw ConfigError(std::string("$: malformed JSON: ") + e.what());
-  }
+  json root = friction::ParseConfigJson(text);
   friction::AllowedKeys(root, "$", {"qsc_cascade", "testbed", "load", "supervisor", "inner_controllers", "trials", "run_in", "hold", "measurement"});
   if (!root.contains("qsc_cascade") || root["qsc_cascade"] != 1) throw ConfigError("$.qsc_cascade: expected 1 (format version)");
   CascadeConfig c;

@@ -8,10 +8,12 @@
 #include <set>
 #include <sstream>
 #include <string>
+#include <string_view>
 
 #include <nlohmann/json.hpp>
 
 #include "qsc/runtime/friction/testbed.hpp"
+#include "qsc/runtime/json_tree.hpp"
 
 namespace qsc::runtime::friction {
 
@@ -22,6 +24,34 @@ inline std::string ConfigText(const std::filesystem::path& path) {
   std::stringstream text;
   text << in.rdbuf();
   return text.str();
+}
+
+namespace config_detail {
+// A key given twice in one object: nlohmann-json would keep the last silently.
+inline void RefuseDuplicateKeys(const JsonNode& node, const std::string& path) {
+  std::set<std::string_view> seen;
+  for (const JsonMember& member : node.members) {
+    if (!seen.insert(member.first).second) throw ConfigError(path + "." + member.first + ": duplicate key");
+    RefuseDuplicateKeys(member.second, path + "." + member.first);
+  }
+  for (std::size_t i = 0; i < node.items.size(); ++i) RefuseDuplicateKeys(node.items[i], path + "[" + std::to_string(i) + "]");
+}
+}  // namespace config_detail
+
+/// Parses a config text: ConfigError for malformed JSON, and for a key given twice in an object.
+inline nlohmann::json ParseConfigJson(const std::string& text) {
+  nlohmann::json root;
+  try {
+    root = nlohmann::json::parse(text);
+  } catch (const nlohmann::json::exception& e) {
+    throw ConfigError(std::string("$: malformed JSON: ") + e.what());
+  }
+  try {
+    config_detail::RefuseDuplicateKeys(ParseJsonTree(text), "$");
+  } catch (const JsonSyntaxError& e) {  // beyond qsc's nesting or number limits
+    throw ConfigError(e.json_path() + ": " + e.what());
+  }
+  return root;
 }
 
 inline void AllowedKeys(const nlohmann::json& object, const std::string& path, const std::set<std::string>& keys) {

@@ -114,12 +114,7 @@ std::vector<std::pair<double, double>> Series(const std::vector<double>& x, cons
 }  // namespace
 
 TestbedConfig ParseTestbedConfig(const std::string& text) {
-  json root;
-  try {
-    root = json::parse(text);
-  } catch (const json::exception& e) {
-    throw ConfigError(std::string("$: malformed JSON: ") + e.what());
-  }
+  json root = ParseConfigJson(text);
   AllowedKeys(root, "$", {"qsc_testbed", "plant", "loop", "gains", "gains_load", "fit_initial"});
   // Version 2 groups the gains per controller (version 1 had one flat block for all three).
   if (!root.contains("qsc_testbed") || root["qsc_testbed"] != 2)
