@@ -31,9 +31,10 @@ int RunSimulate(const std::string& spec_path, const std::string& controller_path
   runtime::LinearSystem system;
   try {
     system = runtime::ReadSystem(spec_path);
-  } catch (const runtime::SystemError& e) {
-    std::cerr << "qsc-run: " << spec_path << ": " << e.what() << "\n";
-    return std::string(e.what()).rfind("cannot open", 0) == 0 ? kUnreadable : kInvalidInput;
+  } catch (const runtime::SystemError& e) {  // worded as qsc-synth's spec errors
+    const bool unreadable = std::string(e.what()).rfind("cannot open", 0) == 0;
+    std::cerr << "qsc-run: " << (unreadable ? "" : "invalid spec " + spec_path + ": ") << e.what() << "\n";
+    return unreadable ? kUnreadable : kInvalidInput;
   }
   const auto table = runtime::ReadAnyController(controller_path);
   const runtime::SimulationResult result = std::visit(
