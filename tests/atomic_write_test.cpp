@@ -2,7 +2,11 @@
 
 #include <gtest/gtest.h>
 
+#include <sys/wait.h>
+#include <unistd.h>
+
 #include <chrono>
+#include <csignal>
 #include <fstream>
 #include <future>
 #include <optional>
@@ -183,9 +187,27 @@ TEST(OutputDirectoryLock, RefusesALockNameThatCannotBeCreated) {
   const fs::path dir = Fresh("lock_dangling");
   fs::create_directories(dir);
   fs::create_symlink("missing/lock", dir / OutputDirectoryLock::kLockName);
-  std::future<void> run = std::async(std::launch::async, [&] { OutputDirectoryLock lock(dir, NoWaiting); });
-  ASSERT_EQ(run.wait_for(std::chrono::seconds(30)), std::future_status::ready) << "the lock spins";
-  EXPECT_THROW(run.get(), OutputError);
+  // In a child, so that a lock spinning for ever fails the test instead of hanging it.
+  const pid_t child = ::fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {
+    try {
+      OutputDirectoryLock lock(dir, nullptr);
+    } catch (const OutputError&) {
+      ::_exit(0);
+    }
+    ::_exit(1);
+  }
+  int status = 0;
+  pid_t done = 0;
+  for (int waited = 0; waited < 300 && (done = ::waitpid(child, &status, WNOHANG)) == 0; ++waited)
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  if (done == 0) {
+    ::kill(child, SIGKILL);
+    ::waitpid(child, &status, 0);
+    FAIL() << "the lock spins";
+  }
+  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << "no OutputError";
   EXPECT_TRUE(fs::is_symlink(dir / OutputDirectoryLock::kLockName));
   fs::remove_all(dir);
 }

@@ -250,11 +250,12 @@ OutputDirectoryLock::OutputDirectoryLock(std::filesystem::path dir,
       throw OutputError("cannot write to output directory " + dir_.string() + ": " + ErrnoText());
     const int fd = ::open(lock_path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
     if (fd < 0) {
+      const int error_number = errno;
       const std::string reason = ErrnoText();
       // ENOENT with the directory gone: it went between the check and the open, start over. With
       // the directory still there (a dangling link at the lock's name, a file system such as /proc
       // that creates nothing) starting over would never end.
-      if (errno == ENOENT && fs::symlink_status(dir_, error).type() == fs::file_type::not_found) continue;
+      if (error_number == ENOENT && fs::symlink_status(dir_, error).type() == fs::file_type::not_found) continue;
       throw OutputError("cannot create " + lock_path.string() + ": " + reason);
     }
     int locked = ::flock(fd, LOCK_EX | LOCK_NB);

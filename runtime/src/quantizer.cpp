@@ -59,6 +59,13 @@ std::optional<int> CompareExact(double x, Int128 P, Int128 Q) {
   return lhs < rhs ? -1 : lhs > rhs ? 1 : 0;
 }
 
+// An estimated cell index as int64: saturated beyond its range (±inf), NaN to the lowest index.
+std::int64_t Saturated(double estimate) {
+  if (!(estimate > -0x1p63)) return std::numeric_limits<std::int64_t>::min();
+  if (estimate >= 0x1p63) return std::numeric_limits<std::int64_t>::max();
+  return static_cast<std::int64_t>(estimate);
+}
+
 }  // namespace
 
 Quantizer::Quantizer(std::vector<double> step, std::vector<double> offset)
@@ -95,7 +102,7 @@ std::int64_t ExactAxisCell(const Rational& x, const Rational& step, const Ration
 std::int64_t Quantizer::AxisCell(std::size_t i, double x) const {
   const double estimate = std::floor((x - offset_[i]) / step_[i] + 0.5);
   const ExactAxis& a = exact_[i];
-  if (!a.valid || !std::isfinite(x)) return static_cast<std::int64_t>(estimate);
+  if (!a.valid || !std::isfinite(x)) return Saturated(estimate);
   // The estimate, confirmed (or corrected by a cell) in 128-bit integers where they suffice.
   if (a.small && std::abs(estimate) < 0x1p62) {
     // Lower face of cell k: o + (k − 1/2)Δ = (2·on·Δd + (2k − 1)·Δn·od) / (2·od·Δd).

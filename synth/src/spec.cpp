@@ -287,7 +287,11 @@ Spec ParseSpec(std::string_view json_text, std::optional<unsigned> memory) {
     spec.objective = ReadObjective(*synthesis, "$.synthesis");
     spec.memory = ReadMemory(*synthesis, "$.synthesis");
   }
-  if (memory) spec.memory = *memory;
+  if (memory) {
+    if (*memory < 1 || *memory > kMaxMemory)
+      throw SpecError("$.synthesis.memory", "expected an integer from 1 to " + std::to_string(kMaxMemory));
+    spec.memory = *memory;
+  }
 
   const CellRange k_cells = CellsOrError(spec.K, spec, "$.sets.K", true);
   if (k_cells.empty()) throw SpecError("$.sets.K", "the K box contains no complete output cell");

@@ -21,7 +21,7 @@ class Quantizer {
   static Quantizer FromTable(const TableHeader& table);
 
   /// The cell index of x (rounds half up, so a lower face belongs to its cell); saturated to
-  /// the int64 range far outside any grid.
+  /// the int64 range far outside any grid (±inf too; NaN gives the lowest index).
   std::vector<std::int64_t> Cell(const std::vector<double>& x) const;
   /// The centre o + kΔ of a cell.
   std::vector<double> Centre(const std::vector<std::int64_t>& cell) const;
