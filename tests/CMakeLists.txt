@@ -34,9 +34,16 @@ if(QSC_SYSTEM_PYTHON3 AND no_jsonschema EQUAL 0)
   add_test(NAME Schema.AgreesWithTheReaderAndTheShippedSpecs
            COMMAND ${QSC_SYSTEM_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/schema_test.py $<TARGET_FILE:qsc-synth> ${PROJECT_SOURCE_DIR})
 else()
-  message(WARNING "python3-jsonschema not found: the schema test is not built (tools/setup installs it)")
+  # A check that cannot run is a failure, not a silent skip.
+  add_test(NAME Schema.AgreesWithTheReaderAndTheShippedSpecs
+           COMMAND ${CMAKE_COMMAND} -E echo "python3-jsonschema not found (tools/setup installs it)")
+  set_tests_properties(Schema.AgreesWithTheReaderAndTheShippedSpecs PROPERTIES WILL_FAIL TRUE)
 endif()
 
+if(QSC_BUILD_PYTHON AND NOT TARGET qsc_python)
+  add_test(NAME Python.Bindings COMMAND ${CMAKE_COMMAND} -E echo "pybind11 not found (tools/setup installs python3-pybind11)")
+  set_tests_properties(Python.Bindings PROPERTIES WILL_FAIL TRUE)
+endif()
 if(TARGET qsc_python)
   add_test(NAME Python.Bindings COMMAND ${QSC_SYSTEM_PYTHON3} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python)
   set_tests_properties(Python.Bindings PROPERTIES ENVIRONMENT
@@ -44,7 +51,7 @@ if(TARGET qsc_python)
 endif()
 
 add_test(NAME Package.DebUnpacksAndItsCommandsRun
-         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/package_test.sh ${PROJECT_BINARY_DIR} ${PROJECT_VERSION}
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/package_test.sh ${CMAKE_CPACK_COMMAND} ${PROJECT_BINARY_DIR} ${PROJECT_VERSION}
                  ${PROJECT_SOURCE_DIR}/specs/scalar_unstable.json)
 if(TARGET qsc_python)
   set_tests_properties(Package.DebUnpacksAndItsCommandsRun PROPERTIES ENVIRONMENT "QSC_PYTHON=${QSC_SYSTEM_PYTHON3}")

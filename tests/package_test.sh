@@ -1,13 +1,14 @@
 #!/usr/bin/env bash
 # cpack -G DEB in a temporary directory, then the package unpacked (dpkg-deb -x) into a temporary
 # root: its files are where a Debian system expects them, and its commands and module run.
-# Usage: package_test.sh BUILD_DIR VERSION
+# Usage: package_test.sh CPACK BUILD_DIR VERSION SPEC (a spec the unpacked Python module reads, when
+# QSC_PYTHON names an interpreter)
 set -euo pipefail
-build=$1 version=$2
+cpack=$1 build=$2 version=$3 spec=$4
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
-cpack -G DEB --config "$build/CPackConfig.cmake" -B "$work/out" > "$work/cpack.log" 2>&1 || { cat "$work/cpack.log"; exit 1; }
-deb="$work/out/qsc_${version}_amd64.deb"
+"$cpack" -G DEB --config "$build/CPackConfig.cmake" -B "$work/out" > "$work/cpack.log" 2>&1 || { cat "$work/cpack.log"; exit 1; }
+deb="$work/out/qsc_${version}_$(dpkg --print-architecture).deb"
 [ -f "$deb" ] || { echo "no $deb:"; ls "$work/out"; exit 1; }
 # (Outputs are kept whole before grep -q: with pipefail, a writer cut off by grep's early exit
 # would fail the pipeline.)
@@ -32,7 +33,7 @@ if [ -n "${QSC_PYTHON:-}" ]; then
   module=$(ls "$root"/lib/python3/dist-packages/qsc*.so)
   n=$(PYTHONPATH="$root/lib/python3/dist-packages" "$QSC_PYTHON" -c \
     "import qsc, sys; assert qsc.__file__ == sys.argv[1], qsc.__file__; print(qsc.read_spec(sys.argv[2]).n)" \
-    "$module" "$3")
+    "$module" "$spec")
   [ "$n" = 1 ] || { echo "the unpacked module read n = $n"; exit 1; }
 fi
 echo "$(basename "$deb"): $(dpkg-deb -c "$deb" | wc -l) entries; the unpacked commands run"

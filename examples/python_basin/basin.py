@@ -1,7 +1,7 @@
 """Synthesizes a controller for a two-dimensional spec and draws its basin with Matplotlib:
 each cell of K coloured by the certified worst-case steps into H, the H box and J outlined.
 
-    PYTHONPATH=build/python python3 examples/python_basin/basin.py specs/double_integrator.json basin.png
+    PYTHONPATH=build/python /usr/bin/python3 examples/python_basin/basin.py specs/double_integrator.json basin.png
 """
 import sys
 

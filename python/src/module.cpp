@@ -6,6 +6,7 @@
 #include <pybind11/stl.h>
 #include <pybind11/stl/filesystem.h>
 
+#include <cmath>
 #include <memory>
 #include <optional>
 #include <string>
@@ -102,22 +103,30 @@ py::array_t<bool> Basin(const Result& r) {
   return OverGrid<bool>(r.grid, [&](std::uint32_t id) { return r.result.fixpoint.basin[id] != 0; });
 }
 
-// The emitted table's input index (-1: none) and steps (-1: no entry or no bound) per K cell.
+// An entry's input as the C header reports it: the alphabet index, or kAnyInput where none is
+// required (`reach`, inside H); kOutside for no entry.
+constexpr std::int32_t kOutside = -1, kAnyInput = -2;
+std::int32_t Reported(std::int32_t input) { return input < 0 ? kAnyInput : input; }
+
+// "Any input": the guarantee holds whatever is applied (reach, inside H).
+struct AnyInput {};
+
+// The emitted table's input index (kOutside, kAnyInput) and steps (-1: no entry or no bound) per K cell.
 std::pair<py::array_t<std::int32_t>, py::array_t<std::int64_t>> InputsAndSteps(const Result& r) {
   const synth::SynthesisResult& s = r.result;
   py::array_t<std::int32_t> inputs(Shape(r.grid));
   py::array_t<std::int64_t> steps(Shape(r.grid));
   for (std::uint32_t id = 0; id < r.grid.size(); ++id) {
     const CellIndex cell = r.grid.Index(id);
-    std::int32_t input = -1;
+    std::int32_t input = kOutside;
     std::int64_t bound = -1;
     if (s.memory == 1) {
       if (const std::size_t e = s.table.Find(cell); e != runtime::ControllerTable::kNotFound) {
-        input = s.table.input(e);
+        input = Reported(s.table.input(e));
         if (const auto k = s.table.steps(e)) bound = *k;
       }
     } else if (const std::uint32_t node = s.memory_table.Start(cell); node != runtime::MemoryTable::kNone) {
-      input = s.memory_table.nodes[node].input;
+      input = Reported(s.memory_table.nodes[node].input);
       if (const auto k = s.memory_table.nodes[node].steps) bound = *k;
     }
     inputs.mutable_data()[id] = input;
@@ -169,22 +178,26 @@ class Controller {
 
   std::vector<std::int64_t> Cell(const std::vector<double>& x) const {
     CheckLength(x.size(), "x");
+    for (double v : x)
+      if (std::isnan(v)) throw py::value_error("x has a NaN coordinate: it is in no cell");
     return quantizer_.Cell(x);
   }
 
-  // The alphabet index for a cell: memoryless, its entry's; memory L, its start node's. -1: none.
+  // The alphabet index for a cell (memory L: of its start node), as qsc_lookup_cell of the C header.
   std::int32_t LookupCell(const std::vector<std::int64_t>& cell) const {
     CheckLength(cell.size(), "cell");
     if (const runtime::MemoryTable* m = Memory()) {
       const std::uint32_t node = m->Start(cell);
-      return node == runtime::MemoryTable::kNone ? -1 : m->nodes[node].input;
+      return node == runtime::MemoryTable::kNone ? kOutside : Reported(m->nodes[node].input);
     }
     const auto& t = std::get<runtime::ControllerTable>(table_);
     const std::size_t e = t.Find(cell);
-    return e == runtime::ControllerTable::kNotFound ? -1 : t.input(e);
+    return e == runtime::ControllerTable::kNotFound ? kOutside : Reported(t.input(e));
   }
 
+  // An index as Python sees it: the input vector, ANY_INPUT, or None outside the table.
   py::object Input(std::int32_t index) const {
+    if (index == kAnyInput) return py::module_::import("qsc").attr("ANY_INPUT");  // the one instance
     if (index < 0) return py::none();
     return Doubles(header().inputs[static_cast<std::size_t>(index)]);
   }
@@ -203,7 +216,7 @@ class Controller {
     if (lost_) return py::none();
     node_ = node_ == runtime::MemoryTable::kNone ? m->Start(cell) : m->Next(node_, cell);
     lost_ = node_ == runtime::MemoryTable::kNone;
-    return lost_ ? py::none() : Input(m->nodes[node_].input);
+    return lost_ ? py::none() : Input(Reported(m->nodes[node_].input));
   }
 
   void Reset() {
@@ -324,6 +337,10 @@ PYBIND11_MODULE(qsc, m) {
     }
   });
 
+  py::class_<AnyInput>(m, "AnyInputType", "The type of ANY_INPUT.")
+      .def("__repr__", [](const AnyInput&) { return std::string("qsc.ANY_INPUT"); });
+  m.attr("ANY_INPUT") = py::cast(AnyInput{});
+
   py::class_<synth::Spec>(m, "Spec", "A validated problem spec (exact data; the arrays are nearest doubles).")
       .def_readonly("name", &synth::Spec::name)
       .def_property_readonly("n", &synth::Spec::n, "state dimension")
@@ -372,7 +389,8 @@ PYBIND11_MODULE(qsc, m) {
                              "the maximal controlled-invariant set in H (memory L: the current cells of its nodes)")
       .def_property_readonly("basin", &Basin, "the basin of the objective (memory L: cells whose start node is in it)")
       .def_property_readonly("inputs", [](const Result& r) { return InputsAndSteps(r).first; },
-                             "the table's input index per cell (memory L: the start node's), -1 for none")
+                             "the table's input index per cell (memory L: the start node's); -1 outside the table, "
+                             "-2 where no input is required (reach, inside H)")
       .def_property_readonly("steps", [](const Result& r) { return InputsAndSteps(r).second; },
                              "the certified worst-case steps into H per cell, -1 without entry or bound")
       .def("certify", [](Result& r) {
@@ -417,10 +435,12 @@ PYBIND11_MODULE(qsc, m) {
       .def_property_readonly("spec_name", [](const Controller& c) { return c.header().spec_name; })
       .def("cell", &Controller::Cell, py::arg("x"), "The cell of a state, decided exactly.")
       .def("lookup_cell", &Controller::LookupCell, py::arg("cell"),
-           "The input index of a cell (memory L: of its start node); -1 outside the table.")
-      .def("lookup", &Controller::Lookup, py::arg("x"), "Memoryless: the input for a state, or None outside the table.")
+           "The input index of a cell (memory L: of its start node); -1 outside the table, -2 where no input "
+           "is required (reach, inside H).")
+      .def("lookup", &Controller::Lookup, py::arg("x"),
+           "Memoryless: the input vector for a state; ANY_INPUT where none is required; None outside the table.")
       .def("step", &Controller::Step, py::arg("cell"),
-           "Memory L: the input for the cell observed now; None once the cell leaves the table.")
+           "Memory L: the input vector for the cell observed now (or ANY_INPUT); None once the cell leaves the table.")
       .def("reset", &Controller::Reset, "Memory L: forget the window; the next step() starts afresh.")
       .def_property_readonly("node", &Controller::Node, "Memory L: the current node's window, or None");
 
@@ -429,14 +449,15 @@ PYBIND11_MODULE(qsc, m) {
 
   m.def("simulate", [](const py::object& source, const Controller& controller, std::uint64_t trials, std::uint32_t steps,
                        std::uint64_t seed) {
-    const synth::Spec spec = ReadSpec(source, std::nullopt);
+    const synth::Spec spec = ReadSpec(source, controller.memory());  // the table's memory, as qsc-run reads it
     const runtime::LinearSystem system = synth::ToRuntimeSystem(spec);
     runtime::SimulationOptions options;
     options.trials = trials;
     options.steps = steps;
     options.seed = seed;
     const auto warnings = std::visit([&](const auto& t) { return runtime::CheckTableFitsSystem(system, t); }, controller.table());
-    for (const std::string& w : warnings) PyErr_WarnEx(PyExc_UserWarning, w.c_str(), 1);
+    for (const std::string& w : warnings)
+      if (PyErr_WarnEx(PyExc_UserWarning, w.c_str(), 1) < 0) throw py::error_already_set();
     runtime::SimulationResult result;
     {
       py::gil_scoped_release release;

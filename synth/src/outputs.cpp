@@ -41,6 +41,7 @@ std::vector<std::string> WriteOutputs(const Spec& spec, const SynthesisResult& r
   std::vector<OutputFile> files = ReportFiles(spec, result);
   if (ControllerMayBeWritten(result))
     for (OutputFile& file : ControllerFiles(result)) files.push_back(std::move(file));
+  const runtime::OutputDirectoryLock lock(dir, nullptr);  // as qsc-synth: one run per directory
   runtime::WriteFilesAtomically(dir, files);
   std::vector<std::string> names;
   for (const OutputFile& file : files) names.push_back(file.name);

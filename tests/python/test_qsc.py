@@ -31,9 +31,12 @@ class Scalar:
         self.a, self.b = exact(s["A"][0][0]), exact(s["B"][0][0])
         w = s.get("disturbance")
         self.w = (exact(w["lower"][0]), exact(w["upper"][0])) if w else (Fraction(0), Fraction(0))
-        u = spec["input"]["uniform"]
-        step, lo, hi = exact(u["step"][0]), exact(u["lower"][0]), exact(u["upper"][0])
-        self.inputs = [k * step for k in range(math.ceil(lo / step), math.floor(hi / step) + 1)]
+        if "values" in spec["input"]:
+            self.inputs = [exact(v[0]) for v in spec["input"]["values"]]
+        else:
+            u = spec["input"]["uniform"]
+            step, lo, hi = exact(u["step"][0]), exact(u["lower"][0]), exact(u["upper"][0])
+            self.inputs = [k * step for k in range(math.ceil(lo / step), math.floor(hi / step) + 1)]
         self.step = exact(spec["output"]["step"][0])
         self.offset = exact(spec["output"].get("offset", [0])[0])
         box = lambda b: (-exact(b["hypercube"]), exact(b["hypercube"])) if "hypercube" in b else (
@@ -85,8 +88,9 @@ class Scalar:
         out = lo < kl or hi > kr or (hi == kr and hc)  # the union is [kl, kr)
         return met, out
 
-    def solve(self):
-        """Inv, the practical-stability basin, and the worst-case steps to Inv (optimal inputs)."""
+    def solve(self, objective="practical_stability"):
+        """Inv and the worst-case steps (optimal inputs) to Inv, or to H for `reach`; the basin is
+        the set of ranked cells."""
         posts = {(k, i): self.post(k, u) for k in self.k_cells for i, u in enumerate(self.inputs)}
         cpre = lambda X: {k for k in self.k_cells if any(not posts[k, i][1] and set(posts[k, i][0]) <= X
                                                          for i in range(len(self.inputs)))}
@@ -96,7 +100,8 @@ class Scalar:
             if nxt == inv:
                 break
             inv = nxt
-        rank = {k: 0 for k in inv}
+        target = set(self.h_cells) & set(self.k_cells) if objective == "reach" else inv
+        rank = {k: 0 for k in target}
         while True:
             new = {}
             for k in self.k_cells:
@@ -150,6 +155,83 @@ def test_sets_and_steps_agree_with_an_exact_scalar_reference(name):
     assert len(edges) == r.shape[0] + 1  # doubles next to the exact faces
     assert all(abs(Fraction(e) - ref.face(ref.k_cells[0] + i)) < Fraction(1, 10**12) for i, e in enumerate(edges))
     assert r.certify()["ok"] and r.certified == r.realizable
+
+
+@pytest.mark.parametrize("values", [None, [[0]]])
+def test_reach_inputs_inside_h_keep_the_basin_or_are_not_required(values):
+    """reach: in H the table keeps the state in the basin when some input can (docs/semantics.md),
+    and requires no input (-2, ANY_INPUT) where none can."""
+    spec = {**SCALARS["unstable"], "synthesis": {"objective": "reach"}}
+    if values:
+        spec["input"] = {"values": values}
+    ref = Scalar(spec)
+    _, rank = ref.solve("reach")
+    r = qsc.synthesize(spec)
+    assert r.certify()["ok"]
+    c = r.controller()
+    cells = [ref.k_cells[0] + i for i in range(r.shape[0])]
+    assert [k for k, v in zip(cells, r.basin) if v] == sorted(rank)
+    keeps = lambda k, i: not ref.post(k, ref.inputs[i])[1] and all(j in rank for j in ref.post(k, ref.inputs[i])[0])
+    not_required = 0
+    for k, steps, u in zip(cells, r.steps, r.inputs):
+        assert steps == rank.get(k, -1) and c.lookup_cell([k]) == u, f"cell {k}"
+        if k not in rank:
+            assert u == -1
+        elif k in ref.h_cells and not any(keeps(k, i) for i in range(len(ref.inputs))):
+            assert u == -2, f"cell {k}"
+            assert c.lookup([float(ref.face(k))]) is qsc.ANY_INPUT
+            not_required += 1
+        else:
+            assert u >= 0 and (keeps(k, u) if k in ref.h_cells else all(rank[j] < steps for j in ref.post(k, ref.inputs[u])[0]))
+    assert (not_required > 0) == bool(values)  # the one-input alphabet cannot hold cells ±2
+    assert repr(qsc.ANY_INPUT) == "qsc.ANY_INPUT" and c.lookup([2.2]) is None  # outside K
+    with pytest.raises(ValueError):
+        c.cell([float("nan")])
+
+
+def test_a_memory_reach_machine_reaches_h_within_its_steps():
+    spec = {**json.loads((SPECS / "memory_scalar.json").read_text()), "synthesis": {"memory": 2, "objective": "reach"}}
+    ref = Scalar(spec)
+    r = qsc.synthesize(spec)
+    assert r.certify()["ok"] and r.realizable
+    c = r.controller()
+    rng = random.Random(2)
+    reached = 0
+    for x0 in initial_states(ref, 100, rng):
+        c.reset()
+        x, in_h = x0, False
+        for _ in range(int(r.steps[ref.cell(x0) - r.lower[0]]) + 1):
+            in_h = in_h or ref.H[0] <= x <= ref.H[1]
+            u = c.step([ref.cell(x)])
+            assert u is not None, f"left the table at {x}"
+            if u is qsc.ANY_INPUT:
+                assert ref.H[0] <= x <= ref.H[1], f"no input required at {x}, outside H"
+                break
+            x = ref.a * x + ref.b * Fraction(u[0])
+        assert in_h, f"from {x0}: H not reached within the certified steps"
+        reached += 1
+    assert reached > 50
+
+
+def test_memory_arguments_out_of_range_are_spec_errors():
+    for memory in (0, 9):
+        with pytest.raises(qsc.SpecError) as e:
+            qsc.synthesize(SPECS / "scalar_unstable.json", memory=memory)
+        assert e.value.json_path == "$.synthesis.memory"
+
+
+def test_simulate_reads_the_spec_at_the_tables_memory(tmp_path):
+    # Its H holds no complete cell: at its own memory 1 the spec is refused, at memory 2 it runs.
+    spec = {"qsc": 1, "system": {"A": [[2]], "B": [[1]]},
+            "input": {"uniform": {"step": [0.5], "lower": [-3], "upper": [3]}},
+            "output": {"step": [1]}, "sets": {"K": {"hypercube": 2.5}, "H": {"hypercube": 0.4}, "J": {"hypercube": 0.3}}}
+    with pytest.raises(qsc.SpecError):
+        qsc.read_spec(spec)
+    r = qsc.synthesize(spec, memory=2)
+    s = qsc.simulate(spec, r.controller(), trials=50)
+    assert s["memory"] == 2 and s["trials"] + s["skipped_outside_table"] > 0
+    with pytest.raises(OSError):
+        r.write(SPECS / "scalar_unstable.json")  # a file, not a directory
 
 
 def run_exact(ref, choose, x0, steps, rng):

@@ -20,7 +20,8 @@ std::vector<runtime::OutputFile> ReportFiles(const Spec& spec, const SynthesisRe
 bool ControllerMayBeWritten(const SynthesisResult& result);
 
 /// Writes into `dir`, all or nothing, the reports and, when ControllerMayBeWritten, the controller
-/// files; returns the names written. Throws runtime::OutputError.
+/// files, holding the directory's lock (waiting for another run); returns the names written.
+/// Throws runtime::OutputError.
 std::vector<std::string> WriteOutputs(const Spec& spec, const SynthesisResult& result, const std::filesystem::path& dir);
 
 }  // namespace qsc::synth
