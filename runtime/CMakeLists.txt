@@ -14,6 +14,7 @@ add_library(qsc_runtime
   src/memory_table.cpp
   src/memory_table_binary.cpp
   src/qsct_format.cpp
+  src/progress.cpp
   src/friction/models.cpp
   src/friction/tracking.cpp
   src/friction/plant.cpp

@@ -43,7 +43,8 @@ void Say(const std::string& text) {
   for (pid_t child : registry.children) ::kill(child, signal);
   for (auto p = registry.paths.rbegin(); p != registry.paths.rend(); ++p)
     if (::unlink(p->c_str()) != 0 && errno == EISDIR) ::rmdir(p->c_str());
-  Say(program + (deadline ? ": stopped: the time limit (--timeout) was reached; no outputs written\n"
+  const std::string erase = ::isatty(STDERR_FILENO) ? "\r\033[K" : "";  // a progress line may be showing
+  Say(erase + program + (deadline ? ": stopped: the time limit (--timeout) was reached; no outputs written\n"
                           : std::string(": stopped by ") + (signal == SIGINT ? "SIGINT" : "SIGTERM") +
                                 "; no outputs written\n"));
   ::_exit(deadline ? exit_code::kTimedOut : signal == SIGINT ? exit_code::kInterrupted : exit_code::kTerminated);

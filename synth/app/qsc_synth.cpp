@@ -24,6 +24,7 @@
 #include "qsc/runtime/command_line.hpp"
 #include "qsc/runtime/exit_codes.hpp"
 #include "qsc/runtime/interruption.hpp"
+#include "qsc/runtime/progress.hpp"
 #include "qsc/synth/certify_memory.hpp"
 #include "qsc/synth/memory_budget.hpp"
 #include "qsc/synth/outputs.hpp"
@@ -137,6 +138,7 @@ int SynthesizeAndWrite(const synth::Spec& spec, synth::SynthesisOptions options,
     outputs.Stage(synth::ReportFiles(spec, result));
     outputs.Commit();
   }
+  if (options.phase) options.phase("");  // the result follows: no progress line any more
   status << synth::Verdict(result) << "\n";
   if (const auto note = synth::JOutsideKNote(spec)) status << "note: " << *note << "\n";
   if (rejected && result.certificate.undecided) {
@@ -154,18 +156,18 @@ int SynthesizeAndWrite(const synth::Spec& spec, synth::SynthesisOptions options,
 
 int RunSynth(const std::string& spec_path, const std::string& out_dir, synth::SynthesisOptions options) {
   const synth::Spec spec = synth::ReadSpec(spec_path, options.memory);
-  const bool terminal = ::isatty(STDERR_FILENO) != 0;
-  if (terminal) {
-    options.phase = [](const std::string& name) { std::cerr << "\r\033[K" << name << "..." << std::flush; };
-    options.abstraction.progress = [](std::uint64_t done, std::uint64_t total) {
-      std::cerr << "\r\033[Kabstraction " << (total ? 100 * done / total : 100) << "% (" << done << " / "
-                << total << " cells)" << std::flush;
+  qsc::runtime::ProgressLine progress;
+  if (progress.active()) {
+    options.phase = [&](const std::string& name) {
+      if (name.empty())
+        progress.Finish();
+      else
+        progress.Phase(name, name == "abstraction" ? "cells" : "");
     };
+    options.abstraction.progress = [&](std::uint64_t done, std::uint64_t total) { progress.Update(done, total); };
   }
   synth::SynthesisResult result;
-  const int code = SynthesizeAndWrite(spec, options, out_dir, std::cout, result);
-  if (terminal) std::cerr << "\r\033[K";
-  return code;
+  return SynthesizeAndWrite(spec, options, out_dir, std::cout, result);
 }
 
 // The subdirectory of a spec's outputs: its name (else its file stem) as one harmless path
