@@ -13,6 +13,7 @@
 #include "qsc/runtime/exit_codes.hpp"
 #include "qsc/runtime/friction/testbed.hpp"
 #include "qsc/runtime/interruption.hpp"
+#include "qsc/runtime/progress.hpp"
 #include "qsc/runtime/memory_table.hpp"
 #include "qsc/runtime/simulation_report.hpp"
 #include "qsc/runtime/table_binary.hpp"
@@ -37,15 +38,20 @@ int RunSimulate(const std::string& spec_path, const std::string& controller_path
     return unreadable ? kUnreadable : kInvalidInput;
   }
   const auto table = runtime::ReadAnyController(controller_path);
+  runtime::ProgressLine progress;
+  runtime::SimulationOptions run = options;
+  if (progress.active()) run.progress = [&](std::uint64_t done, std::uint64_t total) { progress.Update(done, total); };
   const runtime::SimulationResult result = std::visit(
       [&](const auto& t) {
         for (const std::string& warning : runtime::CheckTableFitsSystem(system, t))
           std::cerr << "qsc-run: warning: " << warning << "\n";
         runtime::SimulationResult r;
+        progress.Phase("simulation", "runs");  // after the warnings: the line then owns the terminal
         if constexpr (std::is_same_v<std::decay_t<decltype(t)>, runtime::MemoryTable>)
-          r = runtime::SimulateMemory(system, t, options);
+          r = runtime::SimulateMemory(system, t, run);
         else
-          r = runtime::Simulate(system, t, options);
+          r = runtime::Simulate(system, t, run);
+        progress.Finish();
         runtime::WriteFilesAtomically(out_dir, {{"simulation.json", runtime::SimulationJson(system, t, r)},
                                                 {"simulation.html", runtime::SimulationHtml(system, t, r)}});
         return r;

@@ -267,6 +267,7 @@ SimulationResult SimulateWith(const LinearSystem& system, const TableHeader& tab
   };
 
   for (std::uint64_t trial = 0; trial < options.trials; ++trial) {
+    if (options.progress && trial % 64 == 0) options.progress(trial, options.trials);
     const std::vector<double> x0 = initial_state(trial);
     Policy run_policy = policy;
     if (!run_policy.Reset(quantizer.Cell(x0))) {

@@ -5,6 +5,7 @@
 /// exact replay confirms is reported as a violation.
 
 #include <cstdint>
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -21,6 +22,8 @@ struct SimulationOptions {
   std::uint64_t seed = 1;
   std::size_t kept_trajectories = 12;    // stored for plots
   std::size_t max_trajectory_states = 1000;  // kept trajectories are thinned to about this many states
+  /// Called with (trials done, trials) every 64 trials and at the end (a progress line).
+  std::function<void(std::uint64_t, std::uint64_t)> progress;
 };
 
 /// Visited states (doubles; nearest doubles of the exact states for exact replays) at the given
