@@ -61,6 +61,17 @@ void ProgressLine::Update(std::uint64_t done, std::uint64_t total) {
   fraction_ = std::make_pair(done, total);
 }
 
+void ProgressLine::Around(const std::function<void()>& print) {
+  if (fd_ < 0) {
+    print();
+    return;
+  }
+  std::lock_guard lock(mutex_);
+  Clear();
+  print();
+  Draw();
+}
+
 void ProgressLine::Clear() {
   if (fd_ < 0) return;
   static constexpr char kErase[] = "\r\033[K";

@@ -194,7 +194,10 @@ int RunBench(const std::vector<std::string>& spec_paths, const std::string& out_
             << std::flush;
   int worst = kOk;
   std::set<std::string> taken;
+  qsc::runtime::ProgressLine progress;  // per spec: how many are done, and its time so far
   for (const std::string& path : spec_paths) {
+    progress.Phase("bench " + std::filesystem::path(path).stem().string(), "specs");
+    progress.Update(static_cast<std::uint64_t>(&path - spec_paths.data()), spec_paths.size());
     int pipe_ends[2];
     if (::pipe(pipe_ends) != 0) throw std::runtime_error("pipe failed");
     const auto start = std::chrono::steady_clock::now();
@@ -261,7 +264,7 @@ int RunBench(const std::vector<std::string>& spec_paths, const std::string& out_
     if (tab != std::string::npos)
       line << seconds << " | " << std::setprecision(0) << static_cast<double>(usage.ru_maxrss) / 1024.0 << " | "
            << text.substr(tab + 1);
-    std::cout << line.str() << " |\n" << std::flush;
+    progress.Around([&] { std::cout << line.str() << " |\n" << std::flush; });
     if (code != kOk && code != kNotSatisfied) worst = code;
   }
   return worst;
@@ -280,9 +283,22 @@ int RunSweep(const std::string& spec_path, const std::string& h_range, const std
     return kUsage;
   }
   synth::SweepResult result;
+  qsc::runtime::ProgressLine progress;
+  synth::AbstractionOptions abstraction = options;
+  std::string phase;
+  auto show = [&](const std::string& name, std::uint64_t done, std::uint64_t total) {
+    if (name != phase) progress.Phase(phase = name, name == "abstraction" ? "cells" : "H values");
+    progress.Update(done, total);
+  };
+  if (progress.active()) {
+    progress.Phase(phase = "abstraction", "cells");
+    abstraction.progress = [&](std::uint64_t done, std::uint64_t total) { show("abstraction", done, total); };
+  }
   try {
-    result = synth::Sweep(spec, h_values, j_values, options, memories);
+    result = synth::Sweep(spec, h_values, j_values, abstraction, memories, progress.active() ? synth::SweepProgress(show) : nullptr);
+    progress.Finish();
   } catch (const std::invalid_argument& e) {
+    progress.Finish();
     std::cerr << "qsc-synth sweep: " << e.what() << "\n";
     return kUsage;
   }

@@ -52,7 +52,10 @@ std::vector<Rational> ParseRange(const std::string& text) {
 }
 
 SweepResult Sweep(const Spec& spec, const std::vector<Rational>& h_values, std::vector<Rational> j_values,
-                  const AbstractionOptions& options, const std::vector<unsigned>& memories) {
+                  const AbstractionOptions& options, const std::vector<unsigned>& memories, const SweepProgress& progress) {
+  auto report = [&](const std::string& phase, std::size_t done) {
+    if (progress) progress(phase, done, h_values.size());
+  };
   const std::size_t n = spec.n();
   if (j_values.empty())
     for (Rational j = 0; Inside(Hypercube(j, n), spec.K); j += spec.step[0]) j_values.push_back(j);
@@ -71,6 +74,7 @@ SweepResult Sweep(const Spec& spec, const std::vector<Rational>& h_values, std::
   start = std::chrono::steady_clock::now();
   const Grid& grid = abstraction.grid();
   for (const Rational& h : h_values) {
+    report("fixed points per H", result.rows.size());
     SweepRow row;
     row.h = h;
     const CellSet h_set = CellsOf(grid, InnerCells(Hypercube(h, n), spec.step, spec.offset));
@@ -96,8 +100,10 @@ SweepResult Sweep(const Spec& spec, const std::vector<Rational>& h_values, std::
     sweep.memory = memory;
     // The start nodes have the K cells' grid ids, so J is judged on the first grid.size() nodes.
     auto judge = [&](const Abstraction& graph, auto&& safe_in) {
-      for (const Rational& h : h_values)
+      for (const Rational& h : h_values) {
+        report("memory " + std::to_string(memory), sweep.realizable.size());
         sweep.realizable.push_back(Covered(grid, Solve(graph, safe_in(h), spec.objective).basin, j_cells));
+      }
     };
     if (memory == 1) {
       sweep.nodes = grid.size();

@@ -5,6 +5,7 @@
 #include <chrono>
 #include <condition_variable>
 #include <cstdint>
+#include <functional>
 #include <mutex>
 #include <optional>
 #include <string>
@@ -37,8 +38,11 @@ class ProgressLine {
   void Phase(std::string name, std::string unit = "");
   /// From any thread.
   void Update(std::uint64_t done, std::uint64_t total);
-  /// Erases the line (before printing other output on the terminal); the next redraw brings it back.
+  /// Erases the line; the next redraw brings it back.
   void Clear();
+  /// Runs `print` (which writes and flushes output of its own) with the line erased, and redraws
+  /// the line after it; no redraw comes in between.
+  void Around(const std::function<void()>& print);
 
  private:
   void Draw();  // with mutex_ held

@@ -2,6 +2,8 @@
 /// Re-solving one abstraction for a range of centred hypercubes H_h (and J_j): the smallest
 /// controlled-invariant hypercube and the largest practically stabilizable J per H, beside theory.
 
+#include <cstdint>
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -43,8 +45,12 @@ struct SweepResult {
 /// `h_values` must give boxes inside K; `j_values` empty: multiples of the first output step.
 /// Each of `memories` (1 to kMaxMemory) adds its MemorySweep: one abstraction per memory (the
 /// window abstraction at L > 1, a node safe in H_h when its knowledge lies in it), re-solved per h.
+/// A sweep's phases as they go: (name, done, total); "fixed points per H" and "memory L" count H values.
+using SweepProgress = std::function<void(const std::string& phase, std::uint64_t done, std::uint64_t total)>;
+
 SweepResult Sweep(const Spec& spec, const std::vector<Rational>& h_values, std::vector<Rational> j_values,
-                  const AbstractionOptions& options = {}, const std::vector<unsigned>& memories = {});
+                  const AbstractionOptions& options = {}, const std::vector<unsigned>& memories = {},
+                  const SweepProgress& progress = {});
 
 std::string SweepJson(const Spec& spec, const SweepResult& result);
 std::string SweepSvg(const Spec& spec, const SweepResult& result);
