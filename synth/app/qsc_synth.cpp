@@ -122,7 +122,7 @@ int SynthesizeAndWrite(const synth::Spec& spec, synth::SynthesisOptions options,
   std::future<void> staged = std::async(std::launch::async, [&] { outputs.Stage(synth::ControllerFiles(result)); });
   if (certify) {
     if (options.phase) options.phase("certificate");
-    synth::CertifyTable(spec, result);
+    synth::CertifyTable(spec, result, options.abstraction.progress);  // entries, on the same line
   }
   std::exception_ptr staging_failed;
   try {
@@ -162,7 +162,7 @@ int RunSynth(const std::string& spec_path, const std::string& out_dir, synth::Sy
       if (name.empty())
         progress.Finish();
       else
-        progress.Phase(name, name == "abstraction" ? "cells" : "");
+        progress.Phase(name, name == "abstraction" ? "cells" : name == "certificate" ? "entries" : "");
     };
     options.abstraction.progress = [&](std::uint64_t done, std::uint64_t total) { progress.Update(done, total); };
   }

@@ -182,13 +182,15 @@ struct SuccessorDecisions {
 // over once in H: edges out of H cells are checked but not part of the closed loop.
 Check DecideSuccessors(const Spec& spec, const runtime::ControllerTable& table, const CellRanges& ranges,
                        const meeting::Translation& translation, const EntryLookup& lookup,
-                       EntryTranslator& translator, SuccessorDecisions& out, Certificate& result) {
+                       EntryTranslator& translator, SuccessorDecisions& out, Certificate& result,
+                       const CertifyProgress& progress) {
   const std::size_t n = spec.n(), count = table.size();
   const bool reach = spec.objective == Objective::kReach;
   out.in_h.assign(count, 0);
   out.decision.assign(count, kNone);
   std::vector<std::int64_t> q(n);
   for (std::size_t e = 0; e < count; ++e) {
+    if (progress && e % 4096 == 0) progress(e, count);
     const auto cell = table.cell(e);
     const std::int32_t input = table.input(e);
     out.in_h[e] = InRange(cell.data(), ranges.h_lo, ranges.h_hi);
@@ -385,7 +387,7 @@ std::optional<bool> ProjectedMeets(const Spec& spec, const std::vector<std::int6
   return false;
 }
 
-Certificate Certify(const Spec& spec, const runtime::ControllerTable& table) {
+Certificate Certify(const Spec& spec, const runtime::ControllerTable& table, const CertifyProgress& progress) {
   const auto start = std::chrono::steady_clock::now();
   Certificate result;
   result.entries = table.size();
@@ -407,7 +409,7 @@ Certificate Certify(const Spec& spec, const runtime::ControllerTable& table) {
   result.arithmetic = translator.narrow() ? "int64" : "gmp";
   EntryLookup lookup(table);
   SuccessorDecisions decisions;
-  if (Check failed = DecideSuccessors(spec, table, ranges, translation, lookup, translator, decisions, result))
+  if (Check failed = DecideSuccessors(spec, table, ranges, translation, lookup, translator, decisions, result, progress))
     return finish(*failed);
   std::optional<std::vector<std::int64_t>> first_uncovered;
   CountJCoverage(ranges, lookup, result, first_uncovered);

@@ -213,10 +213,10 @@ SynthesisResult Synthesize(const Spec& spec, const SynthesisOptions& options) {
   return result;
 }
 
-void CertifyTable(const Spec& spec, SynthesisResult& result) {
+void CertifyTable(const Spec& spec, SynthesisResult& result, const CertifyProgress& progress) {
   const auto start = std::chrono::steady_clock::now();
   result.certificate =
-      result.memory > 1 ? CertifyMemory(spec, result.memory_table, result.memory) : Certify(spec, result.table);
+      result.memory > 1 ? CertifyMemory(spec, result.memory_table, result.memory) : Certify(spec, result.table, progress);
   result.certificate_checked = true;
   result.certify_seconds = SecondsSince(start);
 }

@@ -7,6 +7,7 @@
 /// with Boost.Graph.
 
 #include <cstdint>
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -42,7 +43,10 @@ struct Certificate {
   bool solves_spec() const { return ok && j_covered; }
 };
 
-Certificate Certify(const Spec& spec, const runtime::ControllerTable& table);
+/// Called with (entries whose successors are decided, entries) as the certificate goes.
+using CertifyProgress = std::function<void(std::uint64_t, std::uint64_t)>;
+
+Certificate Certify(const Spec& spec, const runtime::ControllerTable& table, const CertifyProgress& progress = {});
 
 /// Whether some state of the half-open cell under input u (and some w in W) lands in the half-open
 /// target cell, decided by one exact LP. Exposed for tests.

@@ -94,8 +94,9 @@ struct SynthesisResult {
 
 SynthesisResult Synthesize(const Spec& spec, const SynthesisOptions& options = {});
 
-/// Runs the independent certificate on the result's table (what `certify` does in Synthesize).
-void CertifyTable(const Spec& spec, SynthesisResult& result);
+/// Runs the independent certificate on the result's table (what `certify` does in Synthesize);
+/// `progress` as for Certify (memoryless tables).
+void CertifyTable(const Spec& spec, SynthesisResult& result, const CertifyProgress& progress = {});
 
 /// The spec's system in double precision, as the runtime simulates it.
 runtime::LinearSystem ToRuntimeSystem(const Spec& spec);
