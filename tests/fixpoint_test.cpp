@@ -2,8 +2,12 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <array>
 #include <map>
+#include <mutex>
+#include <string>
+#include <vector>
 
 #include "qsc/synth/synthesis.hpp"
 #include "random_abstraction.hpp"
@@ -168,6 +172,55 @@ TEST(Fixpoint, ThreadsAndStoragesGiveTheSameFixedPoints) {
   EXPECT_EQ(c1.input, c2.input);
   EXPECT_EQ(c1.steps, c2.steps);
   EXPECT_EQ(c1.input, ce.input);
+}
+
+// Each pass of Solve reports counts up to its total: every cell checked once by the invariant,
+// twice by each later round, and as many cells ranked as end with a finite rank.
+TEST(Fixpoint, ProgressCountsEachPassToItsEnd) {
+  Spec spec = ReadSpec(QSC_SOURCE_DIR "/specs/bench/P1.json");
+  spec.step = {Rational(1, 50), Rational(1, 50)};
+  spec.K = Box{{Rational(-213, 100), Rational(-213, 100)}, {Rational(213, 100), Rational(213, 100)}};
+  spec.H = Box{{Rational(-89, 100), Rational(-89, 100)}, {Rational(89, 100), Rational(89, 100)}};
+  ASSERT_EQ(spec.objective, Objective::kPracticalStability);
+  AbstractionOptions two;
+  two.threads = 2;
+  const Abstraction a = BuildAbstraction(spec, two);
+  const CellSet h = CellsOf(a.grid(), InnerCells(spec.H, spec.step, spec.offset));
+  std::mutex mutex;
+  std::vector<std::string> passes;  // in the order they first report
+  std::map<std::string, std::vector<std::uint64_t>> counts;
+  std::map<std::string, std::pair<std::string, std::uint64_t>> unit_and_total;
+  const FixpointResult reported = Solve(a, h, spec.objective, [&](std::string_view pass, std::string_view unit,
+                                                                   std::uint64_t done, std::uint64_t total) {
+    std::lock_guard lock(mutex);
+    const std::string name(pass);
+    if (counts.count(name) == 0) passes.push_back(name);
+    counts[name].push_back(done);
+    unit_and_total[name] = {std::string(unit), total};
+  });
+  const FixpointResult silent = Solve(a, h, spec.objective);
+  EXPECT_EQ(reported.basin, silent.basin);
+  EXPECT_EQ(reported.rank, silent.rank);
+
+  const std::uint64_t cells = a.cell_count();
+  const std::uint64_t ranked = static_cast<std::uint64_t>(
+      std::count_if(silent.rank.begin(), silent.rank.end(), [](std::uint32_t r) { return r != kUnreached; }));
+  ASSERT_GE(silent.outer_iterations, 2u);
+  std::vector<std::string> expected = {"invariant", "attractor"};
+  std::map<std::string, std::pair<std::string, std::uint64_t>> expected_unit_and_total = {
+      {"invariant", {"checked", cells}}, {"attractor", {"ranked", cells}}};
+  for (std::uint32_t round = 2; round <= silent.outer_iterations; ++round) {
+    expected.push_back("round " + std::to_string(round));
+    expected_unit_and_total[expected.back()] = {"checked", 2 * cells};
+  }
+  EXPECT_EQ(passes, expected);
+  EXPECT_EQ(unit_and_total, expected_unit_and_total);
+  for (auto& [pass, done] : counts) {
+    std::sort(done.begin(), done.end());
+    EXPECT_EQ(std::adjacent_find(done.begin() + 1, done.end()), done.end()) << pass << ": a count repeated";
+    EXPECT_EQ(done.front(), 0u) << pass;
+    EXPECT_EQ(done.back(), pass == "attractor" ? ranked : unit_and_total[pass].second) << pass;
+  }
 }
 
 TEST(Fixpoint, PredecessorsInvertSuccessors) {

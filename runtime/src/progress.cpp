@@ -49,6 +49,7 @@ void ProgressLine::Phase(std::string name, std::string unit) {
   if (fd_ < 0) return;
   std::lock_guard lock(mutex_);
   phase_ = std::move(name);
+  detail_.clear();
   unit_ = std::move(unit);
   fraction_.reset();
   start_ = std::chrono::steady_clock::now();
@@ -61,15 +62,12 @@ void ProgressLine::Update(std::uint64_t done, std::uint64_t total) {
   fraction_ = std::make_pair(done, total);
 }
 
-void ProgressLine::Around(const std::function<void()>& print) {
-  if (fd_ < 0) {
-    print();
-    return;
-  }
+void ProgressLine::Update(std::string_view detail, std::string_view unit, std::uint64_t done, std::uint64_t total) {
+  if (fd_ < 0) return;
   std::lock_guard lock(mutex_);
-  Clear();
-  print();
-  Draw();
+  detail_ = detail;
+  unit_ = unit;
+  fraction_ = std::make_pair(done, total);
 }
 
 void ProgressLine::Clear() {
@@ -81,7 +79,7 @@ void ProgressLine::Clear() {
 void ProgressLine::Draw() {
   if (phase_.empty()) return;
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
-  const std::string line = "\r\033[K" + ProgressText(phase_, fraction_, unit_, seconds);
+  const std::string line = "\r\033[K" + ProgressText(detail_.empty() ? phase_ : phase_ + ": " + detail_, fraction_, unit_, seconds);
   [[maybe_unused]] const ssize_t written = ::write(fd_, line.data(), line.size());
 }
 

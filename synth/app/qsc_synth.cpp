@@ -122,7 +122,7 @@ int SynthesizeAndWrite(const synth::Spec& spec, synth::SynthesisOptions options,
   std::future<void> staged = std::async(std::launch::async, [&] { outputs.Stage(synth::ControllerFiles(result)); });
   if (certify) {
     if (options.phase) options.phase("certificate");
-    synth::CertifyTable(spec, result, options.abstraction.progress);  // entries, on the same line
+    synth::CertifyTable(spec, result, options.step_progress);
   }
   std::exception_ptr staging_failed;
   try {
@@ -154,18 +154,24 @@ int SynthesizeAndWrite(const synth::Spec& spec, synth::SynthesisOptions options,
   return result.table_covers_j ? kOk : kNotSatisfied;
 }
 
+// Shows the synthesis's phases on `progress` (if it draws), each name after `prefix`.
+void ShowPhases(qsc::runtime::ProgressLine& progress, const std::string& prefix, synth::SynthesisOptions& options) {
+  if (!progress.active()) return;
+  options.phase = [&progress, prefix](const std::string& name) {
+    if (name.empty())
+      progress.Finish();
+    else
+      progress.Phase(prefix + name, name == "abstraction" ? "cells" : "");
+  };
+  options.abstraction.progress = [&progress](std::uint64_t done, std::uint64_t total) { progress.Update(done, total); };
+  options.step_progress = [&progress](std::string_view step, std::string_view unit, std::uint64_t done,
+                                      std::uint64_t total) { progress.Update(step, unit, done, total); };
+}
+
 int RunSynth(const std::string& spec_path, const std::string& out_dir, synth::SynthesisOptions options) {
   const synth::Spec spec = synth::ReadSpec(spec_path, options.memory);
   qsc::runtime::ProgressLine progress;
-  if (progress.active()) {
-    options.phase = [&](const std::string& name) {
-      if (name.empty())
-        progress.Finish();
-      else
-        progress.Phase(name, name == "abstraction" ? "cells" : name == "certificate" ? "entries" : "");
-    };
-    options.abstraction.progress = [&](std::uint64_t done, std::uint64_t total) { progress.Update(done, total); };
-  }
+  ShowPhases(progress, "", options);
   synth::SynthesisResult result;
   return SynthesizeAndWrite(spec, options, out_dir, std::cout, result);
 }
@@ -194,10 +200,7 @@ int RunBench(const std::vector<std::string>& spec_paths, const std::string& out_
             << std::flush;
   int worst = kOk;
   std::set<std::string> taken;
-  qsc::runtime::ProgressLine progress;  // per spec: how many are done, and its time so far
   for (const std::string& path : spec_paths) {
-    progress.Phase("bench " + std::filesystem::path(path).stem().string(), "specs");
-    progress.Update(static_cast<std::uint64_t>(&path - spec_paths.data()), spec_paths.size());
     int pipe_ends[2];
     if (::pipe(pipe_ends) != 0) throw std::runtime_error("pipe failed");
     const auto start = std::chrono::steady_clock::now();
@@ -216,8 +219,12 @@ int RunBench(const std::vector<std::string>& spec_paths, const std::string& out_
         const std::filesystem::path spec_dir = std::filesystem::path(out_dir) / dir;
         const qsc::runtime::OutputDirectoryLock lock(spec_dir, SayWaiting);
         std::ostringstream ignored;
+        qsc::runtime::ProgressLine progress;  // the child's phases, after the spec's place in the run
+        synth::SynthesisOptions shown = options;
+        ShowPhases(progress, "spec " + std::to_string(&path - spec_paths.data() + 1) + "/" +
+                                 std::to_string(spec_paths.size()) + " " + name + ": ", shown);
         synth::SynthesisResult r;
-        code = SynthesizeAndWrite(spec, options, spec_dir.string(), ignored, r);
+        code = SynthesizeAndWrite(spec, shown, spec_dir.string(), ignored, r);
         const synth::AbstractionSummary& a = r.abstraction_summary;
         row << std::fixed << std::setprecision(2) << name << (dir == name ? "" : " (outputs in " + dir + "/)")
             << " | " << a.cells << " | " << a.inputs << " | " << a.transitions << " | " << a.out_pairs << " | "
@@ -264,7 +271,7 @@ int RunBench(const std::vector<std::string>& spec_paths, const std::string& out_
     if (tab != std::string::npos)
       line << seconds << " | " << std::setprecision(0) << static_cast<double>(usage.ru_maxrss) / 1024.0 << " | "
            << text.substr(tab + 1);
-    progress.Around([&] { std::cout << line.str() << " |\n" << std::flush; });
+    std::cout << line.str() << " |\n" << std::flush;
     if (code != kOk && code != kNotSatisfied) worst = code;
   }
   return worst;

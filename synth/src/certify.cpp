@@ -183,14 +183,14 @@ struct SuccessorDecisions {
 Check DecideSuccessors(const Spec& spec, const runtime::ControllerTable& table, const CellRanges& ranges,
                        const meeting::Translation& translation, const EntryLookup& lookup,
                        EntryTranslator& translator, SuccessorDecisions& out, Certificate& result,
-                       const CertifyProgress& progress) {
+                       const StepProgress& progress) {
   const std::size_t n = spec.n(), count = table.size();
   const bool reach = spec.objective == Objective::kReach;
   out.in_h.assign(count, 0);
   out.decision.assign(count, kNone);
   std::vector<std::int64_t> q(n);
   for (std::size_t e = 0; e < count; ++e) {
-    if (progress && e % 4096 == 0) progress(e, count);
+    if (progress && e % 4096 == 0) progress("successors", "entries", e, count);
     const auto cell = table.cell(e);
     const std::int32_t input = table.input(e);
     out.in_h[e] = InRange(cell.data(), ranges.h_lo, ranges.h_hi);
@@ -387,7 +387,7 @@ std::optional<bool> ProjectedMeets(const Spec& spec, const std::vector<std::int6
   return false;
 }
 
-Certificate Certify(const Spec& spec, const runtime::ControllerTable& table, const CertifyProgress& progress) {
+Certificate Certify(const Spec& spec, const runtime::ControllerTable& table, const StepProgress& progress) {
   const auto start = std::chrono::steady_clock::now();
   Certificate result;
   result.entries = table.size();
@@ -411,10 +411,16 @@ Certificate Certify(const Spec& spec, const runtime::ControllerTable& table, con
   SuccessorDecisions decisions;
   if (Check failed = DecideSuccessors(spec, table, ranges, translation, lookup, translator, decisions, result, progress))
     return finish(*failed);
+  auto checks_done = [&](std::uint64_t done) {
+    if (progress) progress("closed loop", "checks", done, 4);
+  };
+  checks_done(0);
   std::optional<std::vector<std::int64_t>> first_uncovered;
   CountJCoverage(ranges, lookup, result, first_uncovered);
+  checks_done(1);
   Graph graph;
   if (Check failed = BuildClosedLoop(spec, table, ranges, lookup, translator, decisions, graph)) return finish(*failed);
+  checks_done(2);
   const std::vector<std::uint8_t> in_h = std::move(decisions.in_h);
   decisions = {};
   lookup.Release();
@@ -422,6 +428,7 @@ Certificate Certify(const Spec& spec, const runtime::ControllerTable& table, con
   const bool reach = spec.objective == Objective::kReach;
   Condensation loop;
   if (Check failed = Condense(graph, static_cast<std::uint32_t>(table.size()), loop)) return finish(*failed);
+  checks_done(3);
   const LoopSubject subject{
       [&](std::uint32_t e) { return "cell " + CellText(table.cell(e)); },
       [&](std::uint32_t e) { return Copy(table.cell(e)); },
@@ -430,6 +437,7 @@ Certificate Certify(const Spec& spec, const runtime::ControllerTable& table, con
   const auto count = static_cast<std::uint32_t>(table.size());
   if (Check failed = CheckCycles(count, loop, in_h, reach, subject)) return finish(*failed);
   if (Check failed = CheckSteps(count, graph, loop, in_h, reach, subject, result)) return finish(*failed);
+  checks_done(4);
 
   result.ok = true;
   result.j_covered = !first_uncovered;

@@ -197,8 +197,9 @@ struct CellUnits {
 
 class MemoryCertifier {
  public:
-  MemoryCertifier(const Spec& spec, const MemoryTable& table, unsigned memory, Certificate& result)
-      : spec_(spec), table_(table), memory_(memory), result_(result), ranges_(spec), n_(spec.n()),
+  MemoryCertifier(const Spec& spec, const MemoryTable& table, unsigned memory, const StepProgress& progress,
+                  Certificate& result)
+      : spec_(spec), table_(table), memory_(memory), progress_(progress), result_(result), ranges_(spec), n_(spec.n()),
         reach_(spec.objective == Objective::kReach), units_(spec, ranges_) {}
 
   Check Run() {
@@ -215,18 +216,28 @@ class MemoryCertifier {
     const std::size_t count = table_.nodes.size();
     safe_.assign(count, 0);
     std::vector<std::pair<std::uint32_t, std::uint32_t>> edges;
-    for (std::uint32_t v = 0; v < count; ++v)
+    for (std::uint32_t v = 0; v < count; ++v) {
+      if (progress_ && v % 4096 == 0) progress_("nodes", "checked", v, count);
       if (Check failed = CheckNode(v, edges)) return failed;
+    }
+    auto checks_done = [&](std::uint64_t done) {
+      if (progress_) progress_("closed loop", "checks", done, 3);
+    };
+    checks_done(0);
     CountJCoverage();
+    checks_done(1);
     const Graph graph(boost::edges_are_sorted, edges.begin(), edges.end(), static_cast<std::uint32_t>(count));
     edges = {};
     Condensation loop;
     if (Check failed = Condense(graph, static_cast<std::uint32_t>(count), loop)) return failed;
+    checks_done(2);
     const LoopSubject subject{[&](std::uint32_t v) { return "node " + Name(v); },
                               [&](std::uint32_t v) { return Current(v); },
                               [&](std::uint32_t v) { return table_.nodes[v].steps; }, "the Safe nodes"};
     if (Check failed = CheckCycles(static_cast<std::uint32_t>(count), loop, safe_, reach_, subject)) return failed;
-    return CheckSteps(static_cast<std::uint32_t>(count), graph, loop, safe_, reach_, subject, result_);
+    Check steps = CheckSteps(static_cast<std::uint32_t>(count), graph, loop, safe_, reach_, subject, result_);
+    checks_done(3);
+    return steps;
   }
 
   const std::optional<std::vector<std::int64_t>>& first_uncovered() const { return first_uncovered_; }
@@ -498,6 +509,7 @@ class MemoryCertifier {
   const Spec& spec_;
   const MemoryTable& table_;
   unsigned memory_;
+  const StepProgress& progress_;
   Certificate& result_;
   CellRanges ranges_;
   std::size_t n_;
@@ -520,12 +532,13 @@ class MemoryCertifier {
 
 }  // namespace
 
-Certificate CertifyMemory(const Spec& spec, const runtime::MemoryTable& table, unsigned memory) {
+Certificate CertifyMemory(const Spec& spec, const runtime::MemoryTable& table, unsigned memory,
+                          const StepProgress& progress) {
   const auto start = std::chrono::steady_clock::now();
   Certificate result;
   result.entries = table.nodes.size();
   result.arithmetic = "gmp";  // every decision is an exact LP over GMP integers
-  MemoryCertifier certifier(spec, table, memory, result);
+  MemoryCertifier certifier(spec, table, memory, progress, result);
   const Check failed = certifier.Run();
   if (failed) {
     result.ok = false;

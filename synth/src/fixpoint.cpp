@@ -3,25 +3,57 @@
 #include <algorithm>
 #include <atomic>
 #include <limits>
+#include <string>
 
 namespace qsc::synth {
 namespace {
 
-// CPre(X) written into `result` for the cells where `result` is still 0.
-void AddControlledPredecessors(const Abstraction& abstraction, const CellSet& x, CellSet& result) {
-  const std::uint32_t inputs = abstraction.input_count();
-  auto in_x = [&](std::uint32_t t) { return x[t] != 0; };
+// One pass's count for Solve's progress, from any thread; nothing without a progress callback.
+class PassCount {
+ public:
+  PassCount() = default;
+  PassCount(const StepProgress& progress, std::string pass, std::string_view unit, std::uint64_t total)
+      : progress_(progress ? &progress : nullptr), pass_(std::move(pass)), unit_(unit), total_(total) {
+    Add(0);
+  }
+  void Add(std::uint64_t n) {
+    if (progress_) (*progress_)(pass_, unit_, done_.fetch_add(n) + n, total_);
+  }
+
+ private:
+  const StepProgress* progress_ = nullptr;
+  std::string pass_;
+  std::string_view unit_;
+  std::uint64_t total_ = 0;
+  std::atomic<std::uint64_t> done_{0};
+};
+
+// visit(c) for every cell, over the abstraction's threads, counted in blocks.
+template <class Visit>
+void ForEachCellCounted(const Abstraction& abstraction, PassCount& count, Visit&& visit) {
+  constexpr std::uint32_t kCountedBlock = 1 << 16;
   ParallelBlocks(abstraction.cell_count(), abstraction.threads(), [&](unsigned, std::uint32_t begin, std::uint32_t end) {
-    for (std::uint32_t c = begin; c < end; ++c) {
-      if (result[c]) continue;
-      const Abstraction::CellView view = abstraction.cell(c);
-      for (std::uint32_t u = 0; u < inputs && !result[c]; ++u) result[c] = view.AllSuccessors(u, in_x);
+    for (std::uint32_t block = begin; block < end; block += kCountedBlock) {
+      const std::uint32_t block_end = std::min(end, block + kCountedBlock);
+      for (std::uint32_t c = block; c < block_end; ++c) visit(c);
+      count.Add(block_end - block);
     }
   });
 }
 
+// CPre(X) written into `result` for the cells where `result` is still 0.
+void AddControlledPredecessors(const Abstraction& abstraction, const CellSet& x, CellSet& result, PassCount& count) {
+  const std::uint32_t inputs = abstraction.input_count();
+  auto in_x = [&](std::uint32_t t) { return x[t] != 0; };
+  ForEachCellCounted(abstraction, count, [&](std::uint32_t c) {
+    if (result[c]) return;
+    const Abstraction::CellView view = abstraction.cell(c);
+    for (std::uint32_t u = 0; u < inputs && !result[c]; ++u) result[c] = view.AllSuccessors(u, in_x);
+  });
+}
+
 template <class Counter>
-std::vector<std::uint32_t> Ranks(const Abstraction& abstraction, const CellSet& target) {
+std::vector<std::uint32_t> Ranks(const Abstraction& abstraction, const CellSet& target, PassCount& count) {
   const std::uint32_t cells = abstraction.cell_count();
   const std::uint32_t inputs = abstraction.input_count();
   std::vector<std::uint32_t> rank(cells, kUnreached);
@@ -55,6 +87,7 @@ std::vector<std::uint32_t> Ranks(const Abstraction& abstraction, const CellSet& 
   const unsigned threads = std::max(1u, std::min(abstraction.threads(), inputs));
   std::vector<std::vector<std::uint32_t>> next_of(threads);
   for (std::uint32_t level = 0; !frontier.empty(); ++level) {
+    count.Add(frontier.size());
     const unsigned workers = frontier.size() < kParallelLevelCells ? 1 : threads;
     ParallelBlocks(workers, workers, [&](unsigned t, std::uint32_t, std::uint32_t) {
       const std::uint32_t first_input = inputs * t / workers, end_input = inputs * (t + 1) / workers;
@@ -78,15 +111,9 @@ std::vector<std::uint32_t> Ranks(const Abstraction& abstraction, const CellSet& 
   return rank;
 }
 
-}  // namespace
 
-CellSet ControlledPredecessors(const Abstraction& abstraction, const CellSet& x) {
-  CellSet result(abstraction.cell_count(), 0);
-  AddControlledPredecessors(abstraction, x, result);
-  return result;
-}
-
-CellSet GreatestControlledInvariant(const Abstraction& abstraction, const CellSet& candidates, const CellSet& keep) {
+CellSet GreatestControlledInvariant(const Abstraction& abstraction, const CellSet& candidates, const CellSet& keep,
+                                    PassCount& count) {
   const std::uint32_t cells = abstraction.cell_count();
   const std::uint32_t inputs = abstraction.input_count();
   CellSet x = candidates;
@@ -101,16 +128,14 @@ CellSet GreatestControlledInvariant(const Abstraction& abstraction, const CellSe
   std::vector<std::uint8_t> good_pair(std::uint64_t{removable} * inputs, 0);
   std::vector<std::uint32_t> good(removable, 0);
   auto in_x = [&](std::uint32_t t) { return x[t] != 0; };
-  ParallelBlocks(cells, abstraction.threads(), [&](unsigned, std::uint32_t begin, std::uint32_t end) {
-    for (std::uint32_t c = begin; c < end; ++c) {
-      if (slot[c] == kFixed) continue;
-      const Abstraction::CellView view = abstraction.cell(c);
-      for (std::uint32_t u = 0; u < inputs; ++u)
-        if (view.AllSuccessors(u, in_x)) {
-          good_pair[std::uint64_t{slot[c]} * inputs + u] = 1;
-          ++good[slot[c]];
-        }
-    }
+  ForEachCellCounted(abstraction, count, [&](std::uint32_t c) {
+    if (slot[c] == kFixed) return;
+    const Abstraction::CellView view = abstraction.cell(c);
+    for (std::uint32_t u = 0; u < inputs; ++u)
+      if (view.AllSuccessors(u, in_x)) {
+        good_pair[std::uint64_t{slot[c]} * inputs + u] = 1;
+        ++good[slot[c]];
+      }
   });
   std::vector<std::uint32_t> removed;
   for (std::uint32_t c = 0; c < cells; ++c)
@@ -135,17 +160,39 @@ CellSet GreatestControlledInvariant(const Abstraction& abstraction, const CellSe
   return x;
 }
 
-std::vector<std::uint32_t> AttractorRanks(const Abstraction& abstraction, const CellSet& target) {
-  if (abstraction.max_successors() < 0xFF) return Ranks<std::uint8_t>(abstraction, target);
-  if (abstraction.max_successors() < 0xFFFF) return Ranks<std::uint16_t>(abstraction, target);
-  return Ranks<std::uint32_t>(abstraction, target);
+std::vector<std::uint32_t> AttractorRanks(const Abstraction& abstraction, const CellSet& target, PassCount& count) {
+  if (abstraction.max_successors() < 0xFF) return Ranks<std::uint8_t>(abstraction, target, count);
+  if (abstraction.max_successors() < 0xFFFF) return Ranks<std::uint16_t>(abstraction, target, count);
+  return Ranks<std::uint32_t>(abstraction, target, count);
 }
 
-FixpointResult Solve(const Abstraction& abstraction, const CellSet& h, Objective objective) {
+}  // namespace
+
+CellSet ControlledPredecessors(const Abstraction& abstraction, const CellSet& x) {
+  CellSet result(abstraction.cell_count(), 0);
+  PassCount uncounted;
+  AddControlledPredecessors(abstraction, x, result, uncounted);
+  return result;
+}
+
+CellSet GreatestControlledInvariant(const Abstraction& abstraction, const CellSet& candidates, const CellSet& keep) {
+  PassCount uncounted;
+  return GreatestControlledInvariant(abstraction, candidates, keep, uncounted);
+}
+
+std::vector<std::uint32_t> AttractorRanks(const Abstraction& abstraction, const CellSet& target) {
+  PassCount uncounted;
+  return AttractorRanks(abstraction, target, uncounted);
+}
+
+FixpointResult Solve(const Abstraction& abstraction, const CellSet& h, Objective objective,
+                     const StepProgress& progress) {
   const std::uint32_t cells = abstraction.cell_count();
+  constexpr std::string_view kChecked = "checked", kRanked = "ranked";
   FixpointResult result;
   const CellSet none(cells, 0);
-  result.invariant = GreatestControlledInvariant(abstraction, h, none);
+  PassCount invariant_count(progress, "invariant", kChecked, cells);
+  result.invariant = GreatestControlledInvariant(abstraction, h, none, invariant_count);
   result.layer.assign(cells, 0);
   result.outer_iterations = 1;
   auto ranked = [&](const std::vector<std::uint32_t>& rank) {
@@ -160,25 +207,32 @@ FixpointResult Solve(const Abstraction& abstraction, const CellSet& h, Objective
       for (std::uint32_t c = 0; c < cells; ++c)
         if (result.invariant[c]) result.rank[c] = 0;
       return result;
-    case Objective::kReach:
-      result.rank = AttractorRanks(abstraction, h);
+    case Objective::kReach: {
+      PassCount attractor_count(progress, "attractor", kRanked, cells);
+      result.rank = AttractorRanks(abstraction, h, attractor_count);
       result.basin = ranked(result.rank);
       return result;
+    }
     case Objective::kPracticalStability:
       break;
   }
   // μY starts from Attr(Inv): it is below the least fixed point and Y ⊆ F(Y), so the iteration
   // from there converges to the same least fixed point with far fewer rounds.
-  result.rank = AttractorRanks(abstraction, result.invariant);
+  {
+    PassCount attractor_count(progress, "attractor", kRanked, cells);
+    result.rank = AttractorRanks(abstraction, result.invariant, attractor_count);
+  }
   CellSet y = ranked(result.rank);
   for (;;) {
     // Every Y here satisfies Y ⊆ CPre(Y) (Attr(Inv) = Inv ∪ CPre(Attr(Inv)) and Inv ⊆ CPre(Inv);
-    // each round keeps it), so CPre(Y) only needs computing outside Y.
+    // each round keeps it), so CPre(Y) only needs computing outside Y. A round checks every
+    // cell twice: for CPre(Y), then for the invariant inside.
+    PassCount round_count(progress, "round " + std::to_string(result.outer_iterations + 1), kChecked, 2ull * cells);
     CellSet reach_y = y;
-    AddControlledPredecessors(abstraction, y, reach_y);
+    AddControlledPredecessors(abstraction, y, reach_y, round_count);
     CellSet candidates = h;
     for (std::uint32_t c = 0; c < cells; ++c) candidates[c] = candidates[c] || reach_y[c];
-    CellSet x = GreatestControlledInvariant(abstraction, candidates, reach_y);
+    CellSet x = GreatestControlledInvariant(abstraction, candidates, reach_y, round_count);
     ++result.outer_iterations;
     bool grew = false;
     for (std::uint32_t c = 0; c < cells; ++c)

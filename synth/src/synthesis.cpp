@@ -79,7 +79,8 @@ SynthesisResult SynthesizeWithMemory(const Spec& spec, const SynthesisOptions& o
   result.memory = memory;
   auto start = std::chrono::steady_clock::now();
   phase("abstraction");
-  result.windows = BuildWindowAbstraction(spec, memory, kDenseNodeIndexBudget, options.abstraction.memory_budget);
+  result.windows =
+      BuildWindowAbstraction(spec, memory, kDenseNodeIndexBudget, options.abstraction.memory_budget, options.step_progress);
   result.abstraction = std::move(result.windows.graph);
   result.abstraction_seconds = SecondsSince(start);
   result.abstraction_summary = result.abstraction.summary();
@@ -87,7 +88,7 @@ SynthesisResult SynthesizeWithMemory(const Spec& spec, const SynthesisOptions& o
   start = std::chrono::steady_clock::now();
   phase("fixed points");
   result.h = result.windows.safe;
-  result.fixpoint = Solve(result.abstraction, result.h, spec.objective);
+  result.fixpoint = Solve(result.abstraction, result.h, spec.objective, options.step_progress);
   result.fixpoint_seconds = SecondsSince(start);
 
   start = std::chrono::steady_clock::now();
@@ -163,7 +164,7 @@ SynthesisResult Synthesize(const Spec& spec, const SynthesisOptions& options) {
   start = std::chrono::steady_clock::now();
   phase("fixed points");
   result.h = CellsOf(grid, InnerCells(spec.H, spec.step, spec.offset));
-  result.fixpoint = Solve(result.abstraction, result.h, spec.objective);
+  result.fixpoint = Solve(result.abstraction, result.h, spec.objective, options.step_progress);
   result.fixpoint_seconds = SecondsSince(start);
 
   start = std::chrono::steady_clock::now();
@@ -213,10 +214,10 @@ SynthesisResult Synthesize(const Spec& spec, const SynthesisOptions& options) {
   return result;
 }
 
-void CertifyTable(const Spec& spec, SynthesisResult& result, const CertifyProgress& progress) {
+void CertifyTable(const Spec& spec, SynthesisResult& result, const StepProgress& progress) {
   const auto start = std::chrono::steady_clock::now();
   result.certificate =
-      result.memory > 1 ? CertifyMemory(spec, result.memory_table, result.memory) : Certify(spec, result.table, progress);
+      result.memory > 1 ? CertifyMemory(spec, result.memory_table, result.memory, progress) : Certify(spec, result.table, progress);
   result.certificate_checked = true;
   result.certify_seconds = SecondsSince(start);
 }

@@ -163,7 +163,7 @@ class Builder {
         throw SpecError("$.system.A", "memory > 1: A in cell units over its common denominator exceeds 2^60");
   }
 
-  WindowAbstraction Build(std::uint64_t memory_budget) {
+  WindowAbstraction Build(std::uint64_t memory_budget, const StepProgress& progress) {
     WindowAbstraction& r = result_;
     r.memory = memory_;
     r.n = n_;
@@ -187,7 +187,10 @@ class Builder {
                             " nodes and " + std::to_string(targets.size()) + " transitions found so far");
     };
     for (std::uint32_t v = 0; v < r.node_count(); ++v) {
-      if (v % (1u << 16) == 0) check_budget();
+      if (v % (1u << 16) == 0) {
+        check_budget();
+        if (progress) progress("nodes", "expanded", v, r.node_count());
+      }
       const CellIndex c = k_grid_.Index(r.cell[v]);
       const std::uint32_t klass = r.window_class[v];
       const WindowClass& wc = classes_[klass];
@@ -379,9 +382,9 @@ class Builder {
 }  // namespace
 
 WindowAbstraction BuildWindowAbstraction(const Spec& spec, unsigned memory, std::uint64_t dense_index_budget,
-                                         std::uint64_t memory_budget) {
+                                         std::uint64_t memory_budget, const StepProgress& progress) {
   if (memory < 1) throw std::invalid_argument("BuildWindowAbstraction: memory must be at least 1");
-  return Builder(spec, memory, dense_index_budget).Build(memory_budget);
+  return Builder(spec, memory, dense_index_budget).Build(memory_budget, progress);
 }
 
 }  // namespace qsc::synth

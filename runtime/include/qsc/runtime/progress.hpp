@@ -5,7 +5,6 @@
 #include <chrono>
 #include <condition_variable>
 #include <cstdint>
-#include <functional>
 #include <mutex>
 #include <optional>
 #include <string>
@@ -38,11 +37,10 @@ class ProgressLine {
   void Phase(std::string name, std::string unit = "");
   /// From any thread.
   void Update(std::uint64_t done, std::uint64_t total);
+  /// A step of the phase, shown as "phase: detail", with its own count; the phase's clock runs on.
+  void Update(std::string_view detail, std::string_view unit, std::uint64_t done, std::uint64_t total);
   /// Erases the line; the next redraw brings it back.
   void Clear();
-  /// Runs `print` (which writes and flushes output of its own) with the line erased, and redraws
-  /// the line after it; no redraw comes in between.
-  void Around(const std::function<void()>& print);
 
  private:
   void Draw();  // with mutex_ held
@@ -52,7 +50,7 @@ class ProgressLine {
   std::mutex mutex_;
   std::condition_variable wake_;
   bool stopping_ = false;
-  std::string phase_, unit_;
+  std::string phase_, detail_, unit_;
   std::optional<std::pair<std::uint64_t, std::uint64_t>> fraction_;
   std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();
   std::thread ticker_;

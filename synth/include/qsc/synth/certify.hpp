@@ -7,12 +7,12 @@
 /// with Boost.Graph.
 
 #include <cstdint>
-#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
 
 #include "qsc/runtime/table.hpp"
+#include "qsc/synth/progress.hpp"
 #include "qsc/synth/spec.hpp"
 
 namespace qsc::synth {
@@ -43,10 +43,9 @@ struct Certificate {
   bool solves_spec() const { return ok && j_covered; }
 };
 
-/// Called with (entries whose successors are decided, entries) as the certificate goes.
-using CertifyProgress = std::function<void(std::uint64_t, std::uint64_t)>;
-
-Certificate Certify(const Spec& spec, const runtime::ControllerTable& table, const CertifyProgress& progress = {});
+/// `progress` gets the steps "successors" (entries decided of all entries), then "closed loop"
+/// (its checks done of 4: J coverage, the graph, its components, cycles and steps).
+Certificate Certify(const Spec& spec, const runtime::ControllerTable& table, const StepProgress& progress = {});
 
 /// Whether some state of the half-open cell under input u (and some w in W) lands in the half-open
 /// target cell, decided by one exact LP. Exposed for tests.

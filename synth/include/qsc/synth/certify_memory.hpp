@@ -17,6 +17,7 @@
 
 #include "qsc/runtime/memory_table.hpp"
 #include "qsc/synth/certify.hpp"
+#include "qsc/synth/progress.hpp"
 #include "qsc/synth/spec.hpp"
 
 namespace qsc::synth {
@@ -25,7 +26,10 @@ namespace qsc::synth {
 /// `entries` counts nodes, `transitions` the (node, met cell) pairs, `candidates` the candidate
 /// cells decided, `linear_programs` the LPs solved; a failure names the first failing node by
 /// its window (e.g. `node [0], 3, [1] with input 5 can leave K (reaches cell [3])`) and
-/// `failing_cell` is that node's current (last) cell.
-Certificate CertifyMemory(const Spec& spec, const runtime::MemoryTable& table, unsigned memory);
+/// `failing_cell` is that node's current (last) cell. `progress` gets the steps "nodes" (nodes
+/// checked of all nodes), then "closed loop" (its checks done of 3: J coverage, the components,
+/// cycles and steps).
+Certificate CertifyMemory(const Spec& spec, const runtime::MemoryTable& table, unsigned memory,
+                          const StepProgress& progress = {});
 
 }  // namespace qsc::synth

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "qsc/synth/abstraction.hpp"
+#include "qsc/synth/progress.hpp"
 
 namespace qsc::synth {
 
@@ -38,6 +39,9 @@ struct FixpointResult {
   std::uint32_t outer_iterations = 0;
 };
 
-FixpointResult Solve(const Abstraction& abstraction, const CellSet& h, Objective objective);
+/// `progress` gets the passes "invariant", "attractor", "round 2", ...: cells "checked" of all
+/// cells (twice each in a round), or cells "ranked" of all cells, where the attractor may end below.
+FixpointResult Solve(const Abstraction& abstraction, const CellSet& h, Objective objective,
+                     const StepProgress& progress = {});
 
 }  // namespace qsc::synth

@@ -34,6 +34,8 @@ struct SynthesisOptions {
   bool keep_engine_arrays = true;
   /// Phase names ("abstraction", ...) as they start, for a progress line.
   std::function<void(const std::string&)> phase;
+  /// The steps of the fixed points and of the certificate, as Solve and Certify report them.
+  StepProgress step_progress;
 };
 
 struct SetCounts {
@@ -96,7 +98,7 @@ SynthesisResult Synthesize(const Spec& spec, const SynthesisOptions& options = {
 
 /// Runs the independent certificate on the result's table (what `certify` does in Synthesize);
 /// `progress` as for Certify (memoryless tables).
-void CertifyTable(const Spec& spec, SynthesisResult& result, const CertifyProgress& progress = {});
+void CertifyTable(const Spec& spec, SynthesisResult& result, const StepProgress& progress = {});
 
 /// The spec's system in double precision, as the runtime simulates it.
 runtime::LinearSystem ToRuntimeSystem(const Spec& spec);

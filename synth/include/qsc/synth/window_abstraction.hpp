@@ -20,6 +20,7 @@
 #include "qsc/synth/abstraction.hpp"
 #include "qsc/synth/fixpoint.hpp"
 #include "qsc/synth/grid.hpp"
+#include "qsc/synth/progress.hpp"
 #include "qsc/synth/spec.hpp"
 
 namespace qsc::synth {
@@ -63,8 +64,9 @@ inline constexpr std::uint64_t kDenseNodeIndexBudget = std::uint64_t{1} << 27;
 /// Builds the nodes reachable from the start windows, with exact successors, out flags and Safe.
 /// Throws BudgetExceeded at $.synthesis.memory as soon as the nodes and transitions found so far make
 /// the synthesis's estimate (WindowSynthesisBytes) exceed `memory_budget` (0: the default).
+/// `progress` gets the step "nodes": nodes expanded of the nodes found so far.
 WindowAbstraction BuildWindowAbstraction(const Spec& spec, unsigned memory,
                                          std::uint64_t dense_index_budget = kDenseNodeIndexBudget,
-                                         std::uint64_t memory_budget = 0);
+                                         std::uint64_t memory_budget = 0, const StepProgress& progress = {});
 
 }  // namespace qsc::synth
