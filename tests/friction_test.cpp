@@ -7,6 +7,8 @@
 #include <cstdlib>
 #include <tuple>
 
+#include <nlohmann/json.hpp>
+
 #include "qsc/runtime/friction/experiment.hpp"
 #include "qsc/runtime/friction/models.hpp"
 #include "qsc/runtime/friction/testbed.hpp"
@@ -246,6 +248,29 @@ TEST(Experiments, IdentifiesLuGreAndStribeckFrictionWithoutKnowingIt) {
     EXPECT_LE(run.rms_mu_minus_f, 0.05 * run.rms_f);
     EXPECT_GT(run.rms_f, 20);
   }
+}
+
+// With a LuGre plant no γ of model (2) is true and the load changes nothing: the results say
+// so, and the fit is judged against the friction the plant applied.
+TEST(Experiments, LuGrePlantResultsNameNoTrueGamma) {
+  TestbedConfig config;
+  config.plant.friction = PlantFriction::kLuGre;
+  const TestbedResults r = RunExperiments(config, 0);
+  const nlohmann::json results = nlohmann::json::parse(ResultsJson(config, r));
+  EXPECT_TRUE(results["experiment_4"]["gamma_true"].is_null());
+  EXPECT_EQ(results["experiment_3"]["rms_true_net_load_friction_at_exp2_velocity"], 0.0);
+  const TrackingRun& run = r.exp1.proposed;
+  const MakkarFriction fitted{r.fit.gamma};
+  double sum = 0;
+  std::size_t count = 0;
+  for (std::size_t k = static_cast<std::size_t>(config.loop.identification_from * config.loop.sample_rate);
+       k < run.t.size(); ++k, ++count)
+    sum += std::pow(fitted.Force(run.velocity[k]) - run.friction[k], 2);
+  EXPECT_NEAR(results["experiment_4"]["rms_fit_minus_true"].get<double>(), std::sqrt(sum / count), 1e-9);
+  EXPECT_NE(ReportHtml(config, r).find("(1000 Hz,"), std::string::npos);
+  TestbedConfig slower = config;
+  slower.loop.sample_rate = 500;
+  EXPECT_NE(ReportHtml(slower, r).find("(500 Hz,"), std::string::npos);
 }
 
 TEST(FitMakkarModel, RecoversANoiseFreeCurve) {

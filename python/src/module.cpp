@@ -111,28 +111,30 @@ std::int32_t Reported(std::int32_t input) { return input < 0 ? kAnyInput : input
 // "Any input": the guarantee holds whatever is applied (reach, inside H).
 struct AnyInput {};
 
-// The emitted table's input index (kOutside, kAnyInput) and steps (-1: no entry or no bound) per K cell.
-std::pair<py::array_t<std::int32_t>, py::array_t<std::int64_t>> InputsAndSteps(const Result& r) {
+// The emitted table's entry for K cell `id`: its input index (kOutside, kAnyInput) and its steps
+// (-1: no entry or no bound).
+std::pair<std::int32_t, std::int64_t> EntryOf(const Result& r, std::uint32_t id) {
   const synth::SynthesisResult& s = r.result;
-  py::array_t<std::int32_t> inputs(Shape(r.grid));
-  py::array_t<std::int64_t> steps(Shape(r.grid));
-  for (std::uint32_t id = 0; id < r.grid.size(); ++id) {
-    const CellIndex cell = r.grid.Index(id);
-    std::int32_t input = kOutside;
-    std::int64_t bound = -1;
-    if (s.memory == 1) {
-      if (const std::size_t e = s.table.Find(cell); e != runtime::ControllerTable::kNotFound) {
-        input = Reported(s.table.input(e));
-        if (const auto k = s.table.steps(e)) bound = *k;
-      }
-    } else if (const std::uint32_t node = s.memory_table.Start(cell); node != runtime::MemoryTable::kNone) {
-      input = Reported(s.memory_table.nodes[node].input);
-      if (const auto k = s.memory_table.nodes[node].steps) bound = *k;
+  const CellIndex cell = r.grid.Index(id);
+  std::pair<std::int32_t, std::int64_t> entry{kOutside, -1};
+  if (s.memory == 1) {
+    if (const std::size_t e = s.table.Find(cell); e != runtime::ControllerTable::kNotFound) {
+      entry.first = Reported(s.table.input(e));
+      if (const auto k = s.table.steps(e)) entry.second = *k;
     }
-    inputs.mutable_data()[id] = input;
-    steps.mutable_data()[id] = bound;
+  } else if (const std::uint32_t node = s.memory_table.Start(cell); node != runtime::MemoryTable::kNone) {
+    entry.first = Reported(s.memory_table.nodes[node].input);
+    if (const auto k = s.memory_table.nodes[node].steps) entry.second = *k;
   }
-  return {inputs, steps};
+  return entry;
+}
+
+// One field of EntryOf per K cell, as an array over the grid.
+template <class T, class Field>
+py::array_t<T> PerCell(const Result& r, Field field) {
+  py::array_t<T> values(Shape(r.grid));
+  for (std::uint32_t id = 0; id < r.grid.size(); ++id) values.mutable_data()[id] = field(EntryOf(r, id));
+  return values;
 }
 
 // The faces of the K cells per axis: extent + 1 values, for plots (pcolormesh).
@@ -388,10 +390,10 @@ PYBIND11_MODULE(qsc, m) {
       .def_property_readonly("invariant", &Invariant,
                              "the maximal controlled-invariant set in H (memory L: the current cells of its nodes)")
       .def_property_readonly("basin", &Basin, "the basin of the objective (memory L: cells whose start node is in it)")
-      .def_property_readonly("inputs", [](const Result& r) { return InputsAndSteps(r).first; },
+      .def_property_readonly("inputs", [](const Result& r) { return PerCell<std::int32_t>(r, [](auto e) { return e.first; }); },
                              "the table's input index per cell (memory L: the start node's); -1 outside the table, "
                              "-2 where no input is required (reach, inside H)")
-      .def_property_readonly("steps", [](const Result& r) { return InputsAndSteps(r).second; },
+      .def_property_readonly("steps", [](const Result& r) { return PerCell<std::int64_t>(r, [](auto e) { return e.second; }); },
                              "the certified worst-case steps into H per cell, -1 without entry or bound")
       .def("certify", [](Result& r) {
         {

@@ -244,9 +244,10 @@ TestbedResults RunExperiments(const TestbedConfig& config, int experiment) {
     std::vector<double> v(run.velocity_measured.begin() + static_cast<long>(from), run.velocity_measured.end());
     std::vector<double> mu(run.mu.begin() + static_cast<long>(from), run.mu.end());
     r.fit = FitMakkarModel(v, mu, config.fit_initial);
-    MakkarFriction fitted{r.fit.gamma}, truth = config.plant.makkar;
+    // Against the friction the plant applied (whatever its model), at the true velocity.
+    MakkarFriction fitted{r.fit.gamma};
     std::vector<double> difference;
-    for (double x : v) difference.push_back(fitted.Force(x) - truth.Force(x));
+    for (std::size_t i = from; i < run.velocity.size(); ++i) difference.push_back(fitted.Force(run.velocity[i]) - run.friction[i]);
     r.fit.rms_fit_minus_true = Rms(difference);
   }
   return r;
@@ -286,16 +287,17 @@ std::string ResultsJson(const TestbedConfig& config, const TestbedResults& r) {
   j["inertia"] = RotorModel(config.plant.motor_inertia, config.plant.disk_mass, config.plant.disk_radius).inertia();
   if (r.ran.count(1)) j["experiment_1"] = Comparison(r.exp1, kPaperTableI);
   if (r.ran.count(2)) j["experiment_2"] = Comparison(r.exp2, kPaperTableII);
+  const bool makkar = config.plant.friction == PlantFriction::kMakkar;
   if (r.ran.count(3)) {
-    std::vector<double> true_net;
+    std::vector<double> true_net;  // zero for the LuGre and Stribeck plants, which the load does not change
     MakkarFriction loaded{config.gamma_load};
     for (std::size_t i = 0; i < r.exp2.proposed.velocity.size(); ++i)
-      true_net.push_back(loaded.Force(r.exp2.proposed.velocity[i]) - config.plant.makkar.Force(r.exp2.proposed.velocity[i]));
+      true_net.push_back(makkar ? loaded.Force(r.exp2.proposed.velocity[i]) - config.plant.makkar.Force(r.exp2.proposed.velocity[i]) : 0.0);
     j["experiment_3"] = {{"rms_net_load_friction", Rms(r.net_load_friction)}, {"rms_true_net_load_friction_at_exp2_velocity", Rms(true_net)}};
   }
   if (r.ran.count(4))
     j["experiment_4"] = {{"gamma_fit", r.fit.gamma},
-                         {"gamma_true", config.plant.makkar.gamma},
+                         {"gamma_true", makkar ? json(config.plant.makkar.gamma) : json(nullptr)},
                          {"rms_fit_residual", r.fit.rms_residual},
                          {"rms_fit_minus_true", r.fit.rms_fit_minus_true},
                          {"iterations", r.fit.iterations}};
@@ -308,7 +310,7 @@ std::vector<std::pair<std::string, std::string>> TimeSeriesCsv(const TestbedResu
     std::ostringstream out;
     out << "t,q_deg,q_desired_deg,error_deg,tau,mu,velocity_measured,velocity,friction\n";
     out.precision(9);
-    for (std::size_t i = 0; i < run.t.size(); i += 10)  // 100 Hz
+    for (std::size_t i = 0; i < run.t.size(); i += 10)  // every tenth sample
       out << run.t[i] << "," << run.q_deg[i] << "," << run.q_desired_deg[i] << "," << run.error_deg[i] << "," << run.tau[i]
           << "," << run.mu[i] << "," << run.velocity_measured[i] << "," << run.velocity[i] << "," << run.friction[i] << "\n";
     return out.str();
@@ -363,7 +365,9 @@ std::string PaperComparison(const ControllerRuns& runs, const PublishedTable& pa
 }  // namespace
 
 std::string ReportHtml(const TestbedConfig& config, const TestbedResults& r) {
-  std::string body = "<p>Rotor testbed of Makkar et al. in simulation (1 kHz, zero-order hold, encoder " +
+  std::ostringstream rate;
+  rate << config.loop.sample_rate << " Hz";
+  std::string body = "<p>Rotor testbed of Makkar et al. in simulation (" + rate.str() + ", zero-order hold, encoder " +
                      std::to_string(static_cast<long>(config.loop.counts_per_revolution)) +
                      " counts/rev, backward-difference velocity). The friction parameters and the gains are assumed "
                      "(the paper publishes neither).</p>\n";
@@ -422,17 +426,20 @@ std::string ReportHtml(const TestbedConfig& config, const TestbedResults& r) {
       true_curve.emplace_back(x, truth.Force(x));
     }
     const std::size_t from = static_cast<std::size_t>(std::lround(config.loop.identification_from * config.loop.sample_rate));
+    // A LuGre or Stribeck plant has no curve of model (2): its friction is drawn as applied.
+    const bool makkar = config.plant.friction == PlantFriction::kMakkar;
+    if (!makkar) true_curve = Series(r.exp1.proposed.velocity, r.exp1.proposed.friction, 40, from);
     PlotOptions o{"Fig. 5: model (2) fitted to the identified friction", "measured velocity [rad/s]", "torque [N·m]", 760, 420, {}, {}};
     std::ostringstream gamma;
     gamma.precision(4);
     for (double g : r.fit.gamma) gamma << g << " ";
     body += "<h2>Experiment 4: fit of model (2)</h2>\n" +
             HtmlTable({{"γ fitted", gamma.str()}, {"RMS residual [N·m]", std::to_string(r.fit.rms_residual)},
-                       {"RMS fitted − true over the velocities seen [N·m]", std::to_string(r.fit.rms_fit_minus_true)}}) +
+                       {"RMS fitted − true friction along the run [N·m]", std::to_string(r.fit.rms_fit_minus_true)}}) +
             "<figure>" +
             LinePlot(o, {{"μ against measured velocity", Series(r.exp1.proposed.velocity_measured, r.exp1.proposed.mu, 40, from), "#aaaaaa", false, true},
                          {"fitted model (2)", fit_curve, green, true, false},
-                         {"true friction", true_curve, "#000000", true, false}}) +
+                         {"true friction", true_curve, "#000000", makkar, !makkar}}) +
             "</figure>\n";
   }
   return HtmlPage("qsc friction-identifying tracking: the paper's experiments", body);
