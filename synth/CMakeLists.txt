@@ -4,8 +4,12 @@ add_library(qsc_synth
   src/memory_budget.cpp
   src/grid.cpp
   src/image_shape.cpp
+  src/rank_abstraction.cpp
+  src/rank_exchange.cpp
+  src/slab_partition.cpp
   src/successor_patterns.cpp
   src/abstraction.cpp
+  src/distributed_fixpoint.cpp
   src/fixpoint.cpp
   src/controller.cpp
   src/c_header.cpp
@@ -32,6 +36,14 @@ target_link_libraries(qsc_synth
   PUBLIC qsc::runtime PkgConfig::GMPXX nlohmann_json::nlohmann_json
   PRIVATE CGAL::CGAL Boost::graph Threads::Threads Eigen3::Eigen)
 target_compile_options(qsc_synth PRIVATE -Wall -Wextra)
+
+# The RankExchange over MPI, the only code that includes mpi.h.
+if(MPI_C_FOUND)
+  add_library(qsc_mpi STATIC src/mpi_exchange.cpp)
+  add_library(qsc::mpi ALIAS qsc_mpi)
+  target_link_libraries(qsc_mpi PUBLIC qsc::synth PRIVATE MPI::MPI_C)
+  target_compile_options(qsc_mpi PRIVATE -Wall -Wextra)
+endif()
 
 add_executable(qsc-synth app/qsc_synth.cpp)
 target_link_libraries(qsc-synth PRIVATE qsc::synth CLI11::CLI11)

@@ -4,7 +4,7 @@ include(GoogleTest)
 set(QSC_TESTS rational json_tree exact spec grid image_shape successor_patterns abstraction fixpoint controller certify table table_binary c_header
     theory sweep svg system quantizer closed_loop report_page atomic_write friction end_to_end memory_reference window_abstraction certify_memory
     memory_table memory_table_binary knowledge report interruption memory_budget fuzz_targets error_catalogue
-    symbol_reference cascade cascade_report progress)
+    symbol_reference cascade cascade_report progress slab_partition rank_exchange rank_abstraction distributed_fixpoint)
 foreach(name IN LISTS QSC_TESTS)
   add_executable(${name}_test ${name}_test.cpp)
   target_link_libraries(${name}_test PRIVATE qsc::synth GTest::gtest_main nlohmann_json::nlohmann_json)
@@ -55,4 +55,21 @@ add_test(NAME Package.DebUnpacksAndItsCommandsRun
                  ${PROJECT_SOURCE_DIR}/specs/scalar_unstable.json)
 if(TARGET qsc_python)
   set_tests_properties(Package.DebUnpacksAndItsCommandsRun PROPERTIES ENVIRONMENT "QSC_PYTHON=${QSC_SYSTEM_PYTHON3}")
+endif()
+
+# The distributed fixed points under mpirun, on 1 to 4 processes (more than the cores: oversubscribed).
+if(QSC_WITH_MPI AND MPI_C_FOUND)
+  add_executable(mpi_distributed_test mpi_distributed_test.cpp)
+  target_link_libraries(mpi_distributed_test PRIVATE qsc::mpi GTest::gtest)
+  target_compile_definitions(mpi_distributed_test PRIVATE QSC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  foreach(ranks 1 2 3 4)
+    add_test(NAME Mpi.DistributedSolveOn${ranks}Ranks
+             COMMAND ${MPIEXEC_EXECUTABLE} --oversubscribe ${MPIEXEC_NUMPROC_FLAG} ${ranks} $<TARGET_FILE:mpi_distributed_test>)
+    set_tests_properties(Mpi.DistributedSolveOn${ranks}Ranks PROPERTIES
+      ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1" TIMEOUT 300)
+  endforeach()
+elseif(QSC_WITH_MPI)
+  # tools/setup installs Open MPI: without it the MPI tests fail instead of vanishing.
+  add_test(NAME Mpi.DistributedSolveOn2Ranks COMMAND ${CMAKE_COMMAND} -E echo "MPI not found: apt-get install libopenmpi-dev openmpi-bin")
+  set_tests_properties(Mpi.DistributedSolveOn2Ranks PROPERTIES WILL_FAIL TRUE)
 endif()

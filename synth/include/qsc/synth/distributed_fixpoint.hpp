@@ -1,0 +1,31 @@
+#pragma once
+/// The fixed points of fixpoint.hpp computed by ranks that each hold one slab of K
+/// (RankAbstraction) and tell their neighbours, round by round, which halo cells changed.
+/// Every rank calls each function together with the others; the results equal the
+/// single-process ones cell for cell.
+
+#include <cstdint>
+#include <vector>
+
+#include "qsc/synth/fixpoint.hpp"
+#include "qsc/synth/rank_abstraction.hpp"
+#include "qsc/synth/rank_exchange.hpp"
+
+namespace qsc::synth {
+
+/// GreatestControlledInvariant over the ranks: `candidates`, `keep` and the result are over this
+/// rank's extended cells, the same on the halo as the cells' owners have them.
+CellSet DistributedGreatestControlledInvariant(const RankAbstraction& part, const CellSet& candidates,
+                                               const CellSet& keep, RankExchange& exchange);
+
+/// Solve over the ranks: every array over this rank's extended cells (exact on the owned ones);
+/// `outer_iterations` is the global one.
+FixpointResult DistributedSolve(const RankAbstraction& part, const CellSet& h, Objective objective,
+                                RankExchange& exchange);
+
+/// AttractorRanks, level by level: `target` and the result are over this rank's extended cells
+/// (local ids). Exact on the owned cells; halo cells carry the ranks their owners sent.
+std::vector<std::uint32_t> DistributedAttractorRanks(const RankAbstraction& part, const CellSet& target,
+                                                     RankExchange& exchange);
+
+}  // namespace qsc::synth

@@ -1,0 +1,27 @@
+#pragma once
+/// What the distributed fixed points need of the processes they run on: lists of cells sent to
+/// chosen ranks, and sums over all ranks. One implementation runs over MPI, one over threads of
+/// this process (tests, and runs without mpirun).
+
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+namespace qsc::synth {
+
+class RankExchange {
+ public:
+  virtual ~RankExchange() = default;
+  virtual unsigned rank() const = 0;
+  virtual unsigned ranks() const = 0;
+  /// Every rank calls it together: `outgoing[s]` goes to rank s (the own entry is ignored);
+  /// returns what the others sent here, concatenated in rank order.
+  virtual std::vector<std::uint64_t> Exchange(const std::vector<std::vector<std::uint64_t>>& outgoing) = 0;
+  /// Every rank calls it together: the sum of `value` over all ranks.
+  virtual std::uint64_t Sum(std::uint64_t value) = 0;
+};
+
+/// `ranks` exchanges between threads of this process: element r is rank r's.
+std::vector<std::unique_ptr<RankExchange>> InProcessExchanges(unsigned ranks);
+
+}  // namespace qsc::synth

@@ -1,0 +1,69 @@
+#include "qsc/synth/mpi_exchange.hpp"
+
+#include <mpi.h>
+
+#include <stdexcept>
+#include <string>
+
+namespace qsc::synth {
+namespace {
+
+void Check(int code, const char* what) {
+  if (code != MPI_SUCCESS) throw std::runtime_error(std::string("MPI: ") + what + " failed");
+}
+
+class WorldRankExchange final : public RankExchange {
+ public:
+  WorldRankExchange() {
+    int rank = 0, size = 1;
+    Check(MPI_Comm_rank(MPI_COMM_WORLD, &rank), "MPI_Comm_rank");
+    Check(MPI_Comm_size(MPI_COMM_WORLD, &size), "MPI_Comm_size");
+    rank_ = static_cast<unsigned>(rank);
+    ranks_ = static_cast<unsigned>(size);
+  }
+  unsigned rank() const override { return rank_; }
+  unsigned ranks() const override { return ranks_; }
+
+  // Counts first (MPI_Alltoall), then the lists (MPI_Alltoallv); counts and displacements are
+  // ints in MPI, so one exchange carries at most 2^31 - 1 cells per rank.
+  std::vector<std::uint64_t> Exchange(const std::vector<std::vector<std::uint64_t>>& outgoing) override {
+    std::vector<int> send_counts(ranks_, 0), receive_counts(ranks_, 0), send_at(ranks_, 0), receive_at(ranks_, 0);
+    std::vector<std::uint64_t> send;
+    for (unsigned s = 0; s < ranks_; ++s) {
+      send_at[s] = static_cast<int>(send.size());
+      if (s == rank_ || s >= outgoing.size()) continue;
+      send.insert(send.end(), outgoing[s].begin(), outgoing[s].end());
+      send_counts[s] = static_cast<int>(outgoing[s].size());
+    }
+    Check(MPI_Alltoall(send_counts.data(), 1, MPI_INT, receive_counts.data(), 1, MPI_INT, MPI_COMM_WORLD), "MPI_Alltoall");
+    int total = 0;
+    for (unsigned s = 0; s < ranks_; ++s) {
+      receive_at[s] = total;
+      total += receive_counts[s];
+    }
+    std::vector<std::uint64_t> incoming(static_cast<std::size_t>(total));
+    Check(MPI_Alltoallv(send.data(), send_counts.data(), send_at.data(), MPI_UINT64_T, incoming.data(),
+                        receive_counts.data(), receive_at.data(), MPI_UINT64_T, MPI_COMM_WORLD),
+          "MPI_Alltoallv");
+    return incoming;
+  }
+
+  std::uint64_t Sum(std::uint64_t value) override {
+    std::uint64_t sum = 0;
+    Check(MPI_Allreduce(&value, &sum, 1, MPI_UINT64_T, MPI_SUM, MPI_COMM_WORLD), "MPI_Allreduce");
+    return sum;
+  }
+
+ private:
+  unsigned rank_ = 0, ranks_ = 1;
+};
+
+}  // namespace
+
+MpiSession::MpiSession(int& argc, char**& argv) { Check(MPI_Init(&argc, &argv), "MPI_Init"); }
+
+MpiSession::~MpiSession() { MPI_Finalize(); }
+
+std::unique_ptr<RankExchange> WorldExchange() { return std::make_unique<WorldRankExchange>(); }
+
+}  // namespace qsc::synth

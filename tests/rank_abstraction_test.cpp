@@ -1,0 +1,49 @@
+#include "qsc/synth/rank_abstraction.hpp"
+
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "test_support.hpp"
+
+namespace qsc::synth {
+namespace {
+
+// Each rank's numbering agrees with K's row-major grid, and its owned cells have exactly the
+// successors and out flags of the whole abstraction.
+TEST(RankAbstraction, OwnedCellsKeepTheirExactSuccessors) {
+  std::mt19937 rng(7);
+  for (int trial = 0; trial < 20; ++trial) {
+    const Spec spec = testing::RandomSpec(rng, 1 + trial % 3);
+    const Abstraction whole = BuildAbstraction(spec);
+    const Grid& grid = whole.grid();
+    for (unsigned ranks = 1; ranks <= 4; ++ranks) {
+      const SlabPartition partition(grid.range(), ranks);
+      std::uint64_t owned_cells = 0;
+      for (unsigned r = 0; r < ranks; ++r) {
+        const RankAbstraction part(spec, partition, r);
+        const Abstraction& local = part.local();
+        for (std::uint32_t c = 0; c < local.cell_count(); ++c) {
+          const CellIndex index = local.grid().Index(c);
+          const std::uint32_t global = grid.Id(index);
+          ASSERT_EQ(part.GlobalId(c), global) << "trial " << trial;
+          ASSERT_EQ(part.LocalId(global), c);
+          ASSERT_EQ(part.Layer(c), index[partition.axis()]);
+          ASSERT_EQ(part.GlobalLayer(global), index[partition.axis()]);
+          if (!part.Owned(c)) continue;
+          ++owned_cells;
+          for (std::uint32_t u = 0; u < local.input_count(); ++u) {
+            ASSERT_EQ(local.cell(c).out(u), whole.cell(global).out(u)) << "trial " << trial << ", rank " << r;
+            std::vector<std::uint32_t> mapped;
+            local.cell(c).ForEachSuccessor(u, [&](std::uint32_t t) { mapped.push_back(static_cast<std::uint32_t>(part.GlobalId(t))); });
+            ASSERT_EQ(mapped, whole.cell(global).SuccessorList(u)) << "trial " << trial << ", rank " << r;
+          }
+        }
+      }
+      EXPECT_EQ(owned_cells, grid.size()) << "every cell owned once";
+    }
+  }
+}
+
+}  // namespace
+}  // namespace qsc::synth
