@@ -43,6 +43,8 @@ if(MPI_C_FOUND)
   add_library(qsc::mpi ALIAS qsc_mpi)
   target_link_libraries(qsc_mpi PUBLIC qsc::synth PRIVATE MPI::MPI_C)
   target_compile_options(qsc_mpi PRIVATE -Wall -Wextra)
+  # The C API only: the C++ bindings Open MPI would pull in are deprecated and need their own library.
+  target_compile_definitions(qsc_mpi PRIVATE OMPI_SKIP_MPICXX MPICH_SKIP_MPICXX)
 endif()
 
 add_executable(qsc-synth app/qsc_synth.cpp)

@@ -88,28 +88,21 @@ FixpointResult DistributedSolve(const RankAbstraction& part, const CellSet& h, O
   result.invariant = DistributedGreatestControlledInvariant(part, h, none, exchange);
   result.layer.assign(cells, 0);
   result.outer_iterations = 1;
-  auto ranked = [&](const std::vector<std::uint32_t>& rank) {
-    CellSet set(cells, 0);
-    for (std::uint32_t c = 0; c < cells; ++c) set[c] = rank[c] != kUnreached;
-    return set;
-  };
   switch (objective) {
     case Objective::kInvariance:
       result.basin = result.invariant;
-      result.rank.assign(cells, kUnreached);
-      for (std::uint32_t c = 0; c < cells; ++c)
-        if (result.invariant[c]) result.rank[c] = 0;
+      result.rank = ZeroRanksOn(result.invariant);
       return result;
     case Objective::kReach:
       result.rank = DistributedAttractorRanks(part, h, exchange);
-      result.basin = ranked(result.rank);
+      result.basin = RankedCells(result.rank);
       return result;
     case Objective::kPracticalStability:
       break;
   }
   // The rounds of Solve; CPre(Y) of the owned cells reaches the neighbours before the invariant.
   result.rank = DistributedAttractorRanks(part, result.invariant, exchange);
-  CellSet y = ranked(result.rank);
+  CellSet y = RankedCells(result.rank);
   const Abstraction& a = part.local();
   const std::uint32_t inputs = a.input_count();
   auto in_y = [&](std::uint32_t t) { return y[t] != 0; };

@@ -185,6 +185,19 @@ std::vector<std::uint32_t> AttractorRanks(const Abstraction& abstraction, const 
   return AttractorRanks(abstraction, target, uncounted);
 }
 
+CellSet RankedCells(const std::vector<std::uint32_t>& rank) {
+  CellSet set(rank.size(), 0);
+  for (std::size_t c = 0; c < rank.size(); ++c) set[c] = rank[c] != kUnreached;
+  return set;
+}
+
+std::vector<std::uint32_t> ZeroRanksOn(const CellSet& set) {
+  std::vector<std::uint32_t> rank(set.size(), kUnreached);
+  for (std::size_t c = 0; c < set.size(); ++c)
+    if (set[c]) rank[c] = 0;
+  return rank;
+}
+
 FixpointResult Solve(const Abstraction& abstraction, const CellSet& h, Objective objective,
                      const StepProgress& progress) {
   const std::uint32_t cells = abstraction.cell_count();
@@ -195,22 +208,15 @@ FixpointResult Solve(const Abstraction& abstraction, const CellSet& h, Objective
   result.invariant = GreatestControlledInvariant(abstraction, h, none, invariant_count);
   result.layer.assign(cells, 0);
   result.outer_iterations = 1;
-  auto ranked = [&](const std::vector<std::uint32_t>& rank) {
-    CellSet set(cells, 0);
-    for (std::uint32_t c = 0; c < cells; ++c) set[c] = rank[c] != kUnreached;
-    return set;
-  };
   switch (objective) {
     case Objective::kInvariance:
       result.basin = result.invariant;
-      result.rank.assign(cells, kUnreached);
-      for (std::uint32_t c = 0; c < cells; ++c)
-        if (result.invariant[c]) result.rank[c] = 0;
+      result.rank = ZeroRanksOn(result.invariant);
       return result;
     case Objective::kReach: {
       PassCount attractor_count(progress, "attractor", kRanked, cells);
       result.rank = AttractorRanks(abstraction, h, attractor_count);
-      result.basin = ranked(result.rank);
+      result.basin = RankedCells(result.rank);
       return result;
     }
     case Objective::kPracticalStability:
@@ -222,7 +228,7 @@ FixpointResult Solve(const Abstraction& abstraction, const CellSet& h, Objective
     PassCount attractor_count(progress, "attractor", kRanked, cells);
     result.rank = AttractorRanks(abstraction, result.invariant, attractor_count);
   }
-  CellSet y = ranked(result.rank);
+  CellSet y = RankedCells(result.rank);
   for (;;) {
     // Every Y here satisfies Y ⊆ CPre(Y) (Attr(Inv) = Inv ∪ CPre(Attr(Inv)) and Inv ⊆ CPre(Inv);
     // each round keeps it), so CPre(Y) only needs computing outside Y. A round checks every

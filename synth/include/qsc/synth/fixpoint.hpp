@@ -39,6 +39,11 @@ struct FixpointResult {
   std::uint32_t outer_iterations = 0;
 };
 
+/// The cells with a finite rank.
+CellSet RankedCells(const std::vector<std::uint32_t>& rank);
+/// Rank 0 on the cells of `set`, kUnreached elsewhere (the ranks of the invariance objective).
+std::vector<std::uint32_t> ZeroRanksOn(const CellSet& set);
+
 /// `progress` gets the passes "invariant", "attractor", "round 2", ...: cells "checked" of all
 /// cells (twice each in a round), or cells "ranked" of all cells, where the attractor may end below.
 FixpointResult Solve(const Abstraction& abstraction, const CellSet& h, Objective objective,
