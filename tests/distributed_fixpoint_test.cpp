@@ -91,6 +91,7 @@ TEST(DistributedSolve, EqualsSolveOnRandomSystems) {
   for (int trial = 0; trial < 24; ++trial) {
     Spec spec = testing::RandomSpec(rng, 1 + trial % 3);
     spec.objective = static_cast<Objective>(trial % 3);
+    if (trial % 4 >= 2 && spec.n() >= 2) testing::LengthenKAlongTheLastAxis(spec);  // split along the last axis
     const Abstraction whole = BuildAbstraction(spec);
     const FixpointResult single = Solve(whole, CellsOf(whole.grid(), InnerCells(spec.H, spec.step, spec.offset)), spec.objective);
     for (unsigned ranks = 1; ranks <= 4; ++ranks)
@@ -112,7 +113,8 @@ FixpointResult DistributedGame(const Abstraction& game, const CellSet& h, unsign
 
 // A chain that needs one outer round per link, crossing every slab boundary. Cell 0 (in H) stays;
 // cell 2k - 1 (outside H) goes to 2k - 2; cell 2k (in H) may stay or go to 2k - 1. So 0, 1 are
-// Attr(Inv), and round j >= 2 adds 2j - 3 (its CPre) and 2j - 2 (it stays in H or moves on down):
+// Attr(Inv); round 2 adds cell 2 (it stays in H or moves on down), and round j >= 3 adds 2j - 3
+// (CPre) and 2j - 2:
 // by hand, the basin is the whole chain and Solve takes links + 2 rounds.
 TEST(DistributedSolve, EqualsSolveOnAChainOfRounds) {
   constexpr std::uint32_t kLinks = 9, kCells = 2 * kLinks + 1;

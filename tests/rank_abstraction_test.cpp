@@ -13,12 +13,15 @@ namespace {
 // successors and out flags of the whole abstraction.
 TEST(RankAbstraction, OwnedCellsKeepTheirExactSuccessors) {
   std::mt19937 rng(7);
+  bool split_beyond_axis_0 = false;
   for (int trial = 0; trial < 20; ++trial) {
-    const Spec spec = testing::RandomSpec(rng, 1 + trial % 3);
+    Spec spec = testing::RandomSpec(rng, 1 + trial % 3);
+    if (trial % 2 == 1 && spec.n() >= 2) testing::LengthenKAlongTheLastAxis(spec);
     const Abstraction whole = BuildAbstraction(spec);
     const Grid& grid = whole.grid();
     for (unsigned ranks = 1; ranks <= 4; ++ranks) {
       const SlabPartition partition(grid.range(), ranks);
+      split_beyond_axis_0 |= partition.axis() != 0;
       std::uint64_t owned_cells = 0;
       for (unsigned r = 0; r < ranks; ++r) {
         const RankAbstraction part(spec, partition, r);
@@ -43,6 +46,7 @@ TEST(RankAbstraction, OwnedCellsKeepTheirExactSuccessors) {
       EXPECT_EQ(owned_cells, grid.size()) << "every cell owned once";
     }
   }
+  EXPECT_TRUE(split_beyond_axis_0) << "some K should be split along another axis than the first";
 }
 
 }  // namespace

@@ -60,6 +60,31 @@ TEST(SuccessorLayers, ContractionByHand) {
   EXPECT_TRUE(SuccessorLayers(spec, k, CellRange{{5, 0}, {4, 0}}, 0).empty()) << "an empty slab";
 }
 
+// An image far beyond K (here 2^41 · x1) has cell indices beyond 64-bit range checks; it is
+// clipped to K first, and the bound still holds every successor of the exact abstraction.
+TEST(SuccessorLayers, ImagesFarBeyondKAreClippedFirst) {
+  Spec spec;
+  spec.A = {{Rational(Integer(1) << 41), 0}, {0, Rational(1, 2)}};
+  spec.B = {{0}, {1}};
+  spec.inputs = {{0}};
+  spec.step = {1, 1};
+  spec.offset = {0, 0};
+  spec.K = Box{{Rational(-5, 2), Rational(-5, 2)}, {Rational(5, 2), Rational(5, 2)}};
+  spec.H = spec.J = spec.K;
+  const Abstraction a = BuildAbstraction(spec);
+  const Grid& grid = a.grid();
+  for (std::size_t axis = 0; axis < 2; ++axis) {
+    const LayerRange reach = SuccessorLayers(spec, grid.range(), grid.range(), axis);
+    for (std::uint32_t c = 0; c < grid.size(); ++c)
+      a.cell(c).ForEachSuccessor(0, [&](std::uint32_t t) {
+        const std::int64_t layer = grid.Index(t)[axis];
+        EXPECT_TRUE(layer >= reach.first && layer < reach.end) << "axis " << axis << ": layer " << layer;
+      });
+  }
+  // x2⁺ = x2 / 2 maps [-2.5, 2.5] into [-1.25, 1.25]: cells -1..1.
+  EXPECT_EQ(SuccessorLayers(spec, grid.range(), grid.range(), 1), (LayerRange{-1, 2}));
+}
+
 // Against the exact abstraction: every successor of every slab cell lies in the slab's layers.
 TEST(SuccessorLayers, HoldEverySuccessorOfRandomSystems) {
   std::mt19937 rng(15);

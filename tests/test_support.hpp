@@ -103,6 +103,13 @@ inline Spec RandomSpec(std::mt19937& rng, std::size_t n) {
   return spec;
 }
 
+/// K made longest along its last axis (two cells up, one down), so that slabs split that axis.
+inline void LengthenKAlongTheLastAxis(Spec& spec) {
+  const std::size_t last = spec.n() - 1;
+  spec.K.upper[last] += 2 * spec.step[last];
+  spec.K.lower[last] -= spec.step[last];
+}
+
 /// The cell (half-open, rounds half up) of an exact point.
 inline CellIndex ExactCell(const Spec& spec, const RationalVector& y) {
   CellIndex cell;

@@ -3,7 +3,7 @@
 namespace qsc::synth {
 namespace {
 
-// The owned cells of `cells` in the global ids each other rank numbers, one list per rank.
+// Owned `cells` by global id, one list per other rank: those in the layers that rank numbers.
 std::vector<std::vector<std::uint64_t>> ForNeighbours(const RankAbstraction& part, const std::vector<std::uint32_t>& cells) {
   const std::vector<LayerRange>& extended = part.extended_of();
   std::vector<std::vector<std::uint64_t>> outgoing(extended.size());
@@ -15,8 +15,8 @@ std::vector<std::vector<std::uint64_t>> ForNeighbours(const RankAbstraction& par
   return outgoing;
 }
 
-// Sends the owned cells of `cells` to the ranks that number them; returns the local ids of the
-// cells the others sent here.
+// Sends owned `cells` to the ranks that number them; returns the local ids of the cells the
+// others sent here.
 std::vector<std::uint32_t> Share(const RankAbstraction& part, const std::vector<std::uint32_t>& cells, RankExchange& exchange) {
   std::vector<std::uint32_t> received;
   for (std::uint64_t id : exchange.Exchange(ForNeighbours(part, cells))) received.push_back(part.LocalId(id));

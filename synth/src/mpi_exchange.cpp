@@ -2,6 +2,7 @@
 
 #include <mpi.h>
 
+#include <limits>
 #include <stdexcept>
 #include <string>
 
@@ -24,22 +25,25 @@ class WorldRankExchange final : public RankExchange {
   unsigned rank() const override { return rank_; }
   unsigned ranks() const override { return ranks_; }
 
-  // Counts first (MPI_Alltoall), then the lists (MPI_Alltoallv); counts and displacements are
-  // ints in MPI, so one exchange carries at most 2^31 - 1 cells per rank.
+  // Counts first (MPI_Alltoall), then the lists (MPI_Alltoallv). Counts and displacements are
+  // ints in MPI: a rank sends and receives at most 2^31 - 1 cells in one exchange.
   std::vector<std::uint64_t> Exchange(const std::vector<std::vector<std::uint64_t>>& outgoing) override {
+    constexpr std::size_t kMost = std::numeric_limits<int>::max();
     std::vector<int> send_counts(ranks_, 0), receive_counts(ranks_, 0), send_at(ranks_, 0), receive_at(ranks_, 0);
     std::vector<std::uint64_t> send;
     for (unsigned s = 0; s < ranks_; ++s) {
       send_at[s] = static_cast<int>(send.size());
       if (s == rank_ || s >= outgoing.size()) continue;
+      if (outgoing[s].size() > kMost - send.size()) throw std::length_error("MPI exchange: more than 2^31 - 1 cells to send");
       send.insert(send.end(), outgoing[s].begin(), outgoing[s].end());
       send_counts[s] = static_cast<int>(outgoing[s].size());
     }
     Check(MPI_Alltoall(send_counts.data(), 1, MPI_INT, receive_counts.data(), 1, MPI_INT, MPI_COMM_WORLD), "MPI_Alltoall");
-    int total = 0;
+    std::size_t total = 0;
     for (unsigned s = 0; s < ranks_; ++s) {
-      receive_at[s] = total;
-      total += receive_counts[s];
+      receive_at[s] = static_cast<int>(total);
+      total += static_cast<std::size_t>(receive_counts[s]);
+      if (total > kMost) throw std::length_error("MPI exchange: more than 2^31 - 1 cells to receive");
     }
     std::vector<std::uint64_t> incoming(static_cast<std::size_t>(total));
     Check(MPI_Alltoallv(send.data(), send_counts.data(), send_at.data(), MPI_UINT64_T, incoming.data(),
@@ -60,7 +64,15 @@ class WorldRankExchange final : public RankExchange {
 
 }  // namespace
 
-MpiSession::MpiSession(int& argc, char**& argv) { Check(MPI_Init(&argc, &argv), "MPI_Init"); }
+// The engine runs threads of its own (abstraction, fixed points); only the main thread calls MPI.
+MpiSession::MpiSession(int& argc, char**& argv) {
+  int provided = MPI_THREAD_SINGLE;
+  Check(MPI_Init_thread(&argc, &argv, MPI_THREAD_FUNNELED, &provided), "MPI_Init_thread");
+  if (provided < MPI_THREAD_FUNNELED) {
+    MPI_Finalize();
+    throw std::runtime_error("MPI: this MPI library cannot run threads beside the calling one (MPI_THREAD_FUNNELED)");
+  }
+}
 
 MpiSession::~MpiSession() { MPI_Finalize(); }
 

@@ -66,6 +66,14 @@ LayerRange SuccessorLayers(const Spec& spec, const CellRange& k, const CellRange
       hull.upper[i] += spec.disturbance->upper[i];
     }
   }
+  // Clipped to K's closure before rounding: an image far beyond K (a large A) has cell indices
+  // that do not fit, and its pairs are out anyway.
+  const Box k_box{CellClosure(k.lower, spec.step, spec.offset).lower, CellClosure(k.upper, spec.step, spec.offset).upper};
+  for (std::size_t i = 0; i < n; ++i) {
+    hull.lower[i] = std::max(hull.lower[i], k_box.lower[i]);
+    hull.upper[i] = std::min(hull.upper[i], k_box.upper[i]);
+    if (hull.lower[i] > hull.upper[i]) return {};  // no successor inside K
+  }
   const CellRange met = OuterCells(hull, spec.step, spec.offset);
   const LayerRange layers{std::max(k.lower[axis], met.lower[axis]), std::min(k.upper[axis], met.upper[axis]) + 1};
   return layers.empty() ? LayerRange{} : layers;

@@ -7,7 +7,8 @@
 
 namespace qsc::synth {
 
-/// MPI_Init on construction, MPI_Finalize on destruction: one per process, in main.
+/// MPI_Init_thread (MPI_THREAD_FUNNELED) on construction, MPI_Finalize on destruction: one per
+/// process, in main.
 class MpiSession {
  public:
   MpiSession(int& argc, char**& argv);

@@ -24,7 +24,8 @@ class RankAbstraction {
   unsigned rank() const { return rank_; }
   const SlabPartition& partition() const { return partition_; }
   const Abstraction& local() const { return local_; }
-  /// The layers this rank numbers: its slab's and its successors', along partition().axis().
+  /// The layers this rank numbers, along partition().axis(): the hull of its slab's layers and
+  /// those its successors meet.
   LayerRange extended() const { return extended_[rank_]; }
   /// Every rank's extended layers (where its neighbours must send what changes).
   const std::vector<LayerRange>& extended_of() const { return extended_; }

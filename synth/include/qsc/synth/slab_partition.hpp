@@ -4,7 +4,6 @@
 
 #include <cstddef>
 #include <cstdint>
-#include <utility>
 
 #include "qsc/synth/grid.hpp"
 #include "qsc/synth/spec.hpp"
