@@ -22,6 +22,7 @@ add_library(qsc_synth
   src/certify.cpp
   src/certify_memory.cpp
   src/synthesis.cpp
+  src/distributed_synthesis.cpp
   src/theory.cpp
   src/sweep.cpp
   src/report.cpp
@@ -49,6 +50,11 @@ endif()
 
 add_executable(qsc-synth app/qsc_synth.cpp)
 target_link_libraries(qsc-synth PRIVATE qsc::synth CLI11::CLI11)
+if(MPI_C_FOUND)
+  # `synth` under mpirun runs distributed; started otherwise, qsc-synth never initialises MPI.
+  target_link_libraries(qsc-synth PRIVATE qsc::mpi)
+  target_compile_definitions(qsc-synth PRIVATE QSC_HAVE_MPI)
+endif()
 
 install(TARGETS qsc_synth qsc-synth EXPORT qscTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}

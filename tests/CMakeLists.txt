@@ -4,7 +4,8 @@ include(GoogleTest)
 set(QSC_TESTS rational json_tree exact spec grid image_shape successor_patterns abstraction fixpoint controller certify table table_binary c_header
     theory sweep svg system quantizer closed_loop report_page atomic_write friction end_to_end memory_reference window_abstraction certify_memory
     memory_table memory_table_binary knowledge report interruption memory_budget fuzz_targets error_catalogue
-    symbol_reference cascade cascade_report progress slab_partition rank_exchange rank_abstraction distributed_fixpoint)
+    symbol_reference cascade cascade_report progress slab_partition rank_exchange rank_abstraction distributed_fixpoint
+    distributed_synthesis)
 foreach(name IN LISTS QSC_TESTS)
   add_executable(${name}_test ${name}_test.cpp)
   target_link_libraries(${name}_test PRIVATE qsc::synth GTest::gtest_main nlohmann_json::nlohmann_json)
@@ -67,7 +68,24 @@ if(QSC_WITH_MPI AND MPI_C_FOUND)
              COMMAND ${MPIEXEC_EXECUTABLE} --oversubscribe ${MPIEXEC_NUMPROC_FLAG} ${ranks} $<TARGET_FILE:mpi_distributed_test>)
     set_tests_properties(Mpi.DistributedSolveOn${ranks}Ranks PROPERTIES
       ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1" TIMEOUT 300)
+    # The command itself: practical stability, reach and invariance, with disturbance, two inputs,
+    # three dimensions, K split along its last axis (mpi_invariance), P1, and a memory-2 spec.
+    add_test(NAME Mpi.SynthOn${ranks}RanksWritesTheSingleProcessController
+             COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mpi_synth_test.sh ${MPIEXEC_EXECUTABLE} $<TARGET_FILE:qsc-synth> ${ranks}
+                     ${PROJECT_SOURCE_DIR}/specs/canon_unstable.json ${PROJECT_SOURCE_DIR}/specs/double_integrator.json
+                     ${PROJECT_SOURCE_DIR}/specs/two_input.json ${PROJECT_SOURCE_DIR}/specs/scalar_unstable.json
+                     ${PROJECT_SOURCE_DIR}/specs/canon3.json ${PROJECT_SOURCE_DIR}/specs/bench/P1.json
+                     ${PROJECT_SOURCE_DIR}/specs/memory_scalar.json ${CMAKE_CURRENT_SOURCE_DIR}/data/mpi_reach.json
+                     ${CMAKE_CURRENT_SOURCE_DIR}/data/mpi_invariance.json ${CMAKE_CURRENT_SOURCE_DIR}/data/mpi_long_first_axis.json)
+    set_tests_properties(Mpi.SynthOn${ranks}RanksWritesTheSingleProcessController PROPERTIES
+      ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1" TIMEOUT 600)
   endforeach()
+  # mpi_long_first_axis: about 57 MiB estimated in one process, under 40 MiB per rank on four.
+  add_test(NAME Mpi.MaxMemoryIsPerRank
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mpi_budget_test.sh ${MPIEXEC_EXECUTABLE} $<TARGET_FILE:qsc-synth>
+                   ${CMAKE_CURRENT_SOURCE_DIR}/data/mpi_long_first_axis.json 50M 35M)
+  set_tests_properties(Mpi.MaxMemoryIsPerRank PROPERTIES
+    ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1" TIMEOUT 300)
 elseif(QSC_WITH_MPI)
   # tools/setup installs Open MPI: without it the MPI tests fail instead of vanishing.
   add_test(NAME Mpi.DistributedSolveOn2Ranks COMMAND ${CMAKE_COMMAND} -E echo "MPI not found: apt-get install libopenmpi-dev openmpi-bin")

@@ -9,6 +9,12 @@
 namespace qsc::synth {
 namespace {
 
+// Owned by the cell's coordinate along the split axis.
+bool OwnsLayerOf(const RankAbstraction& part, const SlabPartition& partition, const CellIndex& index) {
+  const LayerRange own = partition.Layers(part.rank());
+  return index[partition.axis()] >= own.first && index[partition.axis()] < own.end;
+}
+
 // Each rank's numbering agrees with K's row-major grid, and its owned cells have exactly the
 // successors and out flags of the whole abstraction.
 TEST(RankAbstraction, OwnedCellsKeepTheirExactSuccessors) {
@@ -26,6 +32,15 @@ TEST(RankAbstraction, OwnedCellsKeepTheirExactSuccessors) {
       for (unsigned r = 0; r < ranks; ++r) {
         const RankAbstraction part(spec, partition, r);
         const Abstraction& local = part.local();
+        // ForEachOwned: the owned cells in order, with their grid ids.
+        std::vector<std::uint32_t> listed, expected;
+        part.ForEachOwned([&](std::uint32_t c, std::uint64_t global) {
+          listed.push_back(c);
+          ASSERT_EQ(global, grid.Id(local.grid().Index(c)));
+        });
+        for (std::uint32_t c = 0; c < local.cell_count(); ++c)
+          if (OwnsLayerOf(part, partition, local.grid().Index(c))) expected.push_back(c);
+        ASSERT_EQ(listed, expected) << "trial " << trial << ", rank " << r;
         for (std::uint32_t c = 0; c < local.cell_count(); ++c) {
           const CellIndex index = local.grid().Index(c);
           const std::uint32_t global = grid.Id(index);

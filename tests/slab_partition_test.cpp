@@ -43,6 +43,33 @@ TEST(SlabPartition, SplitsTheLongestAxisIntoEvenSlabs) {
   EXPECT_THROW(SlabPartition(k, 2).Owner(6), std::out_of_range);
 }
 
+// A double integrator on a square grid of width-1 cells: x1⁺ = x1 + x2 / 2 moves a slab of
+// x1-layers by up to 10 layers, x2⁺ = x2 + u (|u| <= 1) a slab of x2-layers by one. Both axes
+// are longest; the halo of x2-slabs is the thinner, and slabs along it are chosen.
+TEST(PartitionFor, TakesTheLongestAxisWithTheThinnestHalo) {
+  Spec spec;
+  spec.A = {{1, Rational(1, 2)}, {0, 1}};
+  spec.B = {{0}, {1}};
+  spec.inputs = {{-1}, {0}, {1}};
+  spec.step = {1, 1};
+  spec.offset = {0, 0};
+  const CellRange k{{-20, -20}, {20, 20}};
+  for (unsigned ranks : {2u, 3u, 5u}) {
+    const SlabPartition chosen = PartitionFor(spec, k, ranks);
+    EXPECT_EQ(chosen.axis(), 1u) << ranks << " ranks";
+    for (unsigned r = 0; r < ranks; ++r) {
+      const LayerRange own = chosen.Layers(r), reach = SuccessorLayers(spec, k, chosen.Slab(r), 1);
+      EXPECT_GE(own.first - Hull(own, reach).first, 0);
+      EXPECT_LE(own.first - Hull(own, reach).first, 2) << "x2 moves by at most one cell (and a half-open edge)";
+    }
+  }
+  // Lengthened along x1, K is split along x1 however thick its halo.
+  EXPECT_EQ(PartitionFor(spec, CellRange{{-30, -20}, {30, 20}}, 2).axis(), 0u);
+  EXPECT_EQ(Hull(LayerRange{3, 5}, LayerRange{}), (LayerRange{3, 5}));
+  EXPECT_EQ(Hull(LayerRange{}, LayerRange{1, 2}), (LayerRange{1, 2}));
+  EXPECT_EQ(Hull(LayerRange{3, 5}, LayerRange{1, 2}), (LayerRange{1, 5}));
+}
+
 // x⁺ = x/2 on cells of width 1: the slab of layers 5..10 (states [4.5, 10.5)) maps into
 // [2.25, 5.25], which meets the cells 2..5.
 TEST(SuccessorLayers, ContractionByHand) {

@@ -1,6 +1,9 @@
 // qsc-synth: argument parsing and exit codes only; the work is in qsc::synth.
 
 #include <malloc.h>
+#include <pthread.h>
+#include <sched.h>
+#include <signal.h>
 #include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -13,12 +16,14 @@
 #include <cstring>
 #include <exception>
 #include <filesystem>
+#include <functional>
 #include <future>
 #include <iomanip>
 #include <iostream>
 #include <optional>
 #include <set>
 #include <sstream>
+#include <thread>
 
 #include "qsc/runtime/atomic_write.hpp"
 #include "qsc/runtime/command_line.hpp"
@@ -26,7 +31,11 @@
 #include "qsc/runtime/interruption.hpp"
 #include "qsc/runtime/progress.hpp"
 #include "qsc/synth/certify_memory.hpp"
+#include "qsc/synth/distributed_synthesis.hpp"
 #include "qsc/synth/memory_budget.hpp"
+#ifdef QSC_HAVE_MPI
+#include "qsc/synth/mpi_exchange.hpp"
+#endif
 #include "qsc/synth/outputs.hpp"
 #include "qsc/synth/report.hpp"
 #include "qsc/synth/sweep.hpp"
@@ -109,15 +118,41 @@ synth::SynthesisResult SynthesizeSpec(const synth::Spec& spec, const synth::Synt
   return synth::Synthesize(spec, options);
 }
 
+// A failure's exit code and message (one line, for standard error).
+struct Failure {
+  int code = kInternal;
+  std::string message;
+};
+
+Failure FailureOf(const std::exception_ptr& error, const std::string& spec_path) {
+  try {
+    std::rethrow_exception(error);
+  } catch (const synth::BudgetExceeded& e) {
+    return {kInvalidInput, "qsc-synth: spec " + spec_path + " refused for its size: " + e.what() + "\n"};
+  } catch (const synth::SpecError& e) {
+    return {kInvalidInput, "qsc-synth: invalid spec " + spec_path + ": " + e.what() + "\n"};
+  } catch (const synth::UnreadableInput& e) {
+    return {kUnreadable, std::string("qsc-synth: ") + e.what() + "\n"};
+  } catch (const qsc::runtime::OutputError& e) {
+    return {kCannotWrite, std::string("qsc-synth: ") + e.what() + "\n"};
+  } catch (const std::bad_alloc&) {
+    return {kInternal, "qsc-synth: out of memory\n"};
+  } catch (const std::exception& e) {
+    return {kInternal, std::string("qsc-synth: internal error: ") + e.what() + "\n"};
+  }
+}
+
 // Synthesizes, certifies and writes the outputs of one spec (all or nothing) into `result`; the
 // exit code of `synth`. The controller files are written under temporary names on a second
 // thread while the certificate runs; they go in place with the reports only if it passes (a
 // controller the checker rejects is not handed out: only the reports, which say why).
+using Synthesis = std::function<synth::SynthesisResult(const synth::Spec&, const synth::SynthesisOptions&)>;
+
 int SynthesizeAndWrite(const synth::Spec& spec, synth::SynthesisOptions options, const std::string& out_dir,
-                       std::ostream& status, synth::SynthesisResult& result) {
+                       std::ostream& status, synth::SynthesisResult& result, const Synthesis& synthesize = SynthesizeSpec) {
   const bool certify = options.certify;
   options.certify = false;
-  result = SynthesizeSpec(spec, options);
+  result = synthesize(spec, options);
   qsc::runtime::AtomicOutputs outputs(out_dir);
   std::future<void> staged = std::async(std::launch::async, [&] { outputs.Stage(synth::ControllerFiles(result)); });
   if (certify) {
@@ -175,6 +210,88 @@ int RunSynth(const std::string& spec_path, const std::string& out_dir, synth::Sy
   synth::SynthesisResult result;
   return SynthesizeAndWrite(spec, options, out_dir, std::cout, result);
 }
+
+#ifdef QSC_HAVE_MPI
+// The cores this rank may use: those it is bound to (mpirun binds each rank to a core or a socket
+// by default), or, unbound, its share of the node's.
+unsigned CoresPerRank(unsigned ranks_on_node) {
+  cpu_set_t allowed;
+  CPU_ZERO(&allowed);
+  const unsigned node = std::max(1u, std::thread::hardware_concurrency());
+  if (::sched_getaffinity(0, sizeof allowed, &allowed) != 0) return std::max(1u, node / ranks_on_node);
+  const auto bound = static_cast<unsigned>(CPU_COUNT(&allowed));
+  return std::max(1u, bound < node ? bound : node / ranks_on_node);
+}
+
+// `synth` on every rank of an MPI launch: each reads the spec, rank 0 takes the output directory,
+// and they agree on both before any of them waits for the others; then every rank builds and
+// solves its slab and rank 0 certifies and writes. A rank failing later ends them all.
+int RunSynthOnRanks(const std::string& spec_path, const std::string& out_dir, synth::SynthesisOptions options,
+                    synth::RankExchange& world) {
+  const bool root = world.rank() == 0;
+  const std::string rank_name = "rank " + std::to_string(world.rank()) + " of " + std::to_string(world.ranks());
+  std::optional<synth::Spec> spec;
+  std::optional<qsc::runtime::OutputDirectoryLock> output;
+  std::optional<Failure> failure;
+  try {
+    spec = synth::ReadSpec(spec_path, options.memory);
+    if (root) output.emplace(out_dir, SayWaiting);
+  } catch (...) {
+    failure = FailureOf(std::current_exception(), spec_path);
+  }
+  const bool root_failed = world.Sum(root && failure) != 0;
+  if (world.Sum(failure.has_value()) != 0) {
+    // The same error on every rank is said once; one of some ranks only, by each.
+    if (failure && (root || !root_failed)) std::cerr << (root ? "" : rank_name + ": ") << failure->message;
+    return failure ? failure->code : kOk;
+  }
+  if (const auto reason = synth::NotDistributed(*spec, options)) {
+    if (!root) return kOk;
+    std::cerr << "qsc-synth: " << *reason << ": rank 0 runs it alone\n";
+    synth::SynthesisResult result;
+    return SynthesizeAndWrite(*spec, options, out_dir, std::cout, result);
+  }
+  // Ranks sharing a node share its memory and cores: each gets its part of the default budget and
+  // of the threads.
+  const unsigned neighbours = synth::RanksOnThisNode();
+  if (options.abstraction.memory_budget == 0) options.abstraction.memory_budget = synth::DefaultMemoryBudget() / neighbours;
+  if (options.abstraction.threads == 0) options.abstraction.threads = CoresPerRank(neighbours);
+  std::optional<qsc::runtime::ProgressLine> progress;
+  if (root) ShowPhases(progress.emplace(), "", options);
+  std::vector<synth::RankFigures> figures;
+  bool gathered = false;
+  try {
+    if (!root) {
+      synth::DistributedSynthesize(*spec, options, world);
+      return kOk;
+    }
+    synth::SynthesisResult result;
+    const int code = SynthesizeAndWrite(*spec, options, out_dir, std::cout, result,
+                                        [&](const synth::Spec& s, const synth::SynthesisOptions& o) {
+                                          synth::SynthesisResult r = synth::DistributedSynthesize(s, o, world, &figures);
+                                          gathered = true;
+                                          return r;
+                                        });
+    for (std::size_t r = 0; r < figures.size(); ++r)
+      std::cout << "rank " << r << ": " << figures[r].owned_cells << " cells owned, " << figures[r].extended_cells
+                << " with its halo; " << figures[r].exchanged.exchanges << " exchanges, "
+                << figures[r].exchanged.cells_sent << " cells sent; peak " << figures[r].peak_rss_bytes / (1 << 20)
+                << " MB before the table is built\n";
+    return code;
+  } catch (const synth::BudgetExceeded&) {
+    if (gathered) throw;
+    // Every rank refuses together (DistributedSynthesize): rank 0 says why.
+    const Failure refusal = FailureOf(std::current_exception(), spec_path);
+    if (root) std::cerr << refusal.message;
+    return refusal.code;
+  } catch (...) {
+    if (gathered) throw;  // the other ranks are done: rank 0 fails as a single process does
+    const Failure failed = FailureOf(std::current_exception(), spec_path);
+    std::cerr << rank_name << ": " << failed.message;
+    synth::AbortAllRanks(failed.code);
+  }
+}
+#endif
 
 // The subdirectory of a spec's outputs: its name (else its file stem) as one harmless path
 // component, suffixed "-2", "-3", ... if an earlier spec of the run took it.
@@ -388,6 +505,23 @@ int main(int argc, char** argv) {
   // 32 MiB, from the heap rather than from mmap.
   ::mallopt(M_ARENA_MAX, 1);
   ::mallopt(M_MMAP_THRESHOLD, 32 << 20);
+#ifdef QSC_HAVE_MPI
+  // Under an MPI launcher `synth` runs on every rank; the other commands on rank 0 alone.
+  std::optional<synth::MpiSession> mpi;
+  std::unique_ptr<synth::RankExchange> world;
+  if (synth::LaunchedByMpiLauncher()) {
+    // MPI starts threads of its own: they must inherit SIGINT and SIGTERM blocked, for the stop
+    // watcher of StopCleanlyOnSignals to receive them (see interruption.hpp).
+    sigset_t stops;
+    sigemptyset(&stops);
+    sigaddset(&stops, SIGINT);
+    sigaddset(&stops, SIGTERM);
+    ::pthread_sigmask(SIG_BLOCK, &stops, nullptr);
+    mpi.emplace(argc, argv);
+    world = synth::WorldExchange();
+    if (world->rank() != 0) std::cout.rdbuf(nullptr);
+  }
+#endif
   CLI::App app{"qsc-synth: exact symbolic controller synthesis under assigned I/O quantization", "qsc-synth"};
   app.option_defaults()->always_capture_default();  // --help shows every default
   app.require_subcommand(1);
@@ -472,10 +606,18 @@ int main(int argc, char** argv) {
   qsc::runtime::StopCleanlyOnSignals("qsc-synth", timeout > 0 ? std::optional(timeout) : std::nullopt);
 
   try {
+#ifdef QSC_HAVE_MPI
+    if (world && !synth_cmd->parsed() && world->rank() != 0) return kOk;
+#endif
     if (check->parsed()) return RunCheck(spec_path);
     // The output directory is checked and taken before any work, until the outputs are in place.
     std::optional<qsc::runtime::OutputDirectoryLock> output;
-    if (synth_cmd->parsed() || sweep->parsed() || bench->parsed()) output.emplace(out_dir, SayWaiting);
+#ifdef QSC_HAVE_MPI
+    const bool on_ranks = world != nullptr;
+#else
+    const bool on_ranks = false;
+#endif
+    if ((synth_cmd->parsed() && !on_ranks) || sweep->parsed() || bench->parsed()) output.emplace(out_dir, SayWaiting);
     synth::SynthesisOptions options;
     options.method = method_name == "rounding" ? synth::Method::kRounding : synth::Method::kMaximal;
     if (memory > 0) options.memory = memory;
@@ -484,29 +626,18 @@ int main(int argc, char** argv) {
     options.abstraction.storage = storage_name == "explicit" ? synth::Storage::kExplicit : synth::Storage::kAuto;
     options.certify = !no_certify;
     options.keep_engine_arrays = false;  // the commands only need the table and the summaries
+#ifdef QSC_HAVE_MPI
+    if (synth_cmd->parsed() && world) return RunSynthOnRanks(spec_path, out_dir, std::move(options), *world);
+#endif
     if (synth_cmd->parsed()) return RunSynth(spec_path, out_dir, std::move(options));
     if (bench->parsed()) return RunBench(bench_specs, out_dir, options);
     if (analyze->parsed()) return RunAnalyze(spec_path);
     if (sweep->parsed()) return RunSweep(spec_path, h_range, j_range, sweep_memories, out_dir, options.abstraction);
     if (certify->parsed()) return RunCertify(spec_path, controller_path);
-  } catch (const synth::BudgetExceeded& e) {
-    std::cerr << "qsc-synth: spec " << spec_path << " refused for its size: " << e.what() << "\n";
-    return kInvalidInput;
-  } catch (const synth::SpecError& e) {
-    std::cerr << "qsc-synth: invalid spec " << spec_path << ": " << e.what() << "\n";
-    return kInvalidInput;
-  } catch (const synth::UnreadableInput& e) {
-    std::cerr << "qsc-synth: " << e.what() << "\n";
-    return kUnreadable;
-  } catch (const qsc::runtime::OutputError& e) {
-    std::cerr << "qsc-synth: " << e.what() << "\n";
-    return kCannotWrite;
-  } catch (const std::bad_alloc&) {
-    std::cerr << "qsc-synth: out of memory\n";
-    return kInternal;
-  } catch (const std::exception& e) {
-    std::cerr << "qsc-synth: internal error: " << e.what() << "\n";
-    return kInternal;
+  } catch (...) {
+    const Failure failure = FailureOf(std::current_exception(), spec_path);
+    std::cerr << failure.message;
+    return failure.code;
   }
   return kUsage;
 }

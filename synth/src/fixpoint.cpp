@@ -1,5 +1,7 @@
 #include "qsc/synth/fixpoint.hpp"
 
+#include "cell_sharing.hpp"
+
 #include <algorithm>
 #include <atomic>
 #include <limits>
@@ -41,19 +43,28 @@ void ForEachCellCounted(const Abstraction& abstraction, PassCount& count, Visit&
   });
 }
 
-// CPre(X) written into `result` for the cells where `result` is still 0.
-void AddControlledPredecessors(const Abstraction& abstraction, const CellSet& x, CellSet& result, PassCount& count) {
+// CPre(X) written into `result` for the owned cells where `result` is still 0; returns those
+// it added when other processes must hear of them.
+std::vector<std::uint32_t> AddControlledPredecessors(const Abstraction& abstraction, const CellSet& x, CellSet& result,
+                                                     PassCount& count, const CellSharing& sharing) {
   const std::uint32_t inputs = abstraction.input_count();
   auto in_x = [&](std::uint32_t t) { return x[t] != 0; };
+  const CellSet before = sharing.alone() ? CellSet() : result;
   ForEachCellCounted(abstraction, count, [&](std::uint32_t c) {
-    if (result[c]) return;
+    if (result[c] || !sharing.Owned(c)) return;
     const Abstraction::CellView view = abstraction.cell(c);
     for (std::uint32_t u = 0; u < inputs && !result[c]; ++u) result[c] = view.AllSuccessors(u, in_x);
   });
+  std::vector<std::uint32_t> added;
+  if (!sharing.alone())
+    for (std::uint32_t c = 0; c < abstraction.cell_count(); ++c)
+      if (result[c] && !before[c]) added.push_back(c);
+  return added;
 }
 
 template <class Counter>
-std::vector<std::uint32_t> Ranks(const Abstraction& abstraction, const CellSet& target, PassCount& count) {
+std::vector<std::uint32_t> Ranks(const Abstraction& abstraction, const CellSet& target, PassCount& count,
+                                 const CellSharing& sharing) {
   const std::uint32_t cells = abstraction.cell_count();
   const std::uint32_t inputs = abstraction.input_count();
   std::vector<std::uint32_t> rank(cells, kUnreached);
@@ -63,17 +74,20 @@ std::vector<std::uint32_t> Ranks(const Abstraction& abstraction, const CellSet& 
   std::vector<Counter> missing(abstraction.pair_count(), 0);
   ParallelBlocks(cells, abstraction.threads(), [&](unsigned, std::uint32_t begin, std::uint32_t end) {
     abstraction.ForEachCell(begin, end, [&](std::uint32_t c, const Abstraction::CellView& view) {
-      if (target[c]) return;
+      if (target[c] || !sharing.Owned(c)) return;
       for (std::uint32_t u = 0; u < inputs; ++u)
         missing[std::uint64_t{u} * cells + c] = static_cast<Counter>(view.successor_count(u));
     });
   });
   std::vector<std::uint64_t> ranked((std::uint64_t{cells} + 63) / 64, 0);
+  auto mark = [&](std::uint32_t c, std::uint32_t level) {
+    rank[c] = level;
+    ranked[c >> 6] |= std::uint64_t{1} << (c & 63);
+  };
   std::vector<std::uint32_t> frontier;
   for (std::uint32_t c = 0; c < cells; ++c)
     if (target[c]) {
-      rank[c] = 0;
-      ranked[c >> 6] |= std::uint64_t{1} << (c & 63);
+      mark(c, 0);
       frontier.push_back(c);
     }
   // Level by level. A large level is split over the threads by input: each owns the counters of
@@ -81,12 +95,13 @@ std::vector<std::uint32_t> Ranks(const Abstraction& abstraction, const CellSet& 
   // bit owns the cell's rank; the join ends each level). Ranks do not depend on the order.
   // Counters of ranked cells are decremented too, and never read again: a test before every
   // decrement mispredicts and costs more than the write. A pair is decremented at most once per
-  // successor, so a counter that started at its successor count stops at zero, and a target's,
-  // which started at zero, wraps once but cannot come back to zero: AttractorRanks picks a
-  // Counter wider than max_successors().
+  // successor, so a counter that started at its successor count stops at zero, and a target's
+  // (or another process's cell's), which started at zero, wraps once but cannot come back to
+  // zero: AttractorRanks picks a Counter wider than max_successors(). Cells the other processes
+  // ranked at a level join the next level's frontier as the own ones do.
   const unsigned threads = std::max(1u, std::min(abstraction.threads(), inputs));
   std::vector<std::vector<std::uint32_t>> next_of(threads);
-  for (std::uint32_t level = 0; !frontier.empty(); ++level) {
+  for (std::uint32_t level = 0;; ++level) {
     count.Add(frontier.size());
     const unsigned workers = frontier.size() < kParallelLevelCells ? 1 : threads;
     ParallelBlocks(workers, workers, [&](unsigned t, std::uint32_t, std::uint32_t) {
@@ -107,24 +122,33 @@ std::vector<std::uint32_t> Ranks(const Abstraction& abstraction, const CellSet& 
       frontier.insert(frontier.end(), mine.begin(), mine.end());
       mine.clear();
     }
+    if (sharing.alone()) {
+      if (frontier.empty()) break;
+      continue;
+    }
+    const std::uint64_t ranked_here = frontier.size();
+    for (std::uint32_t c : sharing.share(frontier)) {
+      mark(c, level + 1);
+      frontier.push_back(c);
+    }
+    if (sharing.sum(ranked_here) == 0) break;
   }
   return rank;
 }
 
-
 CellSet GreatestControlledInvariant(const Abstraction& abstraction, const CellSet& candidates, const CellSet& keep,
-                                    PassCount& count) {
+                                    PassCount& count, const CellSharing& sharing) {
   const std::uint32_t cells = abstraction.cell_count();
   const std::uint32_t inputs = abstraction.input_count();
   CellSet x = candidates;
   for (std::uint32_t c = 0; c < cells; ++c) x[c] = x[c] || keep[c];
-  // Only cells of X outside `keep` can be removed; they get a compact slot. good_pair marks
-  // their pairs that are not out with every successor in X, good counts them per slot.
+  // Only owned cells of X outside `keep` can be removed; they get a compact slot. good_pair
+  // marks their pairs that are not out with every successor in X, good counts them per slot.
   constexpr std::uint32_t kFixed = std::numeric_limits<std::uint32_t>::max();
   std::vector<std::uint32_t> slot(cells, kFixed);
   std::uint32_t removable = 0;
   for (std::uint32_t c = 0; c < cells; ++c)
-    if (x[c] && !keep[c]) slot[c] = removable++;
+    if (x[c] && !keep[c] && sharing.Owned(c)) slot[c] = removable++;
   std::vector<std::uint8_t> good_pair(std::uint64_t{removable} * inputs, 0);
   std::vector<std::uint32_t> good(removable, 0);
   auto in_x = [&](std::uint32_t t) { return x[t] != 0; };
@@ -137,52 +161,76 @@ CellSet GreatestControlledInvariant(const Abstraction& abstraction, const CellSe
         ++good[slot[c]];
       }
   });
-  std::vector<std::uint32_t> removed;
+  std::vector<std::uint32_t> work;
   for (std::uint32_t c = 0; c < cells; ++c)
     if (slot[c] != kFixed && good[slot[c]] == 0) {
       x[c] = 0;
-      removed.push_back(c);
+      work.push_back(c);
     }
-  while (!removed.empty()) {
-    const std::uint32_t gone = removed.back();
-    removed.pop_back();
-    abstraction.ForEachPredecessor(gone, [&](std::uint32_t c, std::uint32_t u) {
-      if (slot[c] == kFixed || !x[c]) return;
-      std::uint8_t& flag = good_pair[std::uint64_t{slot[c]} * inputs + u];
-      if (!flag) return;
-      flag = 0;
-      if (--good[slot[c]] == 0) {
-        x[c] = 0;
-        removed.push_back(c);
-      }
-    });
+  // Alone, one work list to its end. A rank empties its own, then trades the owned cells it
+  // removed for the halo cells the others removed: a fixed point once no rank removed anything.
+  std::vector<std::uint32_t> removed = sharing.alone() ? std::vector<std::uint32_t>() : work;
+  for (;;) {
+    while (!work.empty()) {
+      const std::uint32_t gone = work.back();
+      work.pop_back();
+      abstraction.ForEachPredecessor(gone, [&](std::uint32_t c, std::uint32_t u) {
+        if (slot[c] == kFixed || !x[c]) return;
+        std::uint8_t& flag = good_pair[std::uint64_t{slot[c]} * inputs + u];
+        if (!flag) return;
+        flag = 0;
+        if (--good[slot[c]] == 0) {
+          x[c] = 0;
+          work.push_back(c);
+          if (!sharing.alone()) removed.push_back(c);
+        }
+      });
+    }
+    if (sharing.alone()) break;
+    work = sharing.share(removed);
+    if (sharing.sum(removed.size()) == 0) break;
+    removed.clear();
+    for (std::uint32_t c : work) x[c] = 0;
   }
   return x;
 }
 
-std::vector<std::uint32_t> AttractorRanks(const Abstraction& abstraction, const CellSet& target, PassCount& count) {
-  if (abstraction.max_successors() < 0xFF) return Ranks<std::uint8_t>(abstraction, target, count);
-  if (abstraction.max_successors() < 0xFFFF) return Ranks<std::uint16_t>(abstraction, target, count);
-  return Ranks<std::uint32_t>(abstraction, target, count);
+std::vector<std::uint32_t> AttractorRanks(const Abstraction& abstraction, const CellSet& target, PassCount& count,
+                                          const CellSharing& sharing) {
+  if (abstraction.max_successors() < 0xFF) return Ranks<std::uint8_t>(abstraction, target, count, sharing);
+  if (abstraction.max_successors() < 0xFFFF) return Ranks<std::uint16_t>(abstraction, target, count, sharing);
+  return Ranks<std::uint32_t>(abstraction, target, count, sharing);
 }
+
+const CellSharing kAlone{};
 
 }  // namespace
 
 CellSet ControlledPredecessors(const Abstraction& abstraction, const CellSet& x) {
   CellSet result(abstraction.cell_count(), 0);
   PassCount uncounted;
-  AddControlledPredecessors(abstraction, x, result, uncounted);
+  AddControlledPredecessors(abstraction, x, result, uncounted, kAlone);
   return result;
 }
 
-CellSet GreatestControlledInvariant(const Abstraction& abstraction, const CellSet& candidates, const CellSet& keep) {
+CellSet GreatestControlledInvariant(const Abstraction& abstraction, const CellSet& candidates, const CellSet& keep,
+                                    const CellSharing& sharing) {
   PassCount uncounted;
-  return GreatestControlledInvariant(abstraction, candidates, keep, uncounted);
+  return GreatestControlledInvariant(abstraction, candidates, keep, uncounted, sharing);
+}
+
+CellSet GreatestControlledInvariant(const Abstraction& abstraction, const CellSet& candidates, const CellSet& keep) {
+  return GreatestControlledInvariant(abstraction, candidates, keep, kAlone);
+}
+
+std::vector<std::uint32_t> AttractorRanks(const Abstraction& abstraction, const CellSet& target,
+                                          const CellSharing& sharing) {
+  PassCount uncounted;
+  return AttractorRanks(abstraction, target, uncounted, sharing);
 }
 
 std::vector<std::uint32_t> AttractorRanks(const Abstraction& abstraction, const CellSet& target) {
-  PassCount uncounted;
-  return AttractorRanks(abstraction, target, uncounted);
+  return AttractorRanks(abstraction, target, kAlone);
 }
 
 CellSet RankedCells(const std::vector<std::uint32_t>& rank) {
@@ -200,12 +248,17 @@ std::vector<std::uint32_t> ZeroRanksOn(const CellSet& set) {
 
 FixpointResult Solve(const Abstraction& abstraction, const CellSet& h, Objective objective,
                      const StepProgress& progress) {
+  return Solve(abstraction, h, objective, progress, kAlone);
+}
+
+FixpointResult Solve(const Abstraction& abstraction, const CellSet& h, Objective objective,
+                     const StepProgress& progress, const CellSharing& sharing) {
   const std::uint32_t cells = abstraction.cell_count();
   constexpr std::string_view kChecked = "checked", kRanked = "ranked";
   FixpointResult result;
   const CellSet none(cells, 0);
   PassCount invariant_count(progress, "invariant", kChecked, cells);
-  result.invariant = GreatestControlledInvariant(abstraction, h, none, invariant_count);
+  result.invariant = GreatestControlledInvariant(abstraction, h, none, invariant_count, sharing);
   result.layer.assign(cells, 0);
   result.outer_iterations = 1;
   switch (objective) {
@@ -215,7 +268,7 @@ FixpointResult Solve(const Abstraction& abstraction, const CellSet& h, Objective
       return result;
     case Objective::kReach: {
       PassCount attractor_count(progress, "attractor", kRanked, cells);
-      result.rank = AttractorRanks(abstraction, h, attractor_count);
+      result.rank = AttractorRanks(abstraction, h, attractor_count, sharing);
       result.basin = RankedCells(result.rank);
       return result;
     }
@@ -226,27 +279,30 @@ FixpointResult Solve(const Abstraction& abstraction, const CellSet& h, Objective
   // from there converges to the same least fixed point with far fewer rounds.
   {
     PassCount attractor_count(progress, "attractor", kRanked, cells);
-    result.rank = AttractorRanks(abstraction, result.invariant, attractor_count);
+    result.rank = AttractorRanks(abstraction, result.invariant, attractor_count, sharing);
   }
   CellSet y = RankedCells(result.rank);
   for (;;) {
     // Every Y here satisfies Y ⊆ CPre(Y) (Attr(Inv) = Inv ∪ CPre(Attr(Inv)) and Inv ⊆ CPre(Inv);
     // each round keeps it), so CPre(Y) only needs computing outside Y. A round checks every
-    // cell twice: for CPre(Y), then for the invariant inside.
+    // cell twice: for CPre(Y), then for the invariant inside. CPre(Y) of the owned cells
+    // reaches the other processes before the invariant.
     PassCount round_count(progress, "round " + std::to_string(result.outer_iterations + 1), kChecked, 2ull * cells);
     CellSet reach_y = y;
-    AddControlledPredecessors(abstraction, y, reach_y, round_count);
+    const std::vector<std::uint32_t> added = AddControlledPredecessors(abstraction, y, reach_y, round_count, sharing);
+    if (!sharing.alone())
+      for (std::uint32_t c : sharing.share(added)) reach_y[c] = 1;
     CellSet candidates = h;
     for (std::uint32_t c = 0; c < cells; ++c) candidates[c] = candidates[c] || reach_y[c];
-    CellSet x = GreatestControlledInvariant(abstraction, candidates, reach_y, round_count);
+    CellSet x = GreatestControlledInvariant(abstraction, candidates, reach_y, round_count, sharing);
     ++result.outer_iterations;
-    bool grew = false;
+    std::uint64_t grew = 0;
     for (std::uint32_t c = 0; c < cells; ++c)
       if (x[c] && !y[c]) {
         result.layer[c] = result.outer_iterations - 1;
-        grew = true;
+        grew += sharing.Owned(c);
       }
-    if (!grew) break;
+    if ((sharing.alone() ? grew : sharing.sum(grew)) == 0) break;
     y = std::move(x);
   }
   result.basin = std::move(y);

@@ -2,6 +2,7 @@
 
 #include <mpi.h>
 
+#include <cstdlib>
 #include <limits>
 #include <stdexcept>
 #include <string>
@@ -77,5 +78,25 @@ MpiSession::MpiSession(int& argc, char**& argv) {
 MpiSession::~MpiSession() { MPI_Finalize(); }
 
 std::unique_ptr<RankExchange> WorldExchange() { return std::make_unique<WorldRankExchange>(); }
+
+bool LaunchedByMpiLauncher() {
+  for (const char* variable : {"OMPI_COMM_WORLD_SIZE", "PMIX_RANK", "PMI_RANK", "PMI_SIZE"})
+    if (std::getenv(variable) != nullptr) return true;
+  return false;
+}
+
+unsigned RanksOnThisNode() {
+  MPI_Comm node;
+  Check(MPI_Comm_split_type(MPI_COMM_WORLD, MPI_COMM_TYPE_SHARED, 0, MPI_INFO_NULL, &node), "MPI_Comm_split_type");
+  int size = 1;
+  Check(MPI_Comm_size(node, &size), "MPI_Comm_size");
+  MPI_Comm_free(&node);
+  return static_cast<unsigned>(size);
+}
+
+void AbortAllRanks(int code) {
+  MPI_Abort(MPI_COMM_WORLD, code);
+  std::_Exit(code);  // MPI_Abort does not return; the compiler does not know
+}
 
 }  // namespace qsc::synth

@@ -12,13 +12,6 @@ CellRange CutToLayers(const CellRange& k, std::size_t axis, const LayerRange& la
   return cut;
 }
 
-// The hull of a slab's layers and the layers its successors meet.
-LayerRange Hull(const LayerRange& owned, const LayerRange& reach) {
-  if (reach.empty()) return owned;
-  if (owned.empty()) return reach;
-  return {std::min(owned.first, reach.first), std::max(owned.end, reach.end)};
-}
-
 }  // namespace
 
 RankAbstraction::RankAbstraction(const SlabPartition& partition, unsigned rank, CellRange k)

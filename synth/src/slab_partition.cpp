@@ -6,11 +6,22 @@
 
 namespace qsc::synth {
 
+LayerRange Hull(const LayerRange& a, const LayerRange& b) {
+  if (b.empty()) return a;
+  if (a.empty()) return b;
+  return {std::min(a.first, b.first), std::max(a.end, b.end)};
+}
+
 SlabPartition::SlabPartition(const CellRange& k, unsigned ranks) : k_(k), ranks_(ranks) {
   if (ranks_ == 0) throw std::invalid_argument("SlabPartition: at least one rank");
   if (k_.empty()) throw std::invalid_argument("SlabPartition: K has no cell");
   for (std::size_t i = 1; i < k_.lower.size(); ++i)
     if (k_.upper[i] - k_.lower[i] > k_.upper[axis_] - k_.lower[axis_]) axis_ = i;
+}
+
+SlabPartition::SlabPartition(const CellRange& k, unsigned ranks, std::size_t axis) : SlabPartition(k, ranks) {
+  if (axis >= k_.lower.size()) throw std::invalid_argument("SlabPartition: no such axis");
+  axis_ = axis;
 }
 
 LayerRange SlabPartition::Layers(unsigned rank) const {
@@ -77,6 +88,24 @@ LayerRange SuccessorLayers(const Spec& spec, const CellRange& k, const CellRange
   const CellRange met = OuterCells(hull, spec.step, spec.offset);
   const LayerRange layers{std::max(k.lower[axis], met.lower[axis]), std::min(k.upper[axis], met.upper[axis]) + 1};
   return layers.empty() ? LayerRange{} : layers;
+}
+
+SlabPartition PartitionFor(const Spec& spec, const CellRange& k, unsigned ranks) {
+  const SlabPartition longest(k, ranks);
+  const std::int64_t extent = k.upper[longest.axis()] - k.lower[longest.axis()];
+  std::optional<SlabPartition> best;
+  std::int64_t best_halo = 0;
+  for (std::size_t axis = 0; axis < k.lower.size(); ++axis) {
+    if (k.upper[axis] - k.lower[axis] != extent) continue;
+    const SlabPartition candidate(k, ranks, axis);
+    std::int64_t halo = 0;  // layers beyond the slabs; a layer has as many cells on every such axis
+    for (unsigned r = 0; r < ranks; ++r) {
+      const LayerRange own = candidate.Layers(r);
+      halo += Hull(own, SuccessorLayers(spec, k, candidate.Slab(r), axis)).size() - own.size();
+    }
+    if (!best || halo < best_halo) best = candidate, best_halo = halo;
+  }
+  return *best;
 }
 
 }  // namespace qsc::synth

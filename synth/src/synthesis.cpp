@@ -1,6 +1,7 @@
 #include "qsc/synth/synthesis.hpp"
 
 #include <algorithm>
+#include <functional>
 #include <set>
 #include <chrono>
 #include <stdexcept>
@@ -46,17 +47,15 @@ CellSet CellsOf(const Grid& grid, const CellRange& range) {
   return set;
 }
 
-namespace {
-
-// J's outer cells: those that are not K cells, not in the basin, without an entry in the table.
-void CountJCells(const Spec& spec, const Grid& grid, const CellSet& basin, const CellSet& table, SetCounts& sets) {
+void CountJCells(const Spec& spec, const CellRange& k, const std::function<bool(const CellIndex&)>& in_basin,
+                 const std::function<bool(const CellIndex&)>& in_table, SetCounts& sets) {
   const CellRange j = OuterCells(spec.J, spec.step, spec.offset);
   sets.j_cells = j.Count().get_ui();
   for (CellIndex cell = j.lower;;) {
-    const bool in_k = grid.Contains(cell);
+    const bool in_k = k.Contains(cell);
     sets.j_cells_outside_k += !in_k;
-    sets.j_cells_outside_basin += !in_k || !basin[grid.Id(cell)];
-    if (!in_k || !table[grid.Id(cell)]) {
+    sets.j_cells_outside_basin += !in_k || !in_basin(cell);
+    if (!in_k || !in_table(cell)) {
       ++sets.j_cells_outside_table;
       if (!sets.first_j_cell_outside_table) sets.first_j_cell_outside_table = cell;
     }
@@ -65,6 +64,13 @@ void CountJCells(const Spec& spec, const Grid& grid, const CellSet& basin, const
     if (i == 0) break;
     ++cell[i - 1];
   }
+}
+
+namespace {
+
+// Membership of K cells in a set over `grid`.
+std::function<bool(const CellIndex&)> MemberOf(const Grid& grid, const CellSet& set) {
+  return [&grid, &set](const CellIndex& cell) { return set[grid.Id(cell)] != 0; };
 }
 
 // Memory L > 1: the same fixed points and choice over the nodes of the window abstraction; the
@@ -104,7 +110,7 @@ SynthesisResult SynthesizeWithMemory(const Spec& spec, const SynthesisOptions& o
   sets.k_cells = k_grid.size();
   for (std::uint32_t c = 0; c < k_grid.size(); ++c) sets.h_cells += h_cells.Contains(k_grid.Index(c));
   // Start nodes have their cells' grid ids.
-  CountJCells(spec, k_grid, result.fixpoint.basin, result.fixpoint.basin, sets);
+  CountJCells(spec, k_grid.range(), MemberOf(k_grid, result.fixpoint.basin), MemberOf(k_grid, result.fixpoint.basin), sets);
   result.realizable = sets.j_cells_outside_basin == 0;
   result.table_covers_j = result.realizable;
 
@@ -185,8 +191,8 @@ SynthesisResult Synthesize(const Spec& spec, const SynthesisOptions& options) {
   SetCounts& sets = result.sets;
   sets.k_cells = grid.size();
   for (std::uint8_t f : result.h) sets.h_cells += f;
-  CountJCells(spec, grid, result.fixpoint.basin,
-              result.rounding ? result.rounding->fixpoint.basin : result.fixpoint.basin, sets);
+  CountJCells(spec, grid.range(), MemberOf(grid, result.fixpoint.basin),
+              MemberOf(grid, result.rounding ? result.rounding->fixpoint.basin : result.fixpoint.basin), sets);
   result.realizable = sets.j_cells_outside_basin == 0;
   result.table_covers_j = sets.j_cells_outside_table == 0;
   result.invariant_cells = static_cast<std::uint64_t>(std::count(result.fixpoint.invariant.begin(), result.fixpoint.invariant.end(), 1));

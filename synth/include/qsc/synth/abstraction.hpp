@@ -36,7 +36,8 @@ struct AbstractionOptions {
 
 /// What reports quote of an abstraction; it outlives the abstraction's storage.
 struct AbstractionSummary {
-  std::uint32_t cells = 0, inputs = 0;
+  std::uint64_t cells = 0;  // K may exceed 2^32 cells when it is split over ranks
+  std::uint32_t inputs = 0;
   std::uint64_t transitions = 0, out_pairs = 0;
   std::size_t normals = 0;
   Arithmetic arithmetic = Arithmetic::kInt64;

@@ -18,10 +18,18 @@ namespace qsc::synth {
 CellSet DistributedGreatestControlledInvariant(const RankAbstraction& part, const CellSet& candidates,
                                                const CellSet& keep, RankExchange& exchange);
 
-/// Solve over the ranks: every array over this rank's extended cells (exact on the owned ones);
-/// `outer_iterations` is the global one.
+/// What a rank's fixed points exchanged: the exchanges (each a step of every rank together) and
+/// the cells it sent and received in them (8 bytes each: their global ids).
+struct ExchangeCounts {
+  std::uint64_t exchanges = 0, cells_sent = 0, cells_received = 0;
+};
+
+/// Solve over the ranks: every array over this rank's extended cells (exact on the owned ones and,
+/// from their owners, on the halo); `outer_iterations` is the global one. `progress` as for Solve,
+/// over this rank's cells.
 FixpointResult DistributedSolve(const RankAbstraction& part, const CellSet& h, Objective objective,
-                                RankExchange& exchange);
+                                RankExchange& exchange, const StepProgress& progress = {},
+                                ExchangeCounts* counts = nullptr);
 
 /// AttractorRanks, level by level: `target` and the result are over this rank's extended cells
 /// (local ids). Exact on the owned cells; halo cells carry the ranks their owners sent.

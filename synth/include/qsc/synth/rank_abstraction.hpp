@@ -38,6 +38,20 @@ class RankAbstraction {
   std::uint32_t LocalId(std::uint64_t global_id) const;
   /// The layer of a cell of K by its global id.
   std::int64_t GlobalLayer(std::uint64_t global_id) const;
+  /// f(local id, global id) for every owned cell, in increasing order of both.
+  template <class F>
+  void ForEachOwned(F&& f) const {
+    if (owned().empty() || local_.cell_count() == 0) return;
+    const std::uint64_t outer_count = local_.cell_count() / (inner_ * static_cast<std::uint64_t>(local_layers_));
+    const auto first = static_cast<std::uint64_t>(owned().first - extended().first);
+    const auto k_first = static_cast<std::uint64_t>(owned().first - k_.lower[partition_.axis()]);
+    const auto layers = static_cast<std::uint64_t>(owned().size());
+    for (std::uint64_t outer = 0; outer < outer_count; ++outer) {
+      const std::uint64_t local = (outer * static_cast<std::uint64_t>(local_layers_) + first) * inner_;
+      const std::uint64_t global = (outer * static_cast<std::uint64_t>(k_layers_) + k_first) * inner_;
+      for (std::uint64_t i = 0; i < layers * inner_; ++i) f(static_cast<std::uint32_t>(local + i), global + i);
+    }
+  }
 
  private:
   RankAbstraction(const SlabPartition& partition, unsigned rank, CellRange k);

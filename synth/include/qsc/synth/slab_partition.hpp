@@ -18,12 +18,17 @@ struct LayerRange {
   bool operator==(const LayerRange&) const = default;
 };
 
+/// The smallest range holding both (an empty one adds nothing).
+LayerRange Hull(const LayerRange& a, const LayerRange& b);
+
 class SlabPartition {
  public:
   /// The longest axis of `k` (the lowest of equally long ones), its layers split as evenly as
   /// possible: the first (extent mod ranks) slabs get one layer more; ranks beyond the extent get
   /// none. `ranks` >= 1.
   SlabPartition(const CellRange& k, unsigned ranks);
+  /// The same along a chosen axis.
+  SlabPartition(const CellRange& k, unsigned ranks, std::size_t axis);
 
   std::size_t axis() const { return axis_; }
   unsigned ranks() const { return ranks_; }
@@ -43,5 +48,10 @@ class SlabPartition {
 /// disturbance: the exact interval hull of the slab's image, widened to whole cells and clipped
 /// to K (a superset of the true successors; empty for an empty slab).
 LayerRange SuccessorLayers(const Spec& spec, const CellRange& k, const CellRange& slab, std::size_t axis);
+
+/// The partition of a spec's K (cells `k`) over `ranks`: along K's longest axis; of equally long
+/// axes, the one whose slabs' successors reach the fewest layers beyond them (the thinnest halos,
+/// the least memory and traffic), the lowest of those.
+SlabPartition PartitionFor(const Spec& spec, const CellRange& k, unsigned ranks);
 
 }  // namespace qsc::synth

@@ -2,6 +2,7 @@
 /// The whole pipeline on one spec: abstraction, fixed points, controller, certificate.
 
 #include <functional>
+#include <optional>
 #include <string>
 
 #include "qsc/runtime/memory_table.hpp"
@@ -102,6 +103,11 @@ void CertifyTable(const Spec& spec, SynthesisResult& result, const StepProgress&
 
 /// The spec's system in double precision, as the runtime simulates it.
 runtime::LinearSystem ToRuntimeSystem(const Spec& spec);
+
+/// J's counts in `sets`: its outer cells, those outside K, outside the basin and outside the table,
+/// the K cells judged by `in_basin` and `in_table`.
+void CountJCells(const Spec& spec, const CellRange& k, const std::function<bool(const CellIndex&)>& in_basin,
+                 const std::function<bool(const CellIndex&)>& in_table, SetCounts& sets);
 
 /// The H cells of the K grid as a set.
 CellSet CellsOf(const Grid& grid, const CellRange& range);

@@ -1,0 +1,37 @@
+#pragma once
+/// The memoryless synthesis of synthesis.hpp over ranks that each hold one slab of K: every rank
+/// builds its part of the abstraction, the fixed points run distributed, each rank picks the
+/// inputs of its own cells, and rank 0 gathers the table. Rank 0's table is the single-process
+/// one entry for entry.
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "qsc/synth/distributed_fixpoint.hpp"
+#include "qsc/synth/rank_exchange.hpp"
+#include "qsc/synth/synthesis.hpp"
+
+namespace qsc::synth {
+
+/// What one rank held: its owned and extended (owned + halo) cells, what its fixed points
+/// exchanged, and its peak resident memory.
+struct RankFigures {
+  std::uint64_t owned_cells = 0, extended_cells = 0;
+  ExchangeCounts exchanged;
+  std::uint64_t peak_rss_bytes = 0;
+};
+
+/// Why a synthesis is not distributed, or nothing when it is (memory 1, the maximal controller).
+std::optional<std::string> NotDistributed(const Spec& spec, const SynthesisOptions& options);
+
+/// Every rank calls it together (NotDistributed must hold nothing). Rank 0's result is the one of
+/// Synthesize with keep_engine_arrays false and certify false (the table, the counts, the
+/// summaries; the engine arrays empty), plus `ranks` with every rank's figures; the other ranks'
+/// results are empty. A rank whose part is beyond its memory budget (options.abstraction) makes
+/// every rank throw BudgetExceeded, with that rank's reason on rank 0.
+SynthesisResult DistributedSynthesize(const Spec& spec, const SynthesisOptions& options, RankExchange& exchange,
+                                      std::vector<RankFigures>* ranks = nullptr);
+
+}  // namespace qsc::synth

@@ -1,0 +1,196 @@
+#include "qsc/synth/distributed_synthesis.hpp"
+
+#include <sys/resource.h>
+
+#include <algorithm>
+#include <array>
+#include <chrono>
+#include <string>
+
+#include "qsc/synth/distributed_fixpoint.hpp"
+#include "qsc/synth/memory_budget.hpp"
+
+namespace qsc::synth {
+namespace {
+
+double SecondsSince(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+// The cell of K with row-major id `id`, into `cell`.
+void CellOfGlobalId(const CellRange& k, std::uint64_t id, CellIndex& cell) {
+  for (std::size_t i = cell.size(); i-- > 0;) {
+    const auto extent = static_cast<std::uint64_t>(k.upper[i] - k.lower[i] + 1);
+    cell[i] = k.lower[i] + static_cast<std::int64_t>(id % extent);
+    id /= extent;
+  }
+}
+
+// A table entry in two words: the cell's global id, then its input and steps.
+std::uint64_t PackedChoice(std::int32_t input, std::uint32_t steps) {
+  return std::uint64_t{steps} << 32 | static_cast<std::uint32_t>(input);
+}
+
+// Rank 0 receives what the others send; its own `mine` goes first.
+std::vector<std::uint64_t> GatherOnRankZero(std::vector<std::uint64_t> mine, RankExchange& exchange) {
+  std::vector<std::vector<std::uint64_t>> outgoing(exchange.ranks());
+  if (exchange.rank() != 0) outgoing[0] = std::move(mine);
+  std::vector<std::uint64_t> received = exchange.Exchange(outgoing);
+  if (exchange.rank() != 0) return {};
+  mine.insert(mine.end(), received.begin(), received.end());
+  return mine;
+}
+
+// The rank's part, or BudgetExceeded on every rank when some rank's part is refused: the ranks
+// agree before any of them waits for the others in the fixed points.
+RankAbstraction BuildPart(const Spec& spec, const SlabPartition& partition, const AbstractionOptions& options,
+                          RankExchange& exchange) {
+  std::optional<RankAbstraction> part;
+  std::string refusal;
+  try {
+    part.emplace(spec, partition, exchange.rank(), options);
+  } catch (const BudgetExceeded& e) {
+    const std::string reason = std::string(e.what()).substr(e.json_path().size() + 2);  // after "PATH: "
+    refusal = "rank " + std::to_string(exchange.rank()) + " of " + std::to_string(exchange.ranks()) +
+              " (its slab of K and the halo): " + reason;
+  }
+  if (exchange.Sum(!refusal.empty()) == 0) return std::move(*part);
+  // The reasons travel to rank 0 one character per word (they are short).
+  const std::vector<std::uint64_t> text = GatherOnRankZero(std::vector<std::uint64_t>(refusal.begin(), refusal.end()), exchange);
+  std::string first;
+  for (std::uint64_t c : text) first.push_back(static_cast<char>(c));
+  if (const std::size_t next = first.find("rank ", 1); next != std::string::npos) first.resize(next);
+  throw BudgetExceeded("$.sets.K", exchange.rank() == 0 ? first : refusal.empty() ? "another rank's part is too large" : refusal);
+}
+
+std::uint64_t PeakResidentBytes() {
+  struct rusage usage {};
+  ::getrusage(RUSAGE_SELF, &usage);
+  return static_cast<std::uint64_t>(usage.ru_maxrss) * 1024;
+}
+
+}  // namespace
+
+std::optional<std::string> NotDistributed(const Spec& spec, const SynthesisOptions& options) {
+  if (options.memory.value_or(spec.memory) > 1) return "memory-L synthesis is not distributed yet";
+  if (options.method == Method::kRounding) return "the rounding controller is not distributed yet";
+  return std::nullopt;
+}
+
+SynthesisResult DistributedSynthesize(const Spec& spec, const SynthesisOptions& options, RankExchange& exchange,
+                                      std::vector<RankFigures>* ranks) {
+  if (const auto reason = NotDistributed(spec, options)) throw std::invalid_argument(*reason);
+  auto phase = [&](const char* name) {
+    if (options.phase) options.phase(name);
+  };
+  const bool root = exchange.rank() == 0;
+  SynthesisResult result;
+  const CellRange k = InnerCells(spec.K, spec.step, spec.offset);
+  const SlabPartition partition = PartitionFor(spec, k, exchange.ranks());
+
+  auto start = std::chrono::steady_clock::now();
+  phase("abstraction");
+  const RankAbstraction part = BuildPart(spec, partition, options.abstraction, exchange);
+  const Abstraction& local = part.local();
+  result.abstraction_seconds = SecondsSince(start);
+
+  start = std::chrono::steady_clock::now();
+  phase("fixed points");
+  const CellSet h = CellsOf(local.grid(), InnerCells(spec.H, spec.step, spec.offset));
+  ExchangeCounts exchanged;
+  const FixpointResult fixpoint = DistributedSolve(part, h, spec.objective, exchange, options.step_progress, &exchanged);
+  result.fixpoint.outer_iterations = fixpoint.outer_iterations;
+  result.fixpoint_seconds = SecondsSince(start);
+
+  start = std::chrono::steady_clock::now();
+  phase("controller");
+  // Successors in the halo carry their owners' ranks, layers and sets: the choice of an owned
+  // cell is the single-process one.
+  const ControllerChoice choice = ChooseController(local, fixpoint, h, spec.objective, InputPreference(spec));
+  std::vector<std::uint64_t> entries;  // (global id, PackedChoice) per owned basin cell
+  std::uint64_t owned = 0, h_cells = 0, invariant = 0;
+  CellSet is_owned(local.cell_count(), 0);
+  part.ForEachOwned([&](std::uint32_t c, std::uint64_t global) {
+    is_owned[c] = 1;
+    ++owned;
+    h_cells += h[c];
+    invariant += fixpoint.invariant[c];
+    if (fixpoint.basin[c]) entries.insert(entries.end(), {global, PackedChoice(choice.input[c], choice.steps[c])});
+  });
+  // The abstraction's counts over the owned cells: BuildAbstraction's over the extended cells,
+  // less the halo's (the thinner part).
+  const AbstractionSummary local_summary = local.summary();
+  std::vector<std::array<std::uint64_t, 2>> halo(local.threads(), {0, 0});
+  ParallelBlocks(local.cell_count(), local.threads(), [&](unsigned t, std::uint32_t begin, std::uint32_t end) {
+    for (std::uint32_t c = begin; c < end; ++c) {
+      if (is_owned[c]) continue;
+      const Abstraction::CellView view = local.cell(c);
+      for (std::uint32_t u = 0; u < local.input_count(); ++u) {
+        const std::uint32_t successors = view.successor_count(u);
+        halo[t][0] += successors;
+        halo[t][1] += successors == 0;
+      }
+    }
+  });
+  std::uint64_t transitions = local_summary.transitions, out_pairs = local_summary.out_pairs;
+  for (const auto& [t, o] : halo) transitions -= t, out_pairs -= o;
+  SetCounts& sets = result.sets;
+  sets.h_cells = exchange.Sum(h_cells);
+  result.invariant_cells = exchange.Sum(invariant);
+  result.abstraction_summary = local_summary;
+  result.abstraction_summary.transitions = exchange.Sum(transitions);
+  result.abstraction_summary.out_pairs = exchange.Sum(out_pairs);
+  const std::uint64_t owned_pairs = exchange.Sum(owned * local.input_count());
+  std::vector<std::uint64_t> table = GatherOnRankZero(std::move(entries), exchange);
+  const std::vector<std::uint64_t> figures =
+      GatherOnRankZero({owned, local.cell_count(), exchanged.exchanges, exchanged.cells_sent, exchanged.cells_received,
+                        PeakResidentBytes(), local_summary.exact_tests},
+                       exchange);
+  if (!root) return SynthesisResult{};
+  constexpr std::size_t kFigures = 7;
+  // Each rank computes the patterns of the residues its cells meet: the largest count stands for
+  // the single process's (equal on the shipped specs); explicit pairs are counted where owned.
+  std::uint64_t most_patterns = 0;
+  for (std::size_t r = 0; r + kFigures <= figures.size(); r += kFigures) most_patterns = std::max(most_patterns, figures[r + 6]);
+  result.abstraction_summary.exact_tests = local_summary.patterned ? most_patterns : owned_pairs;
+
+  if (ranks)
+    for (std::size_t r = 0; r + kFigures <= figures.size(); r += kFigures)
+      ranks->push_back({figures[r], figures[r + 1], {figures[r + 2], figures[r + 3], figures[r + 4]}, figures[r + 5]});
+  sets.k_cells = k.Count().get_ui();
+  result.abstraction_summary.cells = sets.k_cells;
+  result.table = runtime::ControllerTable{};
+  static_cast<runtime::TableHeader&>(result.table) = TableHeaderOf(spec);
+  // In global id order, that is in cell order (the slabs interleave unless K is split along its
+  // first axis).
+  std::vector<std::pair<std::uint64_t, std::uint64_t>> order(table.size() / 2);
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = {table[2 * i], table[2 * i + 1]};
+  std::vector<std::uint64_t>().swap(table);
+  if (!std::is_sorted(order.begin(), order.end())) std::sort(order.begin(), order.end());
+  result.table.Reserve(order.size());
+  CellIndex cell(k.lower.size());
+  for (const auto& [id, packed] : order) {
+    CellOfGlobalId(k, id, cell);
+    const auto steps = static_cast<std::uint32_t>(packed >> 32);
+    result.table.Add(cell, static_cast<std::int32_t>(packed & 0xFFFFFFFF),
+                     steps != kUnreached ? std::optional<std::uint32_t>(steps) : std::nullopt);
+  }
+  BasinSummary& basin = result.maximal_summary;
+  basin.cells = result.table.size();
+  for (std::size_t i = 0; i < result.table.size(); ++i) {
+    const auto steps = result.table.steps(i);
+    basin.unbounded += !steps;
+    if (steps) basin.max_steps = std::max(basin.max_steps, *steps);
+  }
+  // The basin is the table's domain (every basin cell has an entry).
+  const auto in_table = [&](const CellIndex& cell) { return result.table.Find(cell) != runtime::ControllerTable::kNotFound; };
+  CountJCells(spec, k, in_table, in_table, sets);
+  result.realizable = sets.j_cells_outside_basin == 0;
+  result.table_covers_j = sets.j_cells_outside_table == 0;
+  result.theory = Analyze(spec);
+  result.method = options.method;
+  result.controller_seconds = SecondsSince(start);
+  return result;
+}
+
+}  // namespace qsc::synth
