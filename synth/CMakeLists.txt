@@ -19,6 +19,7 @@ add_library(qsc_synth
   src/knowledge.cpp
   src/memory_controller.cpp
   src/closed_loop_checks.cpp
+  src/entry_successors.cpp
   src/certify.cpp
   src/certify_memory.cpp
   src/synthesis.cpp
