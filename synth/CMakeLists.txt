@@ -21,6 +21,7 @@ add_library(qsc_synth
   src/closed_loop_checks.cpp
   src/entry_successors.cpp
   src/certify.cpp
+  src/distributed_certify.cpp
   src/certify_memory.cpp
   src/synthesis.cpp
   src/distributed_synthesis.cpp

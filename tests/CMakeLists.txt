@@ -5,7 +5,7 @@ set(QSC_TESTS rational json_tree exact spec grid image_shape successor_patterns 
     theory sweep svg system quantizer closed_loop report_page atomic_write friction end_to_end memory_reference window_abstraction certify_memory
     memory_table memory_table_binary knowledge report interruption memory_budget fuzz_targets error_catalogue
     symbol_reference cascade cascade_report progress slab_partition rank_exchange rank_abstraction distributed_fixpoint
-    distributed_synthesis)
+    distributed_synthesis distributed_certify)
 foreach(name IN LISTS QSC_TESTS)
   add_executable(${name}_test ${name}_test.cpp)
   target_link_libraries(${name}_test PRIVATE qsc::synth GTest::gtest_main nlohmann_json::nlohmann_json)

@@ -18,14 +18,6 @@ namespace {
 
 using namespace certificate;
 
-// Every cell inside K first: then the lookup's bounding box has at most K's cells.
-Check CheckCellsInK(const runtime::ControllerTable& table, const CellRanges& ranges) {
-  for (std::size_t e = 0; e < table.size(); ++e)
-    if (!InRange(table.cell(e).data(), ranges.k_lo, ranges.k_hi))
-      return Failure{"cell " + CellText(table.cell(e)) + " is not a cell of K", Copy(table.cell(e))};
-  return std::nullopt;
-}
-
 // An input iterator over generated (source, target) pairs: next(edge) produces the following one
 // or returns false. Lets Boost.Graph build its CSR without an edge list stored beside it.
 template <class Next>

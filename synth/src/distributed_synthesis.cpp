@@ -9,36 +9,13 @@
 
 #include "qsc/synth/distributed_fixpoint.hpp"
 #include "qsc/synth/memory_budget.hpp"
+#include "table_words.hpp"
 
 namespace qsc::synth {
 namespace {
 
 double SecondsSince(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-}
-
-// The cell of K with row-major id `id`, into `cell`.
-void CellOfGlobalId(const CellRange& k, std::uint64_t id, CellIndex& cell) {
-  for (std::size_t i = cell.size(); i-- > 0;) {
-    const auto extent = static_cast<std::uint64_t>(k.upper[i] - k.lower[i] + 1);
-    cell[i] = k.lower[i] + static_cast<std::int64_t>(id % extent);
-    id /= extent;
-  }
-}
-
-// A table entry in two words: the cell's global id, then its input and steps.
-std::uint64_t PackedChoice(std::int32_t input, std::uint32_t steps) {
-  return std::uint64_t{steps} << 32 | static_cast<std::uint32_t>(input);
-}
-
-// Rank 0 receives what the others send; its own `mine` goes first.
-std::vector<std::uint64_t> GatherOnRankZero(std::vector<std::uint64_t> mine, RankExchange& exchange) {
-  std::vector<std::vector<std::uint64_t>> outgoing(exchange.ranks());
-  if (exchange.rank() != 0) outgoing[0] = std::move(mine);
-  std::vector<std::uint64_t> received = exchange.Exchange(outgoing);
-  if (exchange.rank() != 0) return {};
-  mine.insert(mine.end(), received.begin(), received.end());
-  return mine;
 }
 
 // The rank's part, or BudgetExceeded on every rank when some rank's part is refused: the ranks
@@ -171,8 +148,8 @@ SynthesisResult DistributedSynthesize(const Spec& spec, const SynthesisOptions& 
   CellIndex cell(k.lower.size());
   for (const auto& [id, packed] : order) {
     CellOfGlobalId(k, id, cell);
-    const auto steps = static_cast<std::uint32_t>(packed >> 32);
-    result.table.Add(cell, static_cast<std::int32_t>(packed & 0xFFFFFFFF),
+    const std::uint32_t steps = PackedSteps(packed);
+    result.table.Add(cell, PackedInput(packed),
                      steps != kUnreached ? std::optional<std::uint32_t>(steps) : std::nullopt);
   }
   BasinSummary& basin = result.maximal_summary;

@@ -50,6 +50,15 @@ class InProcessExchange final : public RankExchange {
 
 }  // namespace
 
+std::vector<std::uint64_t> GatherOnRankZero(std::vector<std::uint64_t> mine, RankExchange& exchange) {
+  std::vector<std::vector<std::uint64_t>> outgoing(exchange.ranks());
+  if (exchange.rank() != 0) outgoing[0] = std::move(mine);
+  std::vector<std::uint64_t> received = exchange.Exchange(outgoing);
+  if (exchange.rank() != 0) return {};
+  mine.insert(mine.end(), received.begin(), received.end());
+  return mine;
+}
+
 std::vector<std::unique_ptr<RankExchange>> InProcessExchanges(unsigned ranks) {
   auto board = std::make_shared<SharedBoard>(ranks);
   std::vector<std::unique_ptr<RankExchange>> exchanges;

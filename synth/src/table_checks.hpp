@@ -87,4 +87,12 @@ inline Check CheckTableMatchesSpec(const Spec& spec, const runtime::TableHeader&
   return std::nullopt;
 }
 
+// Every cell inside K first: then the lookup's bounding box has at most K's cells.
+inline Check CheckCellsInK(const runtime::ControllerTable& table, const CellRanges& ranges) {
+  for (std::size_t e = 0; e < table.size(); ++e)
+    if (!InRange(table.cell(e).data(), ranges.k_lo, ranges.k_hi))
+      return Failure{"cell " + CellText(table.cell(e)) + " is not a cell of K", Copy(table.cell(e))};
+  return std::nullopt;
+}
+
 }  // namespace qsc::synth::certificate

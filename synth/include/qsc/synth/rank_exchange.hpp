@@ -21,6 +21,10 @@ class RankExchange {
   virtual std::uint64_t Sum(std::uint64_t value) = 0;
 };
 
+/// Every rank calls it together: rank 0 gets its own `mine` followed by the others', in rank
+/// order; the other ranks get nothing.
+std::vector<std::uint64_t> GatherOnRankZero(std::vector<std::uint64_t> mine, RankExchange& exchange);
+
 /// `ranks` exchanges between threads of this process: element r is rank r's.
 std::vector<std::unique_ptr<RankExchange>> InProcessExchanges(unsigned ranks);
 

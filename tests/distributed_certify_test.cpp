@@ -1,0 +1,138 @@
+#include "qsc/synth/distributed_certify.hpp"
+
+#include <gtest/gtest.h>
+
+#include <random>
+#include <string>
+#include <thread>
+
+#include "qsc/synth/synthesis.hpp"
+
+namespace qsc::synth {
+namespace {
+
+Spec Load(const std::string& path) { return ReadSpec(std::string(QSC_SOURCE_DIR) + "/" + path); }
+
+// Every rank on its own thread, rank 0 with the table; rank 0's certificate.
+Certificate OnRanks(const Spec& spec, const runtime::ControllerTable& table, unsigned ranks) {
+  auto exchanges = InProcessExchanges(ranks);
+  std::vector<Certificate> results(ranks);
+  std::vector<std::thread> threads;
+  for (unsigned r = 0; r < ranks; ++r)
+    threads.emplace_back([&, r] { results[r] = DistributedCertify(spec, r == 0 ? &table : nullptr, *exchanges[r]); });
+  for (std::thread& t : threads) t.join();
+  for (unsigned r = 1; r < ranks; ++r) EXPECT_EQ(results[r].entries, 0u) << "rank " << r;
+  return results[0];
+}
+
+// The single-process certificate (strong components of the whole closed loop) is the reference.
+void ExpectSameVerdict(const Spec& spec, const runtime::ControllerTable& table, unsigned ranks, bool counts) {
+  const Certificate single = Certify(spec, table);
+  const Certificate ranked = OnRanks(spec, table, ranks);
+  SCOPED_TRACE(spec.name + " on " + std::to_string(ranks) + " ranks; Certify says: " +
+               (single.ok ? "ok" : single.failure) + "; on ranks: " + (ranked.ok ? "ok" : ranked.failure));
+  EXPECT_EQ(ranked.ok, single.ok);
+  EXPECT_EQ(ranked.undecided, single.undecided);
+  EXPECT_EQ(ranked.j_covered, single.j_covered);
+  EXPECT_EQ(ranked.entries, single.entries);
+  if (!counts || !single.ok) return;
+  EXPECT_EQ(ranked.transitions, single.transitions);
+  EXPECT_EQ(ranked.candidates, single.candidates);
+  EXPECT_EQ(ranked.j_cells, single.j_cells);
+  EXPECT_EQ(ranked.j_cells_uncovered, single.j_cells_uncovered);
+  EXPECT_EQ(ranked.max_steps, single.max_steps);
+  EXPECT_EQ(ranked.unbounded_entries, single.unbounded_entries);
+  EXPECT_EQ(ranked.arithmetic, single.arithmetic);
+  EXPECT_EQ(ranked.projection_rows, single.projection_rows);
+  EXPECT_EQ(ranked.failure, single.failure);  // the first J cell without entry, if any
+  EXPECT_EQ(ranked.failing_cell, single.failing_cell);
+  EXPECT_GE(ranked.linear_programs + ranked.projected_decisions, single.linear_programs + single.projected_decisions);
+}
+
+runtime::ControllerTable TableOf(const Spec& spec) { return Synthesize(spec, {.certify = false}).table; }
+
+const char* const kSpecs[] = {"specs/canon_unstable.json", "specs/double_integrator.json", "specs/two_input.json",
+                              "specs/scalar_unstable.json", "specs/canon3.json",         "tests/data/mpi_reach.json",
+                              "tests/data/mpi_invariance.json"};
+
+TEST(DistributedCertify, GivesCertifysVerdictAndCountsOnSynthesizedTables) {
+  for (const char* path : kSpecs) {
+    const Spec spec = Load(path);
+    const runtime::ControllerTable table = TableOf(spec);
+    for (unsigned ranks = 1; ranks <= 4; ++ranks) ExpectSameVerdict(spec, table, ranks, true);
+  }
+}
+
+TEST(DistributedCertify, CertifiesUnboundedEntries) {
+  // Entries that may circle in H for any number of steps before settling claim null.
+  bool seen = false;
+  for (const char* path : kSpecs) {
+    const Spec spec = Load(path);
+    const runtime::ControllerTable table = TableOf(spec);
+    if (Certify(spec, table).unbounded_entries == 0) continue;
+    seen = true;
+    for (unsigned ranks = 2; ranks <= 3; ++ranks) ExpectSameVerdict(spec, table, ranks, true);
+  }
+  EXPECT_TRUE(seen) << "no spec here has unbounded entries";
+}
+
+TEST(DistributedCertify, ALargerTableThanTheSpecsOn5Ranks) {
+  const Spec spec = Load("tests/data/mpi_long_first_axis.json");
+  ExpectSameVerdict(spec, TableOf(spec), 5, true);
+}
+
+// Faults of every kind, in entries drawn with a fixed seed: the same verdict as Certify's.
+TEST(DistributedCertify, RefutesWhatCertifyRefutes) {
+  std::mt19937 random(20261217);
+  int refuted = 0, trials = 0;
+  for (const char* path : kSpecs) {
+    const Spec spec = Load(path);
+    const runtime::ControllerTable table = TableOf(spec);
+    if (table.empty()) continue;
+    for (int fault = 0; fault < 7; ++fault) {
+      for (int draw = 0; draw < 4; ++draw) {
+        const std::size_t e = std::uniform_int_distribution<std::size_t>(0, table.size() - 1)(random);
+        runtime::ControllerTable changed = table;
+        const std::optional<std::uint32_t> steps = table.steps(e);
+        switch (fault) {
+          case 0: changed.set_steps(e, steps.value_or(0) + 1); break;
+          case 1: changed.set_steps(e, steps && *steps > 0 ? *steps - 1 : 2); break;
+          case 2: changed.set_steps(e, steps ? std::nullopt : std::optional<std::uint32_t>(1)); break;
+          case 3: changed.set_steps(e, 0); break;
+          case 4:
+            changed.KeepIf([&](std::size_t i) { return i != e; });
+            break;
+          case 5: {
+            // Another input, with the steps the single-process certificate then recomputes.
+            runtime::ControllerTable other;
+            static_cast<runtime::TableHeader&>(other) = table;
+            for (std::size_t i = 0; i < table.size(); ++i)
+              other.Add(table.cell(i), i == e ? static_cast<std::int32_t>((table.input(i) + 1) % spec.inputs.size()) : table.input(i),
+                        table.steps(i));
+            changed = other;
+            break;
+          }
+          default:
+            changed.set_steps(e, std::nullopt);
+            break;
+        }
+        const unsigned ranks = 1 + static_cast<unsigned>(trials % 4);
+        ++trials;
+        refuted += !Certify(spec, changed).ok;
+        ExpectSameVerdict(spec, changed, ranks, false);
+      }
+    }
+  }
+  EXPECT_GT(refuted, trials / 2) << "the faults should mostly be refuted";
+}
+
+TEST(DistributedCertify, RefusesATableOfAnotherSpecOnEveryRank) {
+  const Spec spec = Load("specs/canon_unstable.json");
+  const runtime::ControllerTable other = TableOf(Load("specs/double_integrator.json"));
+  const Certificate ranked = OnRanks(spec, other, 3);
+  EXPECT_FALSE(ranked.ok);
+  EXPECT_EQ(ranked.failure, Certify(spec, other).failure);
+}
+
+}  // namespace
+}  // namespace qsc::synth
