@@ -3,9 +3,11 @@
 #include <gtest/gtest.h>
 
 #include <random>
+#include <tuple>
 #include <string>
 #include <thread>
 
+#include "qsc/synth/controller.hpp"
 #include "qsc/synth/synthesis.hpp"
 
 namespace qsc::synth {
@@ -63,17 +65,31 @@ TEST(DistributedCertify, GivesCertifysVerdictAndCountsOnSynthesizedTables) {
   }
 }
 
-TEST(DistributedCertify, CertifiesUnboundedEntries) {
-  // Entries that may circle in H for any number of steps before settling claim null.
-  bool seen = false;
-  for (const char* path : kSpecs) {
-    const Spec spec = Load(path);
-    const runtime::ControllerTable table = TableOf(spec);
-    if (Certify(spec, table).unbounded_entries == 0) continue;
-    seen = true;
-    for (unsigned ranks = 2; ranks <= 3; ++ranks) ExpectSameVerdict(spec, table, ranks, true);
-  }
-  EXPECT_TRUE(seen) << "no spec here has unbounded entries";
+// Cell k is [k - 1/2, k + 1/2); under input u and w in [0, 1/2] it meets cells k + u and k + u + 1.
+// F = {2, 3} (H is 2..5); cell 4 may stay on itself in H for any number of steps before 5, 6 or 7
+// and then F: it claims null; Certify, written without claims checked one by one, agrees.
+TEST(DistributedCertify, CertifiesAnEntryWithoutBound) {
+  const Spec spec = Load("tests/data/unbounded_steps.json");
+  runtime::ControllerTable table;
+  static_cast<runtime::TableHeader&>(table) = TableHeaderOf(spec);
+  // cell: input index (into -5, -4, -1, 0, 1), steps
+  const std::vector<std::tuple<std::int64_t, std::int32_t, std::optional<std::uint32_t>>> entries{
+      {2, 3, 0}, {3, 2, 0}, {4, 3, std::nullopt}, {5, 4, 2}, {6, 1, 1}, {7, 0, 1}};
+  for (const auto& [cell, input, steps] : entries) table.Add(std::vector<std::int64_t>{cell}, input, steps);
+  const Certificate single = Certify(spec, table);
+  ASSERT_TRUE(single.ok) << single.failure;
+  ASSERT_EQ(single.unbounded_entries, 1u);
+  for (unsigned ranks = 1; ranks <= 4; ++ranks) ExpectSameVerdict(spec, table, ranks, true);
+  // Cell 5's claim of 2 changed to null: then 4 and 5 claim null, and Certify finds 5 bounded.
+  runtime::ControllerTable changed = table;
+  changed.set_steps(3, std::nullopt);
+  for (unsigned ranks = 1; ranks <= 4; ++ranks) ExpectSameVerdict(spec, changed, ranks, false);
+  // Cell 4 sent to F at once (input 0: cells 3 and 4 again): it is in F and needs 0, not null.
+  runtime::ControllerTable into_f;
+  static_cast<runtime::TableHeader&>(into_f) = table;
+  for (std::size_t i = 0; i < table.size(); ++i) into_f.Add(table.cell(i), i == 2 ? 2 : table.input(i), table.steps(i));
+  ASSERT_FALSE(Certify(spec, into_f).ok);
+  for (unsigned ranks = 1; ranks <= 4; ++ranks) ExpectSameVerdict(spec, into_f, ranks, false);
 }
 
 TEST(DistributedCertify, ALargerTableThanTheSpecsOn5Ranks) {
