@@ -31,6 +31,7 @@
 #include "qsc/runtime/interruption.hpp"
 #include "qsc/runtime/progress.hpp"
 #include "qsc/synth/certify_memory.hpp"
+#include "qsc/synth/distributed_certify.hpp"
 #include "qsc/synth/distributed_synthesis.hpp"
 #include "qsc/synth/memory_budget.hpp"
 #ifdef QSC_HAVE_MPI
@@ -118,6 +119,10 @@ synth::SynthesisResult SynthesizeSpec(const synth::Spec& spec, const synth::Synt
   return synth::Synthesize(spec, options);
 }
 
+void CertifySpec(const synth::Spec& spec, synth::SynthesisResult& result, const synth::StepProgress& progress) {
+  synth::CertifyTable(spec, result, progress);
+}
+
 // A failure's exit code and message (one line, for standard error).
 struct Failure {
   int code = kInternal;
@@ -147,9 +152,11 @@ Failure FailureOf(const std::exception_ptr& error, const std::string& spec_path)
 // thread while the certificate runs; they go in place with the reports only if it passes (a
 // controller the checker rejects is not handed out: only the reports, which say why).
 using Synthesis = std::function<synth::SynthesisResult(const synth::Spec&, const synth::SynthesisOptions&)>;
+using Certification = std::function<void(const synth::Spec&, synth::SynthesisResult&, const synth::StepProgress&)>;
 
 int SynthesizeAndWrite(const synth::Spec& spec, synth::SynthesisOptions options, const std::string& out_dir,
-                       std::ostream& status, synth::SynthesisResult& result, const Synthesis& synthesize = SynthesizeSpec) {
+                       std::ostream& status, synth::SynthesisResult& result, const Synthesis& synthesize = SynthesizeSpec,
+                       const Certification& certify_table = CertifySpec) {
   const bool certify = options.certify;
   options.certify = false;
   result = synthesize(spec, options);
@@ -157,7 +164,7 @@ int SynthesizeAndWrite(const synth::Spec& spec, synth::SynthesisOptions options,
   std::future<void> staged = std::async(std::launch::async, [&] { outputs.Stage(synth::ControllerFiles(result)); });
   if (certify) {
     if (options.phase) options.phase("certificate");
-    synth::CertifyTable(spec, result, options.step_progress);
+    certify_table(spec, result, options.step_progress);
   }
   std::exception_ptr staging_failed;
   try {
@@ -225,7 +232,8 @@ unsigned CoresPerRank(unsigned ranks_on_node) {
 
 // `synth` on every rank of an MPI launch: each reads the spec, rank 0 takes the output directory,
 // and they agree on both before any of them waits for the others; then every rank builds and
-// solves its slab and rank 0 certifies and writes. A rank failing later ends them all.
+// solves its slab and checks its part of the certificate, and rank 0 writes. A rank failing
+// later ends them all.
 int RunSynthOnRanks(const std::string& spec_path, const std::string& out_dir, synth::SynthesisOptions options,
                     synth::RankExchange& world) {
   const bool root = world.rank() == 0;
@@ -259,19 +267,28 @@ int RunSynthOnRanks(const std::string& spec_path, const std::string& out_dir, sy
   std::optional<qsc::runtime::ProgressLine> progress;
   if (root) ShowPhases(progress.emplace(), "", options);
   std::vector<synth::RankFigures> figures;
-  bool gathered = false;
+  // Rank 0 alone from when the table is gathered (the others are done, or wait in the
+  // certificate until `certifying` ends).
+  bool gathered = false, certifying = false;
   try {
     if (!root) {
       synth::DistributedSynthesize(*spec, options, world);
+      if (options.certify) synth::DistributedCertify(*spec, nullptr, world);
       return kOk;
     }
     synth::SynthesisResult result;
-    const int code = SynthesizeAndWrite(*spec, options, out_dir, std::cout, result,
-                                        [&](const synth::Spec& s, const synth::SynthesisOptions& o) {
-                                          synth::SynthesisResult r = synth::DistributedSynthesize(s, o, world, &figures);
-                                          gathered = true;
-                                          return r;
-                                        });
+    const int code = SynthesizeAndWrite(
+        *spec, options, out_dir, std::cout, result,
+        [&](const synth::Spec& s, const synth::SynthesisOptions& o) {
+          synth::SynthesisResult r = synth::DistributedSynthesize(s, o, world, &figures);
+          gathered = true;
+          certifying = options.certify;
+          return r;
+        },
+        [&](const synth::Spec& s, synth::SynthesisResult& r, const synth::StepProgress& p) {
+          synth::CertifyTable(s, r, p, &world);
+          certifying = false;
+        });
     for (std::size_t r = 0; r < figures.size(); ++r)
       std::cout << "rank " << r << ": " << figures[r].owned_cells << " cells owned, " << figures[r].extended_cells
                 << " with its halo; " << figures[r].exchanged.exchanges << " exchanges, "
@@ -285,7 +302,7 @@ int RunSynthOnRanks(const std::string& spec_path, const std::string& out_dir, sy
     if (root) std::cerr << refusal.message;
     return refusal.code;
   } catch (...) {
-    if (gathered) throw;  // the other ranks are done: rank 0 fails as a single process does
+    if (gathered && !certifying) throw;  // the other ranks are done: rank 0 fails as a single process does
     const Failure failed = FailureOf(std::current_exception(), spec_path);
     std::cerr << rank_name << ": " << failed.message;
     synth::AbortAllRanks(failed.code);

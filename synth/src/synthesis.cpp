@@ -8,6 +8,7 @@
 #include <type_traits>
 
 #include "qsc/synth/certify_memory.hpp"
+#include "qsc/synth/distributed_certify.hpp"
 #include "qsc/synth/memory_controller.hpp"
 
 namespace qsc::synth {
@@ -220,10 +221,12 @@ SynthesisResult Synthesize(const Spec& spec, const SynthesisOptions& options) {
   return result;
 }
 
-void CertifyTable(const Spec& spec, SynthesisResult& result, const StepProgress& progress) {
+void CertifyTable(const Spec& spec, SynthesisResult& result, const StepProgress& progress, RankExchange* ranks) {
   const auto start = std::chrono::steady_clock::now();
-  result.certificate =
-      result.memory > 1 ? CertifyMemory(spec, result.memory_table, result.memory, progress) : Certify(spec, result.table, progress);
+  if (result.memory > 1)
+    result.certificate = CertifyMemory(spec, result.memory_table, result.memory, progress);
+  else
+    result.certificate = ranks ? DistributedCertify(spec, &result.table, *ranks, progress) : Certify(spec, result.table, progress);
   result.certificate_checked = true;
   result.certify_seconds = SecondsSince(start);
 }

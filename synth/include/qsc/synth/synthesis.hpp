@@ -6,6 +6,7 @@
 #include <string>
 
 #include "qsc/runtime/memory_table.hpp"
+#include "qsc/synth/rank_exchange.hpp"
 #include "qsc/runtime/system.hpp"
 #include "qsc/runtime/table.hpp"
 #include "qsc/synth/abstraction.hpp"
@@ -98,8 +99,10 @@ struct SynthesisResult {
 SynthesisResult Synthesize(const Spec& spec, const SynthesisOptions& options = {});
 
 /// Runs the independent certificate on the result's table (what `certify` does in Synthesize);
-/// `progress` as for Certify (memoryless tables).
-void CertifyTable(const Spec& spec, SynthesisResult& result, const StepProgress& progress = {});
+/// `progress` as for Certify (memoryless tables). With `ranks`, this is rank 0's part of
+/// DistributedCertify, which every other rank calls at the same time.
+void CertifyTable(const Spec& spec, SynthesisResult& result, const StepProgress& progress = {},
+                  RankExchange* ranks = nullptr);
 
 /// The spec's system in double precision, as the runtime simulates it.
 runtime::LinearSystem ToRuntimeSystem(const Spec& spec);
