@@ -12,6 +12,7 @@
 
 #include "closed_loop_checks.hpp"
 #include "entry_successors.hpp"
+#include "seconds_since.hpp"
 
 namespace qsc::synth {
 namespace {
@@ -160,7 +161,7 @@ Certificate Certify(const Spec& spec, const runtime::ControllerTable& table, con
     result.undecided = failure.undecided;
     result.failure = failure.what;
     result.failing_cell = failure.cell;
-    result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    result.seconds = SecondsSince(start);
     return result;
   };
   if (Check failed = CheckTableMatchesSpec(spec, table)) return finish(*failed);
@@ -209,7 +210,7 @@ Certificate Certify(const Spec& spec, const runtime::ControllerTable& table, con
     result.failure = "J cell " + CellText(*first_uncovered) + " has no entry";
     result.failing_cell = *first_uncovered;
   }
-  result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  result.seconds = SecondsSince(start);
   return result;
 }
 

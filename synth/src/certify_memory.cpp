@@ -16,6 +16,7 @@
 #include "closed_loop_checks.hpp"
 #include "meeting_condition.hpp"
 #include "table_checks.hpp"
+#include "seconds_since.hpp"
 
 namespace qsc::synth {
 namespace {
@@ -553,7 +554,7 @@ Certificate CertifyMemory(const Spec& spec, const runtime::MemoryTable& table, u
       result.failing_cell = *j;
     }
   }
-  result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  result.seconds = SecondsSince(start);
   return result;
 }
 

@@ -11,6 +11,7 @@
 #include "qsc/synth/controller.hpp"
 #include "qsc/synth/slab_partition.hpp"
 #include "table_words.hpp"
+#include "seconds_since.hpp"
 
 // Why claims checked entry by entry certify the closed loop. Let Z be the entries claiming 0,
 // and B those claiming a bound. Every rank checks, for its own entries: a claim of 0 lies in H
@@ -131,28 +132,53 @@ runtime::ControllerTable DealEntries(const Spec& spec, const runtime::Controller
   return mine;
 }
 
-// The cells an entry's image meets, n coordinates each (none for an entry without input).
-class Successors {
+// An entry's image as the cells it meets, offsets from its translation q. When they all lie in
+// the box of this rank's entries (so in its slab, and in K), each one's slot in a dense lookup
+// is the slot of q moved by the offset's shift.
+class EntryImages {
  public:
-  Successors(const runtime::ControllerTable& table, const SuccessorDecisions& decisions, EntryTranslator& translator)
-      : table_(table), decisions_(decisions), translator_(translator), q_(table.step.size()) {}
+  EntryImages(const runtime::ControllerTable& table, const SuccessorDecisions& decisions, EntryTranslator& translator,
+              const EntryLookup& lookup)
+      : table_(table), decisions_(decisions), translator_(translator), lookup_(lookup), q_(table.step.size()),
+        cell_(q_.size()) {}
 
-  const std::vector<std::int64_t>& Of(std::size_t e) {
-    cells_.clear();
-    if (decisions_.decision[e] == kNone) return cells_;
+  // Entry e's image; false for an entry without input.
+  bool Translate(std::size_t e) {
+    if (decisions_.decision[e] == kNone) return false;
     translator_.Translate(table_.cell(e), static_cast<std::size_t>(table_.input(e)), q_);
-    const SuccessorDecisions::Decided& answer = decisions_.decided[decisions_.decision[e]];
+    answer_ = &decisions_.decided[decisions_.decision[e]];
+    const runtime::CellBox& box = lookup_.box();
+    in_box_ = answer_->end > answer_->begin;
+    q_slot_ = 0;
+    for (std::size_t i = 0; i < q_.size() && in_box_; ++i) {
+      in_box_ = q_[i] + answer_->low[i] >= box.lower[i] && q_[i] + answer_->high[i] <= box.upper[i];
+      q_slot_ += (q_[i] - box.lower[i]) * lookup_.stride(i);
+    }
+    return true;
+  }
+  std::uint64_t cells() const { return answer_->end - answer_->begin; }
+  bool in_box() const { return in_box_; }
+  // The m-th cell met (valid until the next call).
+  const std::int64_t* Cell(std::uint64_t m) {
     const std::size_t n = q_.size();
-    for (std::uint64_t m = answer.begin; m < answer.end; ++m)
-      for (std::size_t i = 0; i < n; ++i) cells_.push_back(q_[i] + decisions_.met[m * n + i]);
-    return cells_;
+    for (std::size_t i = 0; i < n; ++i) cell_[i] = q_[i] + decisions_.met[(answer_->begin + m) * n + i];
+    return cell_.data();
+  }
+  // The entry of the m-th cell met, when in_box().
+  std::uint32_t EntryInBox(std::uint64_t m) {
+    if (!lookup_.dense()) return lookup_.Find(Cell(m));
+    return lookup_.Slot(static_cast<std::uint64_t>(q_slot_ + decisions_.met_shift[answer_->begin + m]));
   }
 
  private:
   const runtime::ControllerTable& table_;
   const SuccessorDecisions& decisions_;
   EntryTranslator& translator_;
-  std::vector<std::int64_t> q_, cells_;
+  const EntryLookup& lookup_;
+  std::vector<std::int64_t> q_, cell_;
+  const SuccessorDecisions::Decided* answer_ = nullptr;
+  bool in_box_ = false;
+  std::int64_t q_slot_ = 0;
 };
 
 // The raw steps (or kNoEntry) of the cells in asked[o], sorted global ids of rank o's slab, as
@@ -258,7 +284,7 @@ Certificate DistributedCertify(const Spec& spec, const runtime::ControllerTable*
     result.undecided = failure.undecided;
     result.failure = failure.what;
     result.failing_cell = failure.cell;
-    result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    result.seconds = SecondsSince(start);
     return result;
   };
   auto checks_done = [&](std::uint64_t done) {
@@ -287,9 +313,10 @@ Certificate DistributedCertify(const Spec& spec, const runtime::ControllerTable*
     return finish(*failed);
   checks_done(0);
 
-  // Every successor inside K; those of this slab have entries, the others are asked of their owners.
+  // Every successor inside K; those of other slabs are asked of their owners (the others' entries
+  // are looked up with the claims below).
   const std::size_t n = spec.n();
-  Successors successors(mine, decisions, translator);
+  EntryImages images(mine, decisions, translator, lookup);
   auto refute = [&](std::size_t e, const std::string& what) {
     const auto cell = mine.cell(e);
     return Failure{"cell " + CellText(cell) + " with input " + std::to_string(mine.input(e)) + what, Copy(cell)};
@@ -297,15 +324,13 @@ Certificate DistributedCertify(const Spec& spec, const runtime::ControllerTable*
   std::vector<std::vector<std::uint64_t>> asked(exchange.ranks());
   Check reaches;
   for (std::size_t e = 0; e < mine.size() && !reaches; ++e) {
-    const std::vector<std::int64_t>& cells = successors.Of(e);
-    for (std::size_t m = 0; m < cells.size() && !reaches; m += n) {
-      const std::int64_t* t = cells.data() + m;
+    if (!images.Translate(e) || images.in_box()) continue;
+    for (std::uint64_t m = 0; m < images.cells() && !reaches; ++m) {
+      const std::int64_t* t = images.Cell(m);
       if (!InRange(t, ranges.k_lo, ranges.k_hi))
         reaches = refute(e, " can leave K (reaches cell " + CellText({t, n}) + ")");
       else if (const unsigned owner = owners.Owner(t); owner != me)
         asked[owner].push_back(GlobalIdOf(owners.k(), t));
-      else if (lookup.Find(t) == kNone)
-        reaches = refute(e, " reaches cell " + CellText({t, n}) + ", which has no entry");
     }
   }
   if (Check failed = Agree(reaches, exchange)) return finish(*failed);
@@ -336,28 +361,37 @@ Certificate DistributedCertify(const Spec& spec, const runtime::ControllerTable*
       return Failure{"cell " + CellText(mine.cell(e)) + " claims steps " + ClaimText(claim) + why, Copy(mine.cell(e))};
     };
     const bool in_h = decisions.in_h[e] != 0;
-    if (reach && in_h) {  // the run is over
-      if (claim != 0) contradicted = contradiction(", the closed loop needs 0");
-      continue;
-    }
-    const std::vector<std::int64_t>& cells = successors.Of(e);
+    const std::uint64_t met = images.Translate(e) ? images.cells() : 0;
     std::uint32_t largest = 0;  // of the bounded successors' claims
     std::optional<std::vector<std::int64_t>> null_successor, nonzero_successor;
     std::vector<std::uint64_t> null_ids;
-    for (std::size_t m = 0; m < cells.size() && !contradicted; m += n) {
-      const std::int64_t* t = cells.data() + m;
-      const std::uint64_t successor = claim_of(t);
+    for (std::uint64_t m = 0; m < met && !contradicted; ++m) {
+      std::uint64_t successor;
+      if (images.in_box()) {
+        const std::uint32_t entry = images.EntryInBox(m);
+        successor = entry == kNone ? kNoEntry : RawSteps(mine, entry);
+      } else {
+        successor = claim_of(images.Cell(m));
+      }
       if (successor == kNoEntry) {
-        contradicted = refute(e, " reaches cell " + CellText({t, n}) + ", which has no entry");
+        contradicted = refute(e, " reaches cell " + CellText({images.Cell(m), n}) + ", which has no entry");
       } else if (successor == kNoBound) {
+        const std::int64_t* t = images.Cell(m);
         if (!null_successor) null_successor.emplace(t, t + n);
         null_ids.push_back(GlobalIdOf(owners.k(), t));
       } else {
         largest = std::max(largest, static_cast<std::uint32_t>(successor));
-        if (successor != 0 && !nonzero_successor) nonzero_successor.emplace(t, t + n);
+        if (successor != 0 && !nonzero_successor) {
+          const std::int64_t* t = images.Cell(m);
+          nonzero_successor.emplace(t, t + n);
+        }
       }
     }
     if (contradicted) break;
+    if (reach && in_h) {  // the run is over: the successors have entries, their claims do not matter
+      if (claim != 0) contradicted = contradiction(", the closed loop needs 0");
+      continue;
+    }
     const bool all_zero = !null_successor && !nonzero_successor;
     if (claim == 0) {
       if (!in_h)
@@ -366,7 +400,7 @@ Certificate DistributedCertify(const Spec& spec, const runtime::ControllerTable*
         contradicted = contradiction(", but its successor cell " + CellText(null_successor ? *null_successor : *nonzero_successor) +
                                      " claims " + (null_successor ? "null" : std::to_string(claim_of(nonzero_successor->data()))));
     } else if (claim != kNoBound) {
-      if (cells.empty())
+      if (met == 0)
         contradicted = contradiction(", the closed loop needs unbounded");
       else if (null_successor)
         contradicted = contradiction(", but its successor cell " + CellText(*null_successor) + " claims null");
@@ -425,7 +459,7 @@ Certificate DistributedCertify(const Spec& spec, const runtime::ControllerTable*
     result.failure = "J cell " + CellText(*first_uncovered) + " has no entry";
     result.failing_cell = *first_uncovered;
   }
-  result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  result.seconds = SecondsSince(start);
   return result;
 }
 

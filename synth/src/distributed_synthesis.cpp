@@ -10,13 +10,10 @@
 #include "qsc/synth/distributed_fixpoint.hpp"
 #include "qsc/synth/memory_budget.hpp"
 #include "table_words.hpp"
+#include "seconds_since.hpp"
 
 namespace qsc::synth {
 namespace {
-
-double SecondsSince(std::chrono::steady_clock::time_point start) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-}
 
 // The rank's part, or BudgetExceeded on every rank when some rank's part is refused: the ranks
 // agree before any of them waits for the others in the fixed points.

@@ -10,6 +10,7 @@
 #include "qsc/synth/fixpoint.hpp"
 #include "qsc/synth/knowledge.hpp"
 #include "qsc/synth/synthesis.hpp"
+#include "seconds_since.hpp"
 
 namespace qsc::synth {
 namespace {
@@ -70,7 +71,7 @@ SweepResult Sweep(const Spec& spec, const std::vector<Rational>& h_values, std::
   result.theory = Analyze(spec);
   auto start = std::chrono::steady_clock::now();
   const Abstraction abstraction = BuildAbstraction(spec, options);  // once, for every H and J
-  result.abstraction_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  result.abstraction_seconds = SecondsSince(start);
   start = std::chrono::steady_clock::now();
   const Grid& grid = abstraction.grid();
   for (const Rational& h : h_values) {
@@ -92,7 +93,7 @@ SweepResult Sweep(const Spec& spec, const std::vector<Rational>& h_values, std::
     if (row.h_invariant && !result.smallest_invariant_h) result.smallest_invariant_h = h;
     result.rows.push_back(row);
   }
-  result.solve_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  result.solve_seconds = SecondsSince(start);
   const CellRange j_cells = OuterCells(spec.J, spec.step, spec.offset);
   for (const unsigned memory : memories) {
     start = std::chrono::steady_clock::now();
@@ -130,7 +131,7 @@ SweepResult Sweep(const Spec& spec, const std::vector<Rational>& h_values, std::
     }
     for (std::size_t k = 0; k < h_values.size() && !sweep.smallest_realizable_h; ++k)
       if (sweep.realizable[k]) sweep.smallest_realizable_h = h_values[k];
-    sweep.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    sweep.seconds = SecondsSince(start);
     result.memories.push_back(std::move(sweep));
   }
   return result;

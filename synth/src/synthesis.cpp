@@ -10,13 +10,10 @@
 #include "qsc/synth/certify_memory.hpp"
 #include "qsc/synth/distributed_certify.hpp"
 #include "qsc/synth/memory_controller.hpp"
+#include "seconds_since.hpp"
 
 namespace qsc::synth {
 namespace {
-
-double SecondsSince(std::chrono::steady_clock::time_point start) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-}
 
 }  // namespace
 
