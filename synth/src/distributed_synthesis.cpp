@@ -43,6 +43,59 @@ std::uint64_t PeakResidentBytes() {
   return static_cast<std::uint64_t>(usage.ru_maxrss) * 1024;
 }
 
+// The abstraction's counts over this rank's owned cells, summed over the ranks: BuildAbstraction's
+// over the extended cells, less the halo's (the thinner part). The exact tests are this rank's.
+AbstractionSummary OwnedSummary(const Abstraction& local, const CellSet& is_owned, RankExchange& exchange) {
+  AbstractionSummary summary = local.summary();
+  std::vector<std::array<std::uint64_t, 2>> halo(local.threads(), {0, 0});
+  ParallelBlocks(local.cell_count(), local.threads(), [&](unsigned t, std::uint32_t begin, std::uint32_t end) {
+    for (std::uint32_t c = begin; c < end; ++c) {
+      if (is_owned[c]) continue;
+      const Abstraction::CellView view = local.cell(c);
+      for (std::uint32_t u = 0; u < local.input_count(); ++u) {
+        const std::uint32_t successors = view.successor_count(u);
+        halo[t][0] += successors;
+        halo[t][1] += successors == 0;
+      }
+    }
+  });
+  for (const auto& [t, o] : halo) summary.transitions -= t, summary.out_pairs -= o;
+  summary.transitions = exchange.Sum(summary.transitions);
+  summary.out_pairs = exchange.Sum(summary.out_pairs);
+  return summary;
+}
+
+// Rank 0's table from the gathered (global id, PackedChoice) pairs, in global id order, that is
+// in cell order (the slabs interleave unless K is split along its first axis).
+runtime::ControllerTable TableOfEntries(const Spec& spec, const CellRange& k, std::vector<std::uint64_t> entries) {
+  std::vector<std::pair<std::uint64_t, std::uint64_t>> order(entries.size() / 2);
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = {entries[2 * i], entries[2 * i + 1]};
+  std::vector<std::uint64_t>().swap(entries);
+  if (!std::is_sorted(order.begin(), order.end())) std::sort(order.begin(), order.end());
+  runtime::ControllerTable table;
+  static_cast<runtime::TableHeader&>(table) = TableHeaderOf(spec);
+  table.Reserve(order.size());
+  CellIndex cell(k.lower.size());
+  for (const auto& [id, packed] : order) {
+    CellOfGlobalId(k, id, cell);
+    const std::uint32_t steps = PackedSteps(packed);
+    table.Add(cell, PackedInput(packed), steps != kUnreached ? std::optional<std::uint32_t>(steps) : std::nullopt);
+  }
+  return table;
+}
+
+// The basin's summary from its table (every basin cell has an entry).
+BasinSummary SummaryOf(const runtime::ControllerTable& table) {
+  BasinSummary basin;
+  basin.cells = table.size();
+  for (std::size_t i = 0; i < table.size(); ++i) {
+    const auto steps = table.steps(i);
+    basin.unbounded += !steps;
+    if (steps) basin.max_steps = std::max(basin.max_steps, *steps);
+  }
+  return basin;
+}
+
 }  // namespace
 
 std::optional<std::string> NotDistributed(const Spec& spec, const SynthesisOptions& options) {
@@ -91,34 +144,15 @@ SynthesisResult DistributedSynthesize(const Spec& spec, const SynthesisOptions& 
     invariant += fixpoint.invariant[c];
     if (fixpoint.basin[c]) entries.insert(entries.end(), {global, PackedChoice(choice.input[c], choice.steps[c])});
   });
-  // The abstraction's counts over the owned cells: BuildAbstraction's over the extended cells,
-  // less the halo's (the thinner part).
-  const AbstractionSummary local_summary = local.summary();
-  std::vector<std::array<std::uint64_t, 2>> halo(local.threads(), {0, 0});
-  ParallelBlocks(local.cell_count(), local.threads(), [&](unsigned t, std::uint32_t begin, std::uint32_t end) {
-    for (std::uint32_t c = begin; c < end; ++c) {
-      if (is_owned[c]) continue;
-      const Abstraction::CellView view = local.cell(c);
-      for (std::uint32_t u = 0; u < local.input_count(); ++u) {
-        const std::uint32_t successors = view.successor_count(u);
-        halo[t][0] += successors;
-        halo[t][1] += successors == 0;
-      }
-    }
-  });
-  std::uint64_t transitions = local_summary.transitions, out_pairs = local_summary.out_pairs;
-  for (const auto& [t, o] : halo) transitions -= t, out_pairs -= o;
   SetCounts& sets = result.sets;
   sets.h_cells = exchange.Sum(h_cells);
   result.invariant_cells = exchange.Sum(invariant);
-  result.abstraction_summary = local_summary;
-  result.abstraction_summary.transitions = exchange.Sum(transitions);
-  result.abstraction_summary.out_pairs = exchange.Sum(out_pairs);
+  result.abstraction_summary = OwnedSummary(local, is_owned, exchange);
   const std::uint64_t owned_pairs = exchange.Sum(owned * local.input_count());
   std::vector<std::uint64_t> table = GatherOnRankZero(std::move(entries), exchange);
   const std::vector<std::uint64_t> figures =
       GatherOnRankZero({owned, local.cell_count(), exchanged.exchanges, exchanged.cells_sent, exchanged.cells_received,
-                        PeakResidentBytes(), local_summary.exact_tests},
+                        PeakResidentBytes(), result.abstraction_summary.exact_tests},
                        exchange);
   if (!root) return SynthesisResult{};
   constexpr std::size_t kFigures = 7;
@@ -126,36 +160,15 @@ SynthesisResult DistributedSynthesize(const Spec& spec, const SynthesisOptions& 
   // the single process's (equal on the shipped specs); explicit pairs are counted where owned.
   std::uint64_t most_patterns = 0;
   for (std::size_t r = 0; r + kFigures <= figures.size(); r += kFigures) most_patterns = std::max(most_patterns, figures[r + 6]);
-  result.abstraction_summary.exact_tests = local_summary.patterned ? most_patterns : owned_pairs;
+  result.abstraction_summary.exact_tests = result.abstraction_summary.patterned ? most_patterns : owned_pairs;
 
   if (ranks)
     for (std::size_t r = 0; r + kFigures <= figures.size(); r += kFigures)
       ranks->push_back({figures[r], figures[r + 1], {figures[r + 2], figures[r + 3], figures[r + 4]}, figures[r + 5]});
   sets.k_cells = k.Count().get_ui();
   result.abstraction_summary.cells = sets.k_cells;
-  result.table = runtime::ControllerTable{};
-  static_cast<runtime::TableHeader&>(result.table) = TableHeaderOf(spec);
-  // In global id order, that is in cell order (the slabs interleave unless K is split along its
-  // first axis).
-  std::vector<std::pair<std::uint64_t, std::uint64_t>> order(table.size() / 2);
-  for (std::size_t i = 0; i < order.size(); ++i) order[i] = {table[2 * i], table[2 * i + 1]};
-  std::vector<std::uint64_t>().swap(table);
-  if (!std::is_sorted(order.begin(), order.end())) std::sort(order.begin(), order.end());
-  result.table.Reserve(order.size());
-  CellIndex cell(k.lower.size());
-  for (const auto& [id, packed] : order) {
-    CellOfGlobalId(k, id, cell);
-    const std::uint32_t steps = PackedSteps(packed);
-    result.table.Add(cell, PackedInput(packed),
-                     steps != kUnreached ? std::optional<std::uint32_t>(steps) : std::nullopt);
-  }
-  BasinSummary& basin = result.maximal_summary;
-  basin.cells = result.table.size();
-  for (std::size_t i = 0; i < result.table.size(); ++i) {
-    const auto steps = result.table.steps(i);
-    basin.unbounded += !steps;
-    if (steps) basin.max_steps = std::max(basin.max_steps, *steps);
-  }
+  result.table = TableOfEntries(spec, k, std::move(table));
+  result.maximal_summary = SummaryOf(result.table);
   // The basin is the table's domain (every basin cell has an entry).
   const auto in_table = [&](const CellIndex& cell) { return result.table.Find(cell) != runtime::ControllerTable::kNotFound; };
   CountJCells(spec, k, in_table, in_table, sets);
