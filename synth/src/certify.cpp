@@ -157,10 +157,7 @@ Certificate Certify(const Spec& spec, const runtime::ControllerTable& table, con
   Certificate result;
   result.entries = table.size();
   auto finish = [&](const Failure& failure) {
-    result.ok = false;
-    result.undecided = failure.undecided;
-    result.failure = failure.what;
-    result.failing_cell = failure.cell;
+    Conclude(result, failure, std::nullopt);
     result.seconds = SecondsSince(start);
     return result;
   };
@@ -204,12 +201,7 @@ Certificate Certify(const Spec& spec, const runtime::ControllerTable& table, con
   if (Check failed = CheckSteps(count, graph, loop, in_h, reach, subject, result)) return finish(*failed);
   checks_done(4);
 
-  result.ok = true;
-  result.j_covered = !first_uncovered;
-  if (first_uncovered) {
-    result.failure = "J cell " + CellText(*first_uncovered) + " has no entry";
-    result.failing_cell = *first_uncovered;
-  }
+  Conclude(result, std::nullopt, first_uncovered);
   result.seconds = SecondsSince(start);
   return result;
 }

@@ -541,19 +541,7 @@ Certificate CertifyMemory(const Spec& spec, const runtime::MemoryTable& table, u
   result.arithmetic = "gmp";  // every decision is an exact LP over GMP integers
   MemoryCertifier certifier(spec, table, memory, progress, result);
   const Check failed = certifier.Run();
-  if (failed) {
-    result.ok = false;
-    result.undecided = failed->undecided;
-    result.failure = failed->what;
-    result.failing_cell = failed->cell;
-  } else {
-    result.ok = true;
-    result.j_covered = !certifier.first_uncovered();
-    if (const auto& j = certifier.first_uncovered()) {
-      result.failure = "J cell " + CellText(*j) + " has no start node";
-      result.failing_cell = *j;
-    }
-  }
+  Conclude(result, failed, certifier.first_uncovered(), "start node");
   result.seconds = SecondsSince(start);
   return result;
 }

@@ -280,10 +280,7 @@ Certificate DistributedCertify(const Spec& spec, const runtime::ControllerTable*
   Certificate result;
   auto finish = [&](const Failure& failure) {
     if (!root) return Certificate{};
-    result.ok = false;
-    result.undecided = failure.undecided;
-    result.failure = failure.what;
-    result.failing_cell = failure.cell;
+    Conclude(result, failure, std::nullopt);
     result.seconds = SecondsSince(start);
     return result;
   };
@@ -453,12 +450,7 @@ Certificate DistributedCertify(const Spec& spec, const runtime::ControllerTable*
   if (Check failed = CheckUnboundedPart(unbounded_part, owners.k())) return finish(*failed);
   checks_done(4);
 
-  result.ok = true;
-  result.j_covered = !first_uncovered;
-  if (first_uncovered) {
-    result.failure = "J cell " + CellText(*first_uncovered) + " has no entry";
-    result.failing_cell = *first_uncovered;
-  }
+  Conclude(result, std::nullopt, first_uncovered);
   result.seconds = SecondsSince(start);
   return result;
 }

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "qsc/runtime/table.hpp"
+#include "qsc/synth/certify.hpp"
 #include "qsc/synth/spec.hpp"
 
 namespace qsc::synth::certificate {
@@ -93,6 +94,25 @@ inline Check CheckCellsInK(const runtime::ControllerTable& table, const CellRang
     if (!InRange(table.cell(e).data(), ranges.k_lo, ranges.k_hi))
       return Failure{"cell " + CellText(table.cell(e)) + " is not a cell of K", Copy(table.cell(e))};
   return std::nullopt;
+}
+
+// The verdict from the checks: refuted (or undecided) by `failed`, else sound, and solving the
+// spec unless `first_uncovered` names a J cell without `an_entry` ("entry", "start node").
+inline void Conclude(Certificate& result, const Check& failed,
+                     const std::optional<std::vector<std::int64_t>>& first_uncovered,
+                     const std::string& an_entry = "entry") {
+  result.ok = !failed;
+  if (failed) {
+    result.undecided = failed->undecided;
+    result.failure = failed->what;
+    result.failing_cell = failed->cell;
+    return;
+  }
+  result.j_covered = !first_uncovered;
+  if (first_uncovered) {
+    result.failure = "J cell " + CellText(*first_uncovered) + " has no " + an_entry;
+    result.failing_cell = *first_uncovered;
+  }
 }
 
 }  // namespace qsc::synth::certificate
