@@ -80,6 +80,16 @@ if(QSC_WITH_MPI AND MPI_C_FOUND)
     set_tests_properties(Mpi.SynthOn${ranks}RanksWritesTheSingleProcessController PROPERTIES
       ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1" TIMEOUT 600)
   endforeach()
+  # `certify` on ranks: synthesized tables, faulted ones, a memory table (rank 0 alone), none.
+  foreach(ranks 1 3)
+    add_test(NAME Mpi.CertifyOn${ranks}RanksGivesTheSingleProcessVerdict
+             COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mpi_certify_test.sh ${MPIEXEC_EXECUTABLE} $<TARGET_FILE:qsc-synth> ${ranks}
+                     ${PROJECT_SOURCE_DIR}/specs/double_integrator.json ${PROJECT_SOURCE_DIR}/specs/two_input.json
+                     ${PROJECT_SOURCE_DIR}/specs/canon3.json ${PROJECT_SOURCE_DIR}/specs/memory_scalar.json
+                     ${CMAKE_CURRENT_SOURCE_DIR}/data/mpi_reach.json ${CMAKE_CURRENT_SOURCE_DIR}/data/mpi_invariance.json)
+    set_tests_properties(Mpi.CertifyOn${ranks}RanksGivesTheSingleProcessVerdict PROPERTIES
+      ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1" TIMEOUT 600)
+  endforeach()
   # mpi_long_first_axis: about 57 MiB estimated in one process, under 40 MiB per rank on four.
   add_test(NAME Mpi.MaxMemoryIsPerRank
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mpi_budget_test.sh ${MPIEXEC_EXECUTABLE} $<TARGET_FILE:qsc-synth>

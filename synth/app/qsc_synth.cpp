@@ -458,7 +458,14 @@ int RunSweep(const std::string& spec_path, const std::string& h_range, const std
   return kOk;
 }
 
-int RunCertify(const std::string& spec_path, const std::string& controller_path) {
+// `certify`; `certify_table` checks a memoryless table (Certify, or DistributedCertify on ranks).
+using TableCertification = std::function<synth::Certificate(const synth::Spec&, const qsc::runtime::ControllerTable&)>;
+
+int RunCertify(const std::string& spec_path, const std::string& controller_path,
+               const TableCertification& certify_table = [](const synth::Spec& spec,
+                                                            const qsc::runtime::ControllerTable& table) {
+                 return synth::Certify(spec, table);
+               }) {
   const synth::Spec spec = synth::ReadSpec(spec_path);
   synth::Certificate certificate;
   bool memory = false;
@@ -468,7 +475,7 @@ int RunCertify(const std::string& spec_path, const std::string& controller_path)
     if (const auto* m = std::get_if<qsc::runtime::MemoryTable>(&table))
       certificate = synth::CertifyMemory(spec, *m, m->memory);
     else
-      certificate = synth::Certify(spec, std::get<qsc::runtime::ControllerTable>(table));
+      certificate = certify_table(spec, std::get<qsc::runtime::ControllerTable>(table));
   } catch (const qsc::runtime::TableUnreadable& e) {
     std::cerr << "qsc-synth: " << e.what() << "\n";
     return kUnreadable;
@@ -501,6 +508,41 @@ int RunCertify(const std::string& spec_path, const std::string& controller_path)
   std::cout << "all " << certificate.j_cells << " J cells covered\n";
   return kOk;
 }
+
+#ifdef QSC_HAVE_MPI
+// `certify` on every rank of an MPI launch: rank 0 reads the spec and the table as one process
+// does; a memoryless table is then checked by all ranks (DistributedCertify), which wait for rank
+// 0 to say so (a memory table, or a failure before, ends them at once).
+int RunCertifyOnRanks(const std::string& spec_path, const std::string& controller_path, synth::RankExchange& world) {
+  const std::string rank_name = "rank " + std::to_string(world.rank()) + " of " + std::to_string(world.ranks());
+  bool told = false, certifying = false;  // rank 0: the others know whether to join; they wait in it
+  try {
+    if (world.rank() != 0) {
+      if (world.Sum(0) == 0) return kOk;
+      synth::DistributedCertify(synth::ReadSpec(spec_path), nullptr, world);
+      return kOk;
+    }
+    const int code = RunCertify(spec_path, controller_path,
+                                [&](const synth::Spec& spec, const qsc::runtime::ControllerTable& table) {
+                                  world.Sum(1);
+                                  told = certifying = true;
+                                  synth::Certificate certificate = synth::DistributedCertify(spec, &table, world);
+                                  certifying = false;
+                                  return certificate;
+                                });
+    if (!told) world.Sum(0);
+    return code;
+  } catch (...) {
+    if (world.rank() == 0 && !certifying) {
+      if (!told) world.Sum(0);  // the others end; rank 0 fails as one process does
+      throw;
+    }
+    const Failure failed = FailureOf(std::current_exception(), spec_path);
+    std::cerr << rank_name << ": " << failed.message;
+    synth::AbortAllRanks(failed.code);
+  }
+}
+#endif
 
 // The engine's arrays (hundreds of MB) fault in page by page, and on virtual machines every fault
 // is costly. glibc backs its large chunks with transparent huge pages when its tunable asks for it,
@@ -620,11 +662,22 @@ int main(int argc, char** argv) {
         ->check(byte_count);
 
   if (const auto code = qsc::runtime::ParseCommandLine(app, argc, argv)) return *code;
-  qsc::runtime::StopCleanlyOnSignals("qsc-synth", timeout > 0 ? std::optional(timeout) : std::nullopt);
+#ifdef QSC_HAVE_MPI
+  if (world && world->rank() != 0) {
+    // The other ranks write nothing: a signal ends them as it would any process (quietly, also
+    // when mpirun ends them after rank 0 has exited with a code other than 0).
+    sigset_t stops;
+    sigemptyset(&stops);
+    sigaddset(&stops, SIGINT);
+    sigaddset(&stops, SIGTERM);
+    ::pthread_sigmask(SIG_UNBLOCK, &stops, nullptr);
+  } else
+#endif
+    qsc::runtime::StopCleanlyOnSignals("qsc-synth", timeout > 0 ? std::optional(timeout) : std::nullopt);
 
   try {
 #ifdef QSC_HAVE_MPI
-    if (world && !synth_cmd->parsed() && world->rank() != 0) return kOk;
+    if (world && !synth_cmd->parsed() && !certify->parsed() && world->rank() != 0) return kOk;
 #endif
     if (check->parsed()) return RunCheck(spec_path);
     // The output directory is checked and taken before any work, until the outputs are in place.
@@ -650,6 +703,9 @@ int main(int argc, char** argv) {
     if (bench->parsed()) return RunBench(bench_specs, out_dir, options);
     if (analyze->parsed()) return RunAnalyze(spec_path);
     if (sweep->parsed()) return RunSweep(spec_path, h_range, j_range, sweep_memories, out_dir, options.abstraction);
+#ifdef QSC_HAVE_MPI
+    if (certify->parsed() && world) return RunCertifyOnRanks(spec_path, controller_path, *world);
+#endif
     if (certify->parsed()) return RunCertify(spec_path, controller_path);
   } catch (...) {
     const Failure failure = FailureOf(std::current_exception(), spec_path);
