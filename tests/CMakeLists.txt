@@ -90,6 +90,10 @@ if(QSC_WITH_MPI AND MPI_C_FOUND)
     set_tests_properties(Mpi.CertifyOn${ranks}RanksGivesTheSingleProcessVerdict PROPERTIES
       ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1" TIMEOUT 600)
   endforeach()
+  add_test(NAME Mpi.RanksReadingDifferentSpecsStopAtOnce
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mpi_different_specs_test.sh ${MPIEXEC_EXECUTABLE} $<TARGET_FILE:qsc-synth>)
+  set_tests_properties(Mpi.RanksReadingDifferentSpecsStopAtOnce PROPERTIES
+    ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1" TIMEOUT 120)
   # mpi_long_first_axis: about 57 MiB estimated in one process, under 40 MiB per rank on four.
   add_test(NAME Mpi.MaxMemoryIsPerRank
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mpi_budget_test.sh ${MPIEXEC_EXECUTABLE} $<TARGET_FILE:qsc-synth>

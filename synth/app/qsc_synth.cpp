@@ -9,6 +9,7 @@
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <cctype>
 #include <chrono>
 #include <cstdio>
@@ -16,6 +17,7 @@
 #include <cstring>
 #include <exception>
 #include <filesystem>
+#include <fstream>
 #include <functional>
 #include <future>
 #include <iomanip>
@@ -230,6 +232,23 @@ unsigned CoresPerRank(unsigned ranks_on_node) {
   return std::max(1u, bound < node ? bound : node / ranks_on_node);
 }
 
+// FNV-1a of a file's bytes (of nothing when it cannot be read).
+std::uint64_t FileFingerprint(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::uint64_t hash = 0xcbf29ce484222325ull;
+  for (char c; in.get(c);) hash = (hash ^ static_cast<unsigned char>(c)) * 0x100000001b3ull;
+  return hash;
+}
+
+// Throws UnreadableInput on every rank unless every rank reads the same spec file (every rank
+// calls it together): ranks on other nodes may see other files under the same name.
+void CheckSameSpecOnEveryRank(const std::string& spec_path, synth::RankExchange& world) {
+  const std::vector<std::uint64_t> all = synth::GatherOnRankZero({FileFingerprint(spec_path)}, world);
+  const bool differ = std::any_of(all.begin(), all.end(), [&](std::uint64_t h) { return h != all.front(); });
+  if (world.Sum(differ) != 0)
+    throw synth::UnreadableInput("the ranks read different files at " + spec_path + " (every rank must read the same spec)");
+}
+
 // `synth` on every rank of an MPI launch: each reads the spec, rank 0 takes the output directory,
 // and they agree on both before any of them waits for the others; then every rank builds and
 // solves its slab and checks its part of the certificate, and rank 0 writes. A rank failing
@@ -242,6 +261,7 @@ int RunSynthOnRanks(const std::string& spec_path, const std::string& out_dir, sy
   std::optional<qsc::runtime::OutputDirectoryLock> output;
   std::optional<Failure> failure;
   try {
+    CheckSameSpecOnEveryRank(spec_path, world);
     spec = synth::ReadSpec(spec_path, options.memory);
     if (root) output.emplace(out_dir, SayWaiting);
   } catch (...) {
@@ -296,6 +316,10 @@ int RunSynthOnRanks(const std::string& spec_path, const std::string& out_dir, sy
                 << " MB before the table is built\n";
     return code;
   } catch (const synth::BudgetExceeded&) {
+    if (gathered && certifying) {
+      std::cerr << rank_name << ": " << FailureOf(std::current_exception(), spec_path).message;
+      synth::AbortAllRanks(kInvalidInput);
+    }
     if (gathered) throw;
     // Every rank refuses together (DistributedSynthesize): rank 0 says why.
     const Failure refusal = FailureOf(std::current_exception(), spec_path);
@@ -519,13 +543,20 @@ int RunCertifyOnRanks(const std::string& spec_path, const std::string& controlle
   try {
     if (world.rank() != 0) {
       if (world.Sum(0) == 0) return kOk;
+      try {
+        CheckSameSpecOnEveryRank(spec_path, world);
+      } catch (const synth::UnreadableInput&) {
+        return kUnreadable;  // rank 0 says why
+      }
       synth::DistributedCertify(synth::ReadSpec(spec_path), nullptr, world);
       return kOk;
     }
     const int code = RunCertify(spec_path, controller_path,
                                 [&](const synth::Spec& spec, const qsc::runtime::ControllerTable& table) {
                                   world.Sum(1);
-                                  told = certifying = true;
+                                  told = true;
+                                  CheckSameSpecOnEveryRank(spec_path, world);
+                                  certifying = true;
                                   synth::Certificate certificate = synth::DistributedCertify(spec, &table, world);
                                   certifying = false;
                                   return certificate;

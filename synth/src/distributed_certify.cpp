@@ -52,19 +52,27 @@ void AppendFailure(const Failure& failure, std::vector<std::uint64_t>& words) {
   words[at] = words.size() - at;
 }
 
-Failure FirstFailure(const std::vector<std::uint64_t>& words) {
+Failure FailureAt(const std::vector<std::uint64_t>& words, std::size_t begin) {
   Failure failure;
-  failure.undecided = words[1] != 0;
-  std::size_t at = 3;
-  if (words[2] != 0) {
+  failure.undecided = words[begin + 1] != 0;
+  std::size_t at = begin + 3;
+  if (words[begin + 2] != 0) {
     failure.cell.emplace();
-    for (; at < 2 + words[2]; ++at) failure.cell->push_back(static_cast<std::int64_t>(words[at]));
+    for (; at < begin + 2 + words[begin + 2]; ++at) failure.cell->push_back(static_cast<std::int64_t>(words[at]));
   }
-  for (; at < words[0]; ++at) failure.what.push_back(static_cast<char>(words[at]));
+  for (; at < begin + words[begin]; ++at) failure.what.push_back(static_cast<char>(words[at]));
   return failure;
 }
 
-// Every rank calls it with its own outcome: on rank 0 the failure of the lowest failing rank (a
+// The lowest rank's refutation, else the lowest rank's failure to decide: a fault found anywhere
+// settles the verdict.
+Failure FirstFailure(const std::vector<std::uint64_t>& words) {
+  for (std::size_t at = 0; at < words.size(); at += words[at])
+    if (words[at + 1] == 0) return FailureAt(words, at);
+  return FailureAt(words, 0);
+}
+
+// Every rank calls it with its own outcome: on rank 0 the failure FirstFailure picks (a
 // placeholder on the others), or nothing when every rank passed.
 Check Agree(const Check& mine, RankExchange& exchange) {
   if (exchange.Sum(mine.has_value()) == 0) return std::nullopt;
@@ -235,6 +243,8 @@ Check CheckUnboundedPart(const std::vector<std::uint64_t>& records, const CellRa
     eligible[v] = in_h[v] && records[at + 2] != 0;
     for (std::uint64_t s = 0; s < records[at + 3]; ++s) edges.emplace_back(v, vertex_of(records[at + 4 + s]));
   }
+  if (edges.size() >= std::numeric_limits<std::uint32_t>::max())
+    return Undecided("the closed loop among the entries without a bound has more than 2^32 - 1 transitions");
   std::sort(edges.begin(), edges.end());
   const Graph graph(boost::edges_are_sorted, edges.begin(), edges.end(), count);
   Condensation loop;
