@@ -80,6 +80,15 @@ if(QSC_WITH_MPI AND MPI_C_FOUND)
     set_tests_properties(Mpi.SynthOn${ranks}RanksWritesTheSingleProcessController PROPERTIES
       ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1" TIMEOUT 600)
   endforeach()
+  # The rounding feedback on 3 ranks (double_integrator's rounding basin is empty; mpi_invariance's
+  # is 6 % of the maximal one).
+  add_test(NAME Mpi.SynthOn3RanksWritesTheSingleProcessRoundingController
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mpi_synth_test.sh ${MPIEXEC_EXECUTABLE} $<TARGET_FILE:qsc-synth> 3
+                   --method rounding ${PROJECT_SOURCE_DIR}/specs/canon_unstable.json ${PROJECT_SOURCE_DIR}/specs/canon3.json
+                   ${PROJECT_SOURCE_DIR}/specs/double_integrator.json ${CMAKE_CURRENT_SOURCE_DIR}/data/mpi_invariance.json
+                   ${CMAKE_CURRENT_SOURCE_DIR}/data/mpi_reach.json)
+  set_tests_properties(Mpi.SynthOn3RanksWritesTheSingleProcessRoundingController PROPERTIES
+    ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1" TIMEOUT 300)
   # `certify` on ranks: synthesized tables, faulted ones, a memory table (rank 0 alone), none.
   foreach(ranks 1 3)
     add_test(NAME Mpi.CertifyOn${ranks}RanksGivesTheSingleProcessVerdict

@@ -82,6 +82,34 @@ TEST(DistributedSynthesis, WritesTheSingleProcessTableOnEveryObjective) {
   }
 }
 
+// The rounding feedback's table on its own basin, and the maximal basin's counts beside it.
+TEST(DistributedSynthesis, WritesTheSingleProcessRoundingTable) {
+  // (mpi_invariance: the rounding basin is 6 % of the maximal one; double_integrator: empty)
+  for (const char* path : {"specs/canon_unstable.json", "specs/scalar_unstable.json", "specs/canon3.json",
+                           "specs/double_integrator.json", "tests/data/mpi_invariance.json",
+                           "tests/data/mpi_reach.json"}) {
+    const Spec spec = Load(path);
+    const SynthesisResult single = Synthesize(spec, {.method = Method::kRounding, .certify = false});
+    for (unsigned ranks = 1; ranks <= 4; ++ranks) {
+      SCOPED_TRACE(spec.name + " on " + std::to_string(ranks) + " ranks");
+      const SynthesisResult ranked = OnRanks(spec, ranks, {.method = Method::kRounding});
+      ExpectSameTable(single.table, ranked.table);
+      ASSERT_TRUE(ranked.rounding.has_value());
+      EXPECT_EQ(ranked.rounding_summary.cells, single.rounding_summary.cells);
+      EXPECT_EQ(ranked.rounding_summary.unbounded, single.rounding_summary.unbounded);
+      EXPECT_EQ(ranked.rounding_summary.max_steps, single.rounding_summary.max_steps);
+      EXPECT_EQ(ranked.maximal_summary.cells, single.maximal_summary.cells);
+      EXPECT_EQ(ranked.maximal_summary.unbounded, single.maximal_summary.unbounded);
+      EXPECT_EQ(ranked.maximal_summary.max_steps, single.maximal_summary.max_steps);
+      EXPECT_EQ(ranked.sets.j_cells_outside_basin, single.sets.j_cells_outside_basin);
+      EXPECT_EQ(ranked.sets.j_cells_outside_table, single.sets.j_cells_outside_table);
+      EXPECT_EQ(ranked.sets.first_j_cell_outside_table, single.sets.first_j_cell_outside_table);
+      EXPECT_EQ(ranked.realizable, single.realizable);
+      EXPECT_EQ(ranked.table_covers_j, single.table_covers_j);
+    }
+  }
+}
+
 TEST(DistributedSynthesis, SplitsKAlongItsLastAxisWhenThatIsLongest) {
   const Spec spec = Load("tests/data/mpi_invariance.json");
   const CellRange k = InnerCells(spec.K, spec.step, spec.offset);
@@ -130,7 +158,7 @@ TEST(DistributedSynthesis, NamesWhatIsNotDistributed) {
   Spec spec = Load("specs/canon_unstable.json");
   EXPECT_FALSE(NotDistributed(spec, {}));
   EXPECT_TRUE(NotDistributed(spec, {.memory = 2}));
-  EXPECT_TRUE(NotDistributed(spec, {.method = Method::kRounding}));
+  EXPECT_FALSE(NotDistributed(spec, {.method = Method::kRounding}));
   auto exchanges = InProcessExchanges(1);
   EXPECT_THROW(DistributedSynthesize(spec, {.memory = 2}, *exchanges[0]), std::invalid_argument);
 }

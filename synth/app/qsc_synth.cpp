@@ -111,13 +111,17 @@ int RunAnalyze(const std::string& spec_path) {
   return kOk;
 }
 
+// Throws SpecError when the spec has no controller of the chosen method.
+void CheckMethod(const synth::Spec& spec, const synth::SynthesisOptions& options) {
+  if (options.method != synth::Method::kRounding) return;
+  if (options.memory.value_or(spec.memory) > 1)
+    throw synth::SpecError("$.synthesis.memory", "the rounding controller is memoryless: memory 1 only (--method rounding)");
+  if (auto reason = synth::RoundingUnavailable(synth::Analyze(spec)))
+    throw synth::SpecError("$.system", *reason + " (--method rounding)");
+}
+
 synth::SynthesisResult SynthesizeSpec(const synth::Spec& spec, const synth::SynthesisOptions& options) {
-  if (options.method == synth::Method::kRounding) {
-    if (options.memory.value_or(spec.memory) > 1)
-      throw synth::SpecError("$.synthesis.memory", "the rounding controller is memoryless: memory 1 only (--method rounding)");
-    if (auto reason = synth::RoundingUnavailable(synth::Analyze(spec)))
-      throw synth::SpecError("$.system", *reason + " (--method rounding)");
-  }
+  CheckMethod(spec, options);
   return synth::Synthesize(spec, options);
 }
 
@@ -263,6 +267,7 @@ int RunSynthOnRanks(const std::string& spec_path, const std::string& out_dir, sy
   try {
     CheckSameSpecOnEveryRank(spec_path, world);
     spec = synth::ReadSpec(spec_path, options.memory);
+    CheckMethod(*spec, options);
     if (root) output.emplace(out_dir, SayWaiting);
   } catch (...) {
     failure = FailureOf(std::current_exception(), spec_path);

@@ -59,8 +59,7 @@ ControllerChoice ChooseController(const Abstraction& abstraction, const Fixpoint
   return choice;
 }
 
-FixedFeedback EvaluateFeedback(const Abstraction& abstraction, const CellSet& h, Objective objective,
-                               const std::vector<std::uint32_t>& inputs) {
+Abstraction FeedbackLoop(const Abstraction& abstraction, const std::vector<std::uint32_t>& inputs) {
   std::vector<std::vector<std::uint32_t>> successors;
   std::vector<std::uint8_t> out;
   for (std::uint32_t c = 0; c < abstraction.cell_count(); ++c) {
@@ -68,12 +67,23 @@ FixedFeedback EvaluateFeedback(const Abstraction& abstraction, const CellSet& h,
     successors.push_back(view.SuccessorList(inputs[c]));
     out.push_back(view.out(inputs[c]));
   }
-  const Abstraction restricted = Abstraction::FromSuccessors(abstraction.grid(), 1, successors, std::move(out));
+  return Abstraction::FromSuccessors(abstraction.grid(), 1, successors, std::move(out));
+}
+
+ControllerChoice FeedbackChoice(const Abstraction& loop, const FixpointResult& fixpoint, const CellSet& h,
+                                Objective objective, const std::vector<std::uint32_t>& inputs) {
+  ControllerChoice choice = ChooseController(loop, fixpoint, h, objective, {0});
+  for (std::uint32_t c = 0; c < loop.cell_count(); ++c)
+    if (choice.input[c] != kNoInput) choice.input[c] = static_cast<std::int32_t>(inputs[c]);
+  return choice;
+}
+
+FixedFeedback EvaluateFeedback(const Abstraction& abstraction, const CellSet& h, Objective objective,
+                               const std::vector<std::uint32_t>& inputs) {
+  const Abstraction loop = FeedbackLoop(abstraction, inputs);
   FixedFeedback result;
-  result.fixpoint = Solve(restricted, h, objective);
-  result.choice = ChooseController(restricted, result.fixpoint, h, objective, {0});
-  for (std::uint32_t c = 0; c < abstraction.cell_count(); ++c)
-    if (result.choice.input[c] != kNoInput) result.choice.input[c] = static_cast<std::int32_t>(inputs[c]);
+  result.fixpoint = Solve(loop, h, objective);
+  result.choice = FeedbackChoice(loop, result.fixpoint, h, objective, inputs);
   return result;
 }
 

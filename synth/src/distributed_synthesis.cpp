@@ -5,12 +5,15 @@
 #include <algorithm>
 #include <array>
 #include <chrono>
+#include <optional>
 #include <string>
 
+#include "qsc/synth/controller.hpp"
 #include "qsc/synth/distributed_fixpoint.hpp"
 #include "qsc/synth/memory_budget.hpp"
-#include "table_words.hpp"
+#include "qsc/synth/theory.hpp"
 #include "seconds_since.hpp"
+#include "table_words.hpp"
 
 namespace qsc::synth {
 namespace {
@@ -100,7 +103,6 @@ BasinSummary SummaryOf(const runtime::ControllerTable& table) {
 
 std::optional<std::string> NotDistributed(const Spec& spec, const SynthesisOptions& options) {
   if (options.memory.value_or(spec.memory) > 1) return "memory-L synthesis is not distributed yet";
-  if (options.method == Method::kRounding) return "the rounding controller is not distributed yet";
   return std::nullopt;
 }
 
@@ -134,7 +136,22 @@ SynthesisResult DistributedSynthesize(const Spec& spec, const SynthesisOptions& 
   // Successors in the halo carry their owners' ranks, layers and sets: the choice of an owned
   // cell is the single-process one.
   const ControllerChoice choice = ChooseController(local, fixpoint, h, spec.objective, InputPreference(spec));
-  std::vector<std::uint64_t> entries;  // (global id, PackedChoice) per owned basin cell
+  // With --method rounding the table is the rounding feedback's, on its own basin (inside the
+  // maximal one), solved on the ranks like the maximal game.
+  std::optional<FixedFeedback> rounding;
+  if (options.method == Method::kRounding) {
+    const std::vector<std::uint32_t> inputs = RoundingInputs(spec, Analyze(spec), local.grid());
+    const RankAbstraction loop = part.WithLocal(FeedbackLoop(local, inputs));
+    rounding.emplace();
+    rounding->fixpoint = DistributedSolve(loop, h, spec.objective, exchange);
+    rounding->choice = FeedbackChoice(loop.local(), rounding->fixpoint, h, spec.objective, inputs);
+  }
+  const FixpointResult& tabled = rounding ? rounding->fixpoint : fixpoint;
+  const ControllerChoice& tabled_choice = rounding ? rounding->choice : choice;
+  std::vector<std::uint64_t> entries;  // (global id, PackedChoice) per owned cell of the table
+  std::vector<std::uint64_t> maximal_only_j;  // owned J cells in the maximal basin, not in the table
+  const CellRange j = OuterCells(spec.J, spec.step, spec.offset);
+  BasinSummary maximal;
   std::uint64_t owned = 0, h_cells = 0, invariant = 0;
   CellSet is_owned(local.cell_count(), 0);
   part.ForEachOwned([&](std::uint32_t c, std::uint64_t global) {
@@ -142,8 +159,17 @@ SynthesisResult DistributedSynthesize(const Spec& spec, const SynthesisOptions& 
     ++owned;
     h_cells += h[c];
     invariant += fixpoint.invariant[c];
-    if (fixpoint.basin[c]) entries.insert(entries.end(), {global, PackedChoice(choice.input[c], choice.steps[c])});
+    if (fixpoint.basin[c]) {
+      ++maximal.cells;
+      maximal.unbounded += choice.steps[c] == kUnreached;
+      if (choice.steps[c] != kUnreached) maximal.max_steps = std::max(maximal.max_steps, choice.steps[c]);
+      if (!tabled.basin[c] && j.Contains(local.grid().Index(c))) maximal_only_j.push_back(global);
+    }
+    if (tabled.basin[c]) entries.insert(entries.end(), {global, PackedChoice(tabled_choice.input[c], tabled_choice.steps[c])});
   });
+  maximal.cells = exchange.Sum(maximal.cells);
+  maximal.unbounded = exchange.Sum(maximal.unbounded);
+  std::vector<std::uint64_t> outside_table = GatherOnRankZero(std::move(maximal_only_j), exchange);
   SetCounts& sets = result.sets;
   sets.h_cells = exchange.Sum(h_cells);
   result.invariant_cells = exchange.Sum(invariant);
@@ -152,14 +178,17 @@ SynthesisResult DistributedSynthesize(const Spec& spec, const SynthesisOptions& 
   std::vector<std::uint64_t> table = GatherOnRankZero(std::move(entries), exchange);
   const std::vector<std::uint64_t> figures =
       GatherOnRankZero({owned, local.cell_count(), exchanged.exchanges, exchanged.cells_sent, exchanged.cells_received,
-                        PeakResidentBytes(), result.abstraction_summary.exact_tests},
+                        PeakResidentBytes(), result.abstraction_summary.exact_tests, maximal.max_steps},
                        exchange);
   if (!root) return SynthesisResult{};
-  constexpr std::size_t kFigures = 7;
+  constexpr std::size_t kFigures = 8;
   // Each rank computes the patterns of the residues its cells meet: the largest count stands for
   // the single process's (equal on the shipped specs); explicit pairs are counted where owned.
   std::uint64_t most_patterns = 0;
-  for (std::size_t r = 0; r + kFigures <= figures.size(); r += kFigures) most_patterns = std::max(most_patterns, figures[r + 6]);
+  for (std::size_t r = 0; r + kFigures <= figures.size(); r += kFigures) {
+    most_patterns = std::max(most_patterns, figures[r + 6]);
+    maximal.max_steps = std::max(maximal.max_steps, static_cast<std::uint32_t>(figures[r + 7]));
+  }
   result.abstraction_summary.exact_tests = result.abstraction_summary.patterned ? most_patterns : owned_pairs;
 
   if (ranks)
@@ -168,10 +197,18 @@ SynthesisResult DistributedSynthesize(const Spec& spec, const SynthesisOptions& 
   sets.k_cells = k.Count().get_ui();
   result.abstraction_summary.cells = sets.k_cells;
   result.table = TableOfEntries(spec, k, std::move(table));
-  result.maximal_summary = SummaryOf(result.table);
-  // The basin is the table's domain (every basin cell has an entry).
+  result.maximal_summary = maximal;
+  if (rounding) {
+    result.rounding.emplace();  // its arrays stay empty, as the maximal game's
+    result.rounding_summary = SummaryOf(result.table);
+  }
+  // The table's domain is its basin; the maximal basin adds the J cells gathered.
+  std::sort(outside_table.begin(), outside_table.end());
   const auto in_table = [&](const CellIndex& cell) { return result.table.Find(cell) != runtime::ControllerTable::kNotFound; };
-  CountJCells(spec, k, in_table, in_table, sets);
+  const auto in_basin = [&](const CellIndex& cell) {
+    return in_table(cell) || std::binary_search(outside_table.begin(), outside_table.end(), GlobalIdOf(k, cell.data()));
+  };
+  CountJCells(spec, k, in_basin, in_table, sets);
   result.realizable = sets.j_cells_outside_basin == 0;
   result.table_covers_j = sets.j_cells_outside_table == 0;
   result.theory = Analyze(spec);

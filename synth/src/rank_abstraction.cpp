@@ -42,6 +42,13 @@ RankAbstraction::RankAbstraction(const Spec& spec, const SlabPartition& partitio
   local_ = BuildAbstraction(local, options);
 }
 
+RankAbstraction RankAbstraction::WithLocal(Abstraction local) const {
+  RankAbstraction part(partition_, rank_, k_);
+  part.SetExtended(extended_);
+  part.local_ = std::move(local);
+  return part;
+}
+
 RankAbstraction RankAbstraction::Cut(const Abstraction& whole, const SlabPartition& partition, unsigned rank) {
   const Grid& grid = whole.grid();
   RankAbstraction part(partition, rank, grid.range());

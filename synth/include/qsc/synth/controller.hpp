@@ -32,6 +32,14 @@ struct FixedFeedback {
   ControllerChoice choice;
 };
 
+/// The abstraction restricted to the input inputs[c] of each cell c: a fixed feedback's closed loop.
+Abstraction FeedbackLoop(const Abstraction& abstraction, const std::vector<std::uint32_t>& inputs);
+
+/// The choice on a feedback's closed loop from its fixed points, in the feedback's inputs.
+ControllerChoice FeedbackChoice(const Abstraction& loop, const FixpointResult& fixpoint, const CellSet& h,
+                                Objective objective, const std::vector<std::uint32_t>& inputs);
+
+/// FeedbackLoop, its fixed points, FeedbackChoice.
 FixedFeedback EvaluateFeedback(const Abstraction& abstraction, const CellSet& h, Objective objective,
                                const std::vector<std::uint32_t>& inputs);
 

@@ -23,7 +23,7 @@ struct RankFigures {
   std::uint64_t peak_rss_bytes = 0;
 };
 
-/// Why a synthesis is not distributed, or nothing when it is (memory 1, the maximal controller).
+/// Why a synthesis is not distributed, or nothing when it is (memory 1).
 std::optional<std::string> NotDistributed(const Spec& spec, const SynthesisOptions& options);
 
 /// Every rank calls it together (NotDistributed must hold nothing). Rank 0's result is the one of

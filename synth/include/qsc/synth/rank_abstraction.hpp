@@ -21,6 +21,9 @@ class RankAbstraction {
   /// are those its owned cells' successors meet.
   static RankAbstraction Cut(const Abstraction& whole, const SlabPartition& partition, unsigned rank);
 
+  /// The same part over another local abstraction of the same cells (a fixed feedback's loop).
+  RankAbstraction WithLocal(Abstraction local) const;
+
   unsigned rank() const { return rank_; }
   const SlabPartition& partition() const { return partition_; }
   const Abstraction& local() const { return local_; }
