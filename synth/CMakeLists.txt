@@ -5,6 +5,7 @@ add_library(qsc_synth
   src/grid.cpp
   src/image_shape.cpp
   src/rank_abstraction.cpp
+  src/rank_window_abstraction.cpp
   src/rank_exchange.cpp
   src/slab_partition.cpp
   src/successor_patterns.cpp
@@ -16,6 +17,7 @@ add_library(qsc_synth
   src/meeting_condition.cpp
   src/polyhedron.cpp
   src/window_abstraction.cpp
+  src/window_patterns.cpp
   src/knowledge.cpp
   src/memory_controller.cpp
   src/closed_loop_checks.cpp
@@ -25,6 +27,8 @@ add_library(qsc_synth
   src/certify_memory.cpp
   src/synthesis.cpp
   src/distributed_synthesis.cpp
+  src/distributed_memory_synthesis.cpp
+  src/memory_summary.cpp
   src/theory.cpp
   src/sweep.cpp
   src/report.cpp

@@ -5,7 +5,7 @@ set(QSC_TESTS rational json_tree exact spec grid image_shape successor_patterns 
     theory sweep svg system quantizer closed_loop report_page atomic_write friction end_to_end memory_reference window_abstraction certify_memory
     memory_table memory_table_binary knowledge report interruption memory_budget fuzz_targets error_catalogue
     symbol_reference cascade cascade_report progress slab_partition rank_exchange rank_abstraction distributed_fixpoint
-    distributed_synthesis distributed_certify)
+    distributed_synthesis distributed_certify rank_window_abstraction)
 foreach(name IN LISTS QSC_TESTS)
   add_executable(${name}_test ${name}_test.cpp)
   target_link_libraries(${name}_test PRIVATE qsc::synth GTest::gtest_main nlohmann_json::nlohmann_json)
@@ -69,13 +69,14 @@ if(QSC_WITH_MPI AND MPI_C_FOUND)
     set_tests_properties(Mpi.DistributedSolveOn${ranks}Ranks PROPERTIES
       ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1" TIMEOUT 300)
     # The command itself: practical stability, reach and invariance, with disturbance, two inputs,
-    # three dimensions, K split along its last axis (mpi_invariance), P1, and a memory-2 spec.
+    # three dimensions, K split along its last axis (mpi_invariance), P1, and the memory-2 specs.
     add_test(NAME Mpi.SynthOn${ranks}RanksWritesTheSingleProcessController
              COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mpi_synth_test.sh ${MPIEXEC_EXECUTABLE} $<TARGET_FILE:qsc-synth> ${ranks}
                      ${PROJECT_SOURCE_DIR}/specs/canon_unstable.json ${PROJECT_SOURCE_DIR}/specs/double_integrator.json
                      ${PROJECT_SOURCE_DIR}/specs/two_input.json ${PROJECT_SOURCE_DIR}/specs/scalar_unstable.json
                      ${PROJECT_SOURCE_DIR}/specs/canon3.json ${PROJECT_SOURCE_DIR}/specs/bench/P1.json
-                     ${PROJECT_SOURCE_DIR}/specs/memory_scalar.json ${CMAKE_CURRENT_SOURCE_DIR}/data/mpi_reach.json
+                     ${PROJECT_SOURCE_DIR}/specs/memory_scalar.json ${PROJECT_SOURCE_DIR}/specs/memory_coarse_velocity.json
+                     ${PROJECT_SOURCE_DIR}/specs/memory_position_only.json ${CMAKE_CURRENT_SOURCE_DIR}/data/mpi_reach.json
                      ${CMAKE_CURRENT_SOURCE_DIR}/data/mpi_invariance.json ${CMAKE_CURRENT_SOURCE_DIR}/data/mpi_long_first_axis.json)
     set_tests_properties(Mpi.SynthOn${ranks}RanksWritesTheSingleProcessController PROPERTIES
       ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1" TIMEOUT 600)

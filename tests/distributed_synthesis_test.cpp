@@ -5,6 +5,7 @@
 #include <string>
 #include <thread>
 
+#include "qsc/synth/certify_memory.hpp"
 #include "qsc/synth/memory_budget.hpp"
 #include "qsc/synth/slab_partition.hpp"
 
@@ -37,13 +38,8 @@ void ExpectSameTable(const runtime::ControllerTable& expected, const runtime::Co
   EXPECT_EQ(actual.inputs_exact, expected.inputs_exact);
 }
 
-// Against the single-process synthesis, and the table through the independent certificate.
-void ExpectSingleProcessResult(const Spec& spec, unsigned ranks) {
-  SCOPED_TRACE(spec.name + " on " + std::to_string(ranks) + " ranks");
-  const SynthesisResult single = Synthesize(spec, {.certify = false});
-  std::vector<RankFigures> figures;
-  const SynthesisResult ranked = OnRanks(spec, ranks, {}, &figures);
-  ExpectSameTable(single.table, ranked.table);
+// The counts both runs report: the sets, the verdict, the basins' summaries, the abstraction's.
+void ExpectSameCounts(const SynthesisResult& single, const SynthesisResult& ranked) {
   EXPECT_EQ(ranked.sets.k_cells, single.sets.k_cells);
   EXPECT_EQ(ranked.sets.h_cells, single.sets.h_cells);
   EXPECT_EQ(ranked.sets.j_cells, single.sets.j_cells);
@@ -53,13 +49,25 @@ void ExpectSingleProcessResult(const Spec& spec, unsigned ranks) {
   EXPECT_EQ(ranked.invariant_cells, single.invariant_cells);
   EXPECT_EQ(ranked.realizable, single.realizable);
   EXPECT_EQ(ranked.table_covers_j, single.table_covers_j);
-  EXPECT_EQ(ranked.maximal_summary.cells, single.maximal_summary.cells);
-  EXPECT_EQ(ranked.maximal_summary.unbounded, single.maximal_summary.unbounded);
-  EXPECT_EQ(ranked.maximal_summary.max_steps, single.maximal_summary.max_steps);
+  for (auto summary : {&SynthesisResult::maximal_summary, &SynthesisResult::rounding_summary}) {
+    EXPECT_EQ((ranked.*summary).cells, (single.*summary).cells);
+    EXPECT_EQ((ranked.*summary).unbounded, (single.*summary).unbounded);
+    EXPECT_EQ((ranked.*summary).max_steps, (single.*summary).max_steps);
+  }
   EXPECT_EQ(ranked.fixpoint.outer_iterations, single.fixpoint.outer_iterations);
   EXPECT_EQ(ranked.abstraction_summary.cells, single.abstraction_summary.cells);
   EXPECT_EQ(ranked.abstraction_summary.transitions, single.abstraction_summary.transitions);
   EXPECT_EQ(ranked.abstraction_summary.out_pairs, single.abstraction_summary.out_pairs);
+}
+
+// Against the single-process synthesis, and the table through the independent certificate.
+void ExpectSingleProcessResult(const Spec& spec, unsigned ranks) {
+  SCOPED_TRACE(spec.name + " on " + std::to_string(ranks) + " ranks");
+  const SynthesisResult single = Synthesize(spec, {.certify = false});
+  std::vector<RankFigures> figures;
+  const SynthesisResult ranked = OnRanks(spec, ranks, {}, &figures);
+  ExpectSameTable(single.table, ranked.table);
+  ExpectSameCounts(single, ranked);
   EXPECT_EQ(ranked.abstraction_summary.exact_tests, single.abstraction_summary.exact_tests);
   ASSERT_EQ(figures.size(), ranks);
   std::uint64_t owned = 0;
@@ -95,17 +103,7 @@ TEST(DistributedSynthesis, WritesTheSingleProcessRoundingTable) {
       const SynthesisResult ranked = OnRanks(spec, ranks, {.method = Method::kRounding});
       ExpectSameTable(single.table, ranked.table);
       ASSERT_TRUE(ranked.rounding.has_value());
-      EXPECT_EQ(ranked.rounding_summary.cells, single.rounding_summary.cells);
-      EXPECT_EQ(ranked.rounding_summary.unbounded, single.rounding_summary.unbounded);
-      EXPECT_EQ(ranked.rounding_summary.max_steps, single.rounding_summary.max_steps);
-      EXPECT_EQ(ranked.maximal_summary.cells, single.maximal_summary.cells);
-      EXPECT_EQ(ranked.maximal_summary.unbounded, single.maximal_summary.unbounded);
-      EXPECT_EQ(ranked.maximal_summary.max_steps, single.maximal_summary.max_steps);
-      EXPECT_EQ(ranked.sets.j_cells_outside_basin, single.sets.j_cells_outside_basin);
-      EXPECT_EQ(ranked.sets.j_cells_outside_table, single.sets.j_cells_outside_table);
-      EXPECT_EQ(ranked.sets.first_j_cell_outside_table, single.sets.first_j_cell_outside_table);
-      EXPECT_EQ(ranked.realizable, single.realizable);
-      EXPECT_EQ(ranked.table_covers_j, single.table_covers_j);
+      ExpectSameCounts(single, ranked);
     }
   }
 }
@@ -154,13 +152,68 @@ TEST(DistributedSynthesis, ARankBeyondItsBudgetStopsEveryRank) {
   EXPECT_FALSE(OnRanks(spec, 8, options).table.empty());
 }
 
-TEST(DistributedSynthesis, NamesWhatIsNotDistributed) {
-  Spec spec = Load("specs/canon_unstable.json");
-  EXPECT_FALSE(NotDistributed(spec, {}));
-  EXPECT_TRUE(NotDistributed(spec, {.memory = 2}));
-  EXPECT_FALSE(NotDistributed(spec, {.method = Method::kRounding}));
-  auto exchanges = InProcessExchanges(1);
-  EXPECT_THROW(DistributedSynthesize(spec, {.memory = 2}, *exchanges[0]), std::invalid_argument);
+// Memory L: the machine table byte for byte (its controller.json), every count of the summaries,
+// and the table through the independent memory certificate.
+void ExpectSingleProcessMemoryResult(const Spec& spec, unsigned memory, unsigned ranks) {
+  SCOPED_TRACE(spec.name + " at memory " + std::to_string(memory) + " on " + std::to_string(ranks) + " ranks");
+  const SynthesisOptions options{.memory = memory, .certify = false};
+  const SynthesisResult single = Synthesize(spec, options);
+  std::vector<RankFigures> figures;
+  const SynthesisResult ranked = OnRanks(spec, ranks, options, &figures);
+  EXPECT_EQ(runtime::MemoryControllerJson(ranked.memory_table), runtime::MemoryControllerJson(single.memory_table));
+  const MemorySummary &a = ranked.memory_summary, &b = single.memory_summary;
+  EXPECT_EQ(a.nodes, b.nodes);
+  EXPECT_EQ(a.safe_nodes, b.safe_nodes);
+  EXPECT_EQ(a.invariant_nodes, b.invariant_nodes);
+  EXPECT_EQ(a.basin_nodes, b.basin_nodes);
+  EXPECT_EQ(a.window_classes, b.window_classes);
+  EXPECT_EQ(a.patterns, b.patterns);
+  EXPECT_EQ(a.invariant_cells, b.invariant_cells);
+  EXPECT_EQ(a.basin_start_cells, b.basin_start_cells);
+  EXPECT_EQ(a.memoryless_basin_cells, b.memoryless_basin_cells);
+  EXPECT_EQ(a.memory_basin, b.memory_basin);
+  EXPECT_EQ(a.memoryless_basin, b.memoryless_basin);
+  EXPECT_EQ(a.knowledge_nodes, b.knowledge_nodes);
+  EXPECT_EQ(a.start_cells_memoryless_too, b.start_cells_memoryless_too);
+  EXPECT_EQ(a.start_cells_only_with_memory, b.start_cells_only_with_memory);
+  EXPECT_EQ(a.start_cells_only_memoryless, b.start_cells_only_memoryless);
+  ExpectSameCounts(single, ranked);
+  ASSERT_EQ(figures.size(), ranks);
+  std::uint64_t owned = 0;
+  for (const RankFigures& f : figures) owned += f.owned_cells;
+  EXPECT_EQ(owned, single.memory_summary.nodes);  // every node owned once
+  const Certificate certificate = CertifyMemory(spec, ranked.memory_table, memory);
+  EXPECT_TRUE(certificate.ok) << certificate.failure;
+}
+
+TEST(DistributedSynthesis, WritesTheSingleProcessMemoryTable) {
+  for (const char* path : {"specs/memory_scalar.json", "specs/memory_coarse_velocity.json", "specs/memory_position_only.json"})
+    for (unsigned ranks = 1; ranks <= 4; ++ranks) ExpectSingleProcessMemoryResult(Load(path), 2, ranks);
+  ExpectSingleProcessMemoryResult(Load("specs/memory_coarse_velocity.json"), 3, 3);
+  ExpectSingleProcessMemoryResult(Load("tests/data/mpi_reach.json"), 2, 3);
+  ExpectSingleProcessMemoryResult(Load("tests/data/mpi_invariance.json"), 2, 2);
+}
+
+TEST(DistributedSynthesis, AMemoryRankBeyondItsBudgetStopsEveryRank) {
+  // P1 on four ranks: 64 MiB per rank memoryless (accepted), its nodes at memory 2 far more.
+  const Spec spec = Load("specs/bench/P1.json");
+  SynthesisOptions options{.memory = 2};
+  options.abstraction.memory_budget = ParseByteCount("100M");
+  auto exchanges = InProcessExchanges(4);
+  std::vector<std::string> errors(4);
+  std::vector<std::thread> threads;
+  for (unsigned r = 0; r < 4; ++r)
+    threads.emplace_back([&, r] {
+      try {
+        DistributedSynthesize(spec, options, *exchanges[r]);
+      } catch (const BudgetExceeded& e) {
+        errors[r] = e.what();
+      }
+    });
+  for (std::thread& t : threads) t.join();
+  for (unsigned r = 0; r < 4; ++r) EXPECT_NE(errors[r].find("$.synthesis.memory: "), std::string::npos) << errors[r];
+  EXPECT_NE(errors[0].find("$.synthesis.memory: memory 2 on rank 0 of 4: the synthesis over its "), std::string::npos)
+      << errors[0];
 }
 
 }  // namespace

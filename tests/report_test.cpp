@@ -65,11 +65,12 @@ TEST(ReportHtml, DrawsTheMemoryMapAndKnowledgePolygons) {
   std::size_t checked = 0;
   for (std::sregex_iterator it(svg.begin(), svg.end(), title), end; it != end; ++it, ++checked) {
     const std::uint32_t node = static_cast<std::uint32_t>(std::stoul((*it)[1]));
-    ASSERT_LT(node, result.windows.node_count());
-    EXPECT_TRUE(result.fixpoint.basin[node]);
-    EXPECT_EQ(result.windows.cells(node), 2u);
+    ASSERT_LT(node, result.memory_table.nodes.size());  // a node of the machine table
+    const runtime::MemoryNode& m = result.memory_table.nodes[node];
+    ASSERT_EQ(m.cells.size(), 4u);  // a window of 2 cells
+    const Window window{m.cells[0], m.cells[1], m.inputs[0], m.cells[2], m.cells[3]};
     std::string exact;
-    const std::vector<RationalVector> vertices = PolygonVertices(WindowKnowledge(spec, result.windows.WindowOf(node)));
+    const std::vector<RationalVector> vertices = PolygonVertices(WindowKnowledge(spec, window));
     for (const RationalVector& v : vertices) exact += " (" + ToString(v[0]) + ", " + ToString(v[1]) + ")";
     EXPECT_EQ((*it)[2], exact) << "node " << node;
     EXPECT_LE(PolygonArea(vertices), spec.step[0] * spec.step[1] / 2);

@@ -278,12 +278,6 @@ int RunSynthOnRanks(const std::string& spec_path, const std::string& out_dir, sy
     if (failure && (root || !root_failed)) std::cerr << (root ? "" : rank_name + ": ") << failure->message;
     return failure ? failure->code : kOk;
   }
-  if (const auto reason = synth::NotDistributed(*spec, options)) {
-    if (!root) return kOk;
-    std::cerr << "qsc-synth: " << *reason << ": rank 0 runs it alone\n";
-    synth::SynthesisResult result;
-    return SynthesizeAndWrite(*spec, options, out_dir, std::cout, result);
-  }
   // Ranks sharing a node share its memory and cores: each gets its part of the default budget and
   // of the threads.
   const unsigned neighbours = synth::RanksOnThisNode();
@@ -293,12 +287,13 @@ int RunSynthOnRanks(const std::string& spec_path, const std::string& out_dir, sy
   if (root) ShowPhases(progress.emplace(), "", options);
   std::vector<synth::RankFigures> figures;
   // Rank 0 alone from when the table is gathered (the others are done, or wait in the
-  // certificate until `certifying` ends).
+  // certificate until `certifying` ends). A memory table rank 0 certifies alone.
   bool gathered = false, certifying = false;
+  const bool certified_on_ranks = options.certify && options.memory.value_or(spec->memory) == 1;
   try {
     if (!root) {
       synth::DistributedSynthesize(*spec, options, world);
-      if (options.certify) synth::DistributedCertify(*spec, nullptr, world);
+      if (certified_on_ranks) synth::DistributedCertify(*spec, nullptr, world);
       return kOk;
     }
     synth::SynthesisResult result;
@@ -307,7 +302,7 @@ int RunSynthOnRanks(const std::string& spec_path, const std::string& out_dir, sy
         [&](const synth::Spec& s, const synth::SynthesisOptions& o) {
           synth::SynthesisResult r = synth::DistributedSynthesize(s, o, world, &figures);
           gathered = true;
-          certifying = options.certify;
+          certifying = certified_on_ranks;
           return r;
         },
         [&](const synth::Spec& s, synth::SynthesisResult& r, const synth::StepProgress& p) {

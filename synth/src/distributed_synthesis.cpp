@@ -12,14 +12,12 @@
 #include "qsc/synth/distributed_fixpoint.hpp"
 #include "qsc/synth/memory_budget.hpp"
 #include "qsc/synth/theory.hpp"
+#include "rank_parts.hpp"
 #include "seconds_since.hpp"
 #include "table_words.hpp"
 
 namespace qsc::synth {
-namespace {
 
-// The rank's part, or BudgetExceeded on every rank when some rank's part is refused: the ranks
-// agree before any of them waits for the others in the fixed points.
 RankAbstraction BuildPart(const Spec& spec, const SlabPartition& partition, const AbstractionOptions& options,
                           RankExchange& exchange) {
   std::optional<RankAbstraction> part;
@@ -31,13 +29,8 @@ RankAbstraction BuildPart(const Spec& spec, const SlabPartition& partition, cons
     refusal = "rank " + std::to_string(exchange.rank()) + " of " + std::to_string(exchange.ranks()) +
               " (its slab of K and the halo): " + reason;
   }
-  if (exchange.Sum(!refusal.empty()) == 0) return std::move(*part);
-  // The reasons travel to rank 0 one character per word (they are short).
-  const std::vector<std::uint64_t> text = GatherOnRankZero(std::vector<std::uint64_t>(refusal.begin(), refusal.end()), exchange);
-  std::string first;
-  for (std::uint64_t c : text) first.push_back(static_cast<char>(c));
-  if (const std::size_t next = first.find("rank ", 1); next != std::string::npos) first.resize(next);
-  throw BudgetExceeded("$.sets.K", exchange.rank() == 0 ? first : refusal.empty() ? "another rank's part is too large" : refusal);
+  ThrowIfAnyRankRefuses(refusal, "$.sets.K", exchange);
+  return std::move(*part);
 }
 
 std::uint64_t PeakResidentBytes() {
@@ -45,6 +38,8 @@ std::uint64_t PeakResidentBytes() {
   ::getrusage(RUSAGE_SELF, &usage);
   return static_cast<std::uint64_t>(usage.ru_maxrss) * 1024;
 }
+
+namespace {
 
 // The abstraction's counts over this rank's owned cells, summed over the ranks: BuildAbstraction's
 // over the extended cells, less the halo's (the thinner part). The exact tests are this rank's.
@@ -101,14 +96,10 @@ BasinSummary SummaryOf(const runtime::ControllerTable& table) {
 
 }  // namespace
 
-std::optional<std::string> NotDistributed(const Spec& spec, const SynthesisOptions& options) {
-  if (options.memory.value_or(spec.memory) > 1) return "memory-L synthesis is not distributed yet";
-  return std::nullopt;
-}
-
 SynthesisResult DistributedSynthesize(const Spec& spec, const SynthesisOptions& options, RankExchange& exchange,
                                       std::vector<RankFigures>* ranks) {
-  if (const auto reason = NotDistributed(spec, options)) throw std::invalid_argument(*reason);
+  if (const unsigned memory = options.memory.value_or(spec.memory); memory > 1)
+    return DistributedSynthesizeWithMemory(spec, options, memory, exchange, ranks);
   auto phase = [&](const char* name) {
     if (options.phase) options.phase(name);
   };

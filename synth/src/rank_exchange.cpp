@@ -3,6 +3,8 @@
 #include <barrier>
 #include <numeric>
 
+#include "qsc/synth/memory_budget.hpp"
+
 namespace qsc::synth {
 namespace {
 
@@ -64,6 +66,17 @@ std::vector<std::unique_ptr<RankExchange>> InProcessExchanges(unsigned ranks) {
   std::vector<std::unique_ptr<RankExchange>> exchanges;
   for (unsigned r = 0; r < ranks; ++r) exchanges.push_back(std::make_unique<InProcessExchange>(board, r));
   return exchanges;
+}
+
+void ThrowIfAnyRankRefuses(const std::string& refusal, const std::string& json_path, RankExchange& exchange) {
+  if (exchange.Sum(!refusal.empty()) == 0) return;
+  // The reasons travel to rank 0 one character per word (they are short), each ended by a 0.
+  std::vector<std::uint64_t> mine(refusal.begin(), refusal.end());
+  if (!refusal.empty()) mine.push_back(0);
+  const std::vector<std::uint64_t> text = GatherOnRankZero(std::move(mine), exchange);
+  std::string first;
+  for (std::size_t i = 0; i < text.size() && text[i] != 0; ++i) first.push_back(static_cast<char>(text[i]));
+  throw BudgetExceeded(json_path, exchange.rank() == 0 ? first : refusal.empty() ? "another rank's part is too large" : refusal);
 }
 
 }  // namespace qsc::synth

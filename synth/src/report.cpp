@@ -10,6 +10,7 @@
 #include "qsc/runtime/report_page.hpp"
 #include "qsc/runtime/svg.hpp"
 #include "qsc/synth/knowledge.hpp"
+#include "memory_summary.hpp"
 
 namespace qsc::synth {
 
@@ -319,7 +320,7 @@ std::string MemoryBasinSvg(const Spec& spec, const SynthesisResult& result) {
       if (n > 1) lo[1] += by, hi[1] = std::min(grid.range().upper[1], lo[1] + block - 1);
       for (CellIndex c = lo;;) {
         const std::uint32_t id = grid.Id(c);
-        ++count[(result.fixpoint.basin[id] ? 2 : 0) + (m.memoryless_basin[id] ? 1 : 0)];
+        ++count[(m.memory_basin[id] ? 2 : 0) + (m.memoryless_basin[id] ? 1 : 0)];
         std::size_t i = n;
         while (i > 0 && c[i - 1] == hi[i - 1]) c[i - 1] = lo[i - 1], --i;
         if (i == 0) break;
@@ -379,46 +380,41 @@ std::string WindowText(const Spec& spec, const Window& window) {
 }
 
 struct KnowledgeNode {
-  std::uint32_t node;
+  std::uint32_t node;  // in the machine table
+  Window window;
   Rational fraction;  // of the current cell's area
   std::vector<RationalVector> vertices;
 };
 
 // Up to four controller nodes with windows of L cells whose knowledge is at most half their
 // current cell, with distinct knowledge fractions spread from the smallest to the largest; of the
-// nodes with one fraction the one whose current cell's centre is nearest the origin (then node order).
+// nodes with one fraction the one whose current cell's centre is nearest the origin (then node
+// order). The knowledge is the same shape for every node of a window class: the synthesis offers
+// one node per class (MemorySummary::knowledge_nodes).
 std::vector<KnowledgeNode> SmallKnowledgeNodes(const Spec& spec, const SynthesisResult& result) {
-  const WindowAbstraction& w = result.windows;
   const Rational cell_area = spec.step[0] * spec.step[1];
-  // The knowledge is the same shape for every node of a window class: its fraction is computed
-  // once per class, and each class offers its node nearest the origin.
-  std::vector<std::optional<Rational>> fraction_of(w.class_count());
-  std::vector<std::optional<std::pair<Rational, std::uint32_t>>> nearest(w.class_count());
-  for (std::uint32_t v = 0; v < w.node_count(); ++v) {
-    if (!result.fixpoint.basin[v] || w.cells(v) != result.memory) continue;
-    const std::uint32_t k = w.window_class[v];
-    if (!fraction_of[k]) fraction_of[k] = PolygonArea(PolygonVertices(WindowKnowledge(spec, w.WindowOf(v)))) / cell_area;
-    if (*fraction_of[k] > Rational(1, 2)) continue;
-    Rational distance = 0;
-    const CellIndex cell = w.CurrentCell(v);
-    for (std::size_t i = 0; i < 2; ++i) {
-      const Rational centre = spec.offset[i] + Rational(Integer(static_cast<long>(cell[i]))) * spec.step[i];
-      distance += centre * centre;
-    }
-    if (!nearest[k] || distance < nearest[k]->first) nearest[k] = {distance, v};
+  struct Candidate {
+    Rational distance;
+    std::uint32_t node;
+    KnowledgeNode knowledge;
+  };
+  std::vector<Candidate> candidates;
+  for (std::uint32_t number : result.memory_summary.knowledge_nodes) {
+    const runtime::MemoryNode& node = result.memory_table.nodes[number];
+    Window window = WindowOfNode(node, spec.n());
+    std::vector<RationalVector> vertices = PolygonVertices(WindowKnowledge(spec, window));
+    const Rational fraction = PolygonArea(vertices) / cell_area;
+    if (fraction > Rational(1, 2)) continue;
+    const CellIndex current(node.cells.end() - static_cast<std::ptrdiff_t>(spec.n()), node.cells.end());
+    candidates.push_back({SquaredCentreDistance(spec, current), number, {number, std::move(window), fraction, std::move(vertices)}});
   }
-  std::vector<std::pair<Rational, KnowledgeNode>> candidates;  // (squared distance, node)
-  for (std::size_t k = 0; k < w.class_count(); ++k)
-    if (nearest[k])
-      candidates.push_back({nearest[k]->first,
-                            {nearest[k]->second, *fraction_of[k],
-                             PolygonVertices(WindowKnowledge(spec, w.WindowOf(nearest[k]->second)))}});
-  std::stable_sort(candidates.begin(), candidates.end(), [](const auto& a, const auto& b) {
-    return a.second.fraction != b.second.fraction ? a.second.fraction < b.second.fraction : a.first < b.first;
+  std::sort(candidates.begin(), candidates.end(), [](const Candidate& a, const Candidate& b) {
+    if (a.knowledge.fraction != b.knowledge.fraction) return a.knowledge.fraction < b.knowledge.fraction;
+    return a.distance != b.distance ? a.distance < b.distance : a.node < b.node;
   });
   std::vector<KnowledgeNode> distinct;  // the first node of each fraction
-  for (auto& [distance, k] : candidates)
-    if (distinct.empty() || distinct.back().fraction != k.fraction) distinct.push_back(std::move(k));
+  for (Candidate& c : candidates)
+    if (distinct.empty() || distinct.back().fraction != c.knowledge.fraction) distinct.push_back(std::move(c.knowledge));
   if (distinct.size() <= 4) return distinct;
   std::vector<KnowledgeNode> chosen;  // evenly spread from the smallest fraction to the largest
   for (std::size_t k = 0; k < 4; ++k) chosen.push_back(std::move(distinct[k * (distinct.size() - 1) / 3]));
@@ -440,8 +436,8 @@ std::string KnowledgeSvg(const Spec& spec, const SynthesisResult& result, const 
       << "\" y=\"22\" text-anchor=\"middle\" font-size=\"14\">Knowledge of " << nodes.size() << " controller nodes (windows of "
       << result.memory << " cells)</text>\n";
   for (std::size_t k = 0; k < nodes.size(); ++k) {
-    const Window window = result.windows.WindowOf(nodes[k].node);
-    const std::size_t cells = result.windows.cells(nodes[k].node), n = spec.n();
+    const Window& window = nodes[k].window;
+    const std::size_t n = spec.n(), cells = (window.size() + 1) / (n + 1);
     std::vector<Box> boxes;
     for (std::size_t s = 0; s < cells; ++s)
       boxes.push_back(CellClosure(WindowCell(window, n, s), spec.step, spec.offset));

@@ -10,6 +10,7 @@
 #include "qsc/synth/certify_memory.hpp"
 #include "qsc/synth/distributed_certify.hpp"
 #include "qsc/synth/memory_controller.hpp"
+#include "memory_summary.hpp"
 #include "seconds_since.hpp"
 
 namespace qsc::synth {
@@ -127,20 +128,24 @@ SynthesisResult SynthesizeWithMemory(const Spec& spec, const SynthesisOptions& o
     }
   }
   m.invariant_cells = invariant_cells.size();
-  for (std::uint32_t c = 0; c < result.windows.start_nodes; ++c) m.basin_start_cells += result.fixpoint.basin[c];
   result.invariant_cells = m.invariant_nodes;
   result.maximal_summary = Summarize(result.fixpoint.basin, result.choice);
+  m.memory_basin.assign(result.fixpoint.basin.begin(), result.fixpoint.basin.begin() + result.windows.start_nodes);
   {  // the memoryless basin, for comparison
     const Abstraction cells = BuildAbstraction(spec, options.abstraction);
-    const FixpointResult memoryless = Solve(cells, CellsOf(cells.grid(), h_cells), spec.objective);
-    m.memoryless_basin_cells = static_cast<std::uint64_t>(std::count(memoryless.basin.begin(), memoryless.basin.end(), 1));
-    m.memoryless_basin = memoryless.basin;
-    for (std::uint32_t c = 0; c < result.windows.start_nodes; ++c) {
-      const bool with_memory = result.fixpoint.basin[c], memoryless_too = m.memoryless_basin[c];
-      m.start_cells_memoryless_too += with_memory && memoryless_too;
-      m.start_cells_only_with_memory += with_memory && !memoryless_too;
-      m.start_cells_only_memoryless += !with_memory && memoryless_too;
+    m.memoryless_basin = Solve(cells, CellsOf(cells.grid(), h_cells), spec.objective).basin;
+  }
+  CountStartCells(m);
+  {  // per window class of L cells, its basin node nearest the origin, numbered as in the table
+    std::vector<std::pair<std::string, KnowledgeOffer>> offers;
+    for (std::uint32_t v = 0, number = 0; v < nodes; ++v) {
+      if (!result.fixpoint.basin[v]) continue;
+      if (result.windows.cells(v) == memory)
+        offers.push_back({std::to_string(result.windows.window_class[v]),
+                          {SquaredCentreDistance(spec, result.windows.CurrentCell(v)), number}});
+      ++number;
     }
+    m.knowledge_nodes = KnowledgeNodes(offers);
   }
   if (options.certify) {
     phase("certificate");

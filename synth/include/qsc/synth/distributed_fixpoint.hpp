@@ -10,6 +10,7 @@
 #include "qsc/synth/fixpoint.hpp"
 #include "qsc/synth/rank_abstraction.hpp"
 #include "qsc/synth/rank_exchange.hpp"
+#include "qsc/synth/rank_window_abstraction.hpp"
 
 namespace qsc::synth {
 
@@ -30,6 +31,11 @@ struct ExchangeCounts {
 FixpointResult DistributedSolve(const RankAbstraction& part, const CellSet& h, Objective objective,
                                 RankExchange& exchange, const StepProgress& progress = {},
                                 ExchangeCounts* counts = nullptr);
+
+/// Solve over the nodes of a memory-L part, with H its Safe nodes: the same over the ranks'
+/// nodes as over the single-process abstraction's, node for node (exact on the owned ones).
+FixpointResult DistributedSolve(const RankWindowAbstraction& part, Objective objective, RankExchange& exchange,
+                                const StepProgress& progress = {}, ExchangeCounts* counts = nullptr);
 
 /// AttractorRanks, level by level: `target` and the result are over this rank's extended cells
 /// (local ids). Exact on the owned cells; halo cells carry the ranks their owners sent.

@@ -1,5 +1,5 @@
 #pragma once
-/// The memoryless synthesis of synthesis.hpp over ranks that each hold one slab of K: every rank
+/// The synthesis of synthesis.hpp over ranks that each hold one slab of K: every rank
 /// builds its part of the abstraction, the fixed points run distributed, each rank picks the
 /// inputs of its own cells, and rank 0 gathers the table. Rank 0's table is the single-process
 /// one entry for entry.
@@ -23,10 +23,7 @@ struct RankFigures {
   std::uint64_t peak_rss_bytes = 0;
 };
 
-/// Why a synthesis is not distributed, or nothing when it is (memory 1).
-std::optional<std::string> NotDistributed(const Spec& spec, const SynthesisOptions& options);
-
-/// Every rank calls it together (NotDistributed must hold nothing). Rank 0's result is the one of
+/// Every rank calls it together. Rank 0's result is the one of
 /// Synthesize with keep_engine_arrays false and certify false (the table, the counts, the
 /// summaries; the engine arrays empty), plus `ranks` with every rank's figures; the other ranks'
 /// results are empty. A rank whose part is beyond its memory budget (options.abstraction) makes

@@ -5,6 +5,7 @@
 
 #include <cstdint>
 #include <memory>
+#include <string>
 #include <vector>
 
 namespace qsc::synth {
@@ -24,6 +25,11 @@ class RankExchange {
 /// Every rank calls it together: rank 0 gets its own `mine` followed by the others', in rank
 /// order; the other ranks get nothing.
 std::vector<std::uint64_t> GatherOnRankZero(std::vector<std::uint64_t> mine, RankExchange& exchange);
+
+/// Every rank calls it together, `refusal` empty where its rank can go on: when some rank
+/// cannot, every rank throws BudgetExceeded at `json_path`, rank 0 with the first refusal (in
+/// rank order), the others with their own or "another rank's part is too large".
+void ThrowIfAnyRankRefuses(const std::string& refusal, const std::string& json_path, RankExchange& exchange);
 
 /// `ranks` exchanges between threads of this process: element r is rank r's.
 std::vector<std::unique_ptr<RankExchange>> InProcessExchanges(unsigned ranks);
