@@ -58,6 +58,7 @@ void ExpectSameCounts(const SynthesisResult& single, const SynthesisResult& rank
   EXPECT_EQ(ranked.abstraction_summary.cells, single.abstraction_summary.cells);
   EXPECT_EQ(ranked.abstraction_summary.transitions, single.abstraction_summary.transitions);
   EXPECT_EQ(ranked.abstraction_summary.out_pairs, single.abstraction_summary.out_pairs);
+  EXPECT_EQ(ranked.abstraction_summary.exact_tests, single.abstraction_summary.exact_tests);
 }
 
 // Against the single-process synthesis, and the table through the independent certificate.
@@ -68,7 +69,6 @@ void ExpectSingleProcessResult(const Spec& spec, unsigned ranks) {
   const SynthesisResult ranked = OnRanks(spec, ranks, {}, &figures);
   ExpectSameTable(single.table, ranked.table);
   ExpectSameCounts(single, ranked);
-  EXPECT_EQ(ranked.abstraction_summary.exact_tests, single.abstraction_summary.exact_tests);
   ASSERT_EQ(figures.size(), ranks);
   std::uint64_t owned = 0;
   for (const RankFigures& f : figures) {

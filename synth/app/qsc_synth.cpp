@@ -309,10 +309,11 @@ int RunSynthOnRanks(const std::string& spec_path, const std::string& out_dir, sy
           synth::CertifyTable(s, r, p, &world);
           certifying = false;
         });
+    const std::string unit = result.memory > 1 ? " nodes" : " cells";
     for (std::size_t r = 0; r < figures.size(); ++r)
-      std::cout << "rank " << r << ": " << figures[r].owned_cells << " cells owned, " << figures[r].extended_cells
+      std::cout << "rank " << r << ": " << figures[r].owned_cells << unit << " owned, " << figures[r].extended_cells
                 << " with its halo; " << figures[r].exchanged.exchanges << " exchanges, "
-                << figures[r].exchanged.cells_sent << " cells sent; peak " << figures[r].peak_rss_bytes / (1 << 20)
+                << figures[r].exchanged.cells_sent << unit << " sent; peak " << figures[r].peak_rss_bytes / (1 << 20)
                 << " MB before the table is built\n";
     return code;
   } catch (const synth::BudgetExceeded&) {

@@ -224,6 +224,7 @@ SynthesisResult DistributedSynthesizeWithMemory(const Spec& spec, const Synthesi
   summary.cells = m.nodes;
   summary.transitions = transitions;
   summary.out_pairs = out_pairs;
+  summary.exact_tests = m.nodes * spec.inputs.size();  // an explicit graph: every pair is its own
   SetCounts& sets = result.sets;
   sets.k_cells = k_grid.size();
   sets.h_cells = h_cells;

@@ -15,8 +15,8 @@
 
 namespace qsc::synth {
 
-/// What one rank held: its owned and extended (owned + halo) cells, what its fixed points
-/// exchanged, and its peak resident memory.
+/// What one rank held: its owned and extended (owned + halo) cells (nodes at memory L > 1), what
+/// its fixed points exchanged, and its peak resident memory.
 struct RankFigures {
   std::uint64_t owned_cells = 0, extended_cells = 0;
   ExchangeCounts exchanged;
