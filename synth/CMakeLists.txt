@@ -24,6 +24,7 @@ add_library(qsc_synth
   src/entry_successors.cpp
   src/certify.cpp
   src/distributed_certify.cpp
+  src/rank_checks.cpp
   src/certify_memory.cpp
   src/synthesis.cpp
   src/distributed_synthesis.cpp

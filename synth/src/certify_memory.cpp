@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "closed_loop_checks.hpp"
+#include "memory_node_checks.hpp"
 #include "meeting_condition.hpp"
 #include "table_checks.hpp"
 #include "seconds_since.hpp"
@@ -196,6 +197,10 @@ struct CellUnits {
   }
 };
 
+}  // namespace
+
+namespace certificate {
+
 class MemoryCertifier {
  public:
   MemoryCertifier(const Spec& spec, const MemoryTable& table, unsigned memory, const StepProgress& progress,
@@ -204,29 +209,16 @@ class MemoryCertifier {
         reach_(spec.objective == Objective::kReach), units_(spec, ranges_) {}
 
   Check Run() {
-    if (Check failed = CheckTableMatchesSpec(spec_, table_)) return failed;
-    if (table_.memory != memory_)
-      return Failure{"the table has memory " + std::to_string(table_.memory) + ", the certificate was asked for " +
-                         std::to_string(memory_),
-                     std::nullopt};
-    if (memory_ < 1 || memory_ > kMaxMemory)
-      return Undecided("memory " + std::to_string(memory_) + " is outside 1.." + std::to_string(kMaxMemory));
-    if (table_.nodes.size() >= std::numeric_limits<std::uint32_t>::max())
-      return Undecided("the table has more than 2^32 - 2 nodes");
-    if (Check failed = CheckWindows()) return failed;
-    const std::size_t count = table_.nodes.size();
-    safe_.assign(count, 0);
+    if (Check failed = Shape()) return failed;
     std::vector<std::pair<std::uint32_t, std::uint32_t>> edges;
-    for (std::uint32_t v = 0; v < count; ++v) {
-      if (progress_ && v % 4096 == 0) progress_("nodes", "checked", v, count);
-      if (Check failed = CheckNode(v, edges)) return failed;
-    }
+    if (Check failed = Nodes(static_cast<std::uint32_t>(table_.nodes.size()), edges)) return failed;
     auto checks_done = [&](std::uint64_t done) {
       if (progress_) progress_("closed loop", "checks", done, 3);
     };
     checks_done(0);
     CountJCoverage();
     checks_done(1);
+    const std::size_t count = table_.nodes.size();
     const Graph graph(boost::edges_are_sorted, edges.begin(), edges.end(), static_cast<std::uint32_t>(count));
     edges = {};
     Condensation loop;
@@ -241,9 +233,31 @@ class MemoryCertifier {
     return steps;
   }
 
-  const std::optional<std::vector<std::int64_t>>& first_uncovered() const { return first_uncovered_; }
+  // The table as a whole: its header and memory, every window well formed and unique.
+  Check Shape() {
+    if (Check failed = CheckTableMatchesSpec(spec_, table_)) return failed;
+    if (table_.memory != memory_)
+      return Failure{"the table has memory " + std::to_string(table_.memory) + ", the certificate was asked for " +
+                         std::to_string(memory_),
+                     std::nullopt};
+    if (memory_ < 1 || memory_ > kMaxMemory)
+      return Undecided("memory " + std::to_string(memory_) + " is outside 1.." + std::to_string(kMaxMemory));
+    if (table_.nodes.size() >= std::numeric_limits<std::uint32_t>::max())
+      return Undecided("the table has more than 2^32 - 2 nodes");
+    return CheckWindows();
+  }
 
- private:
+  // The nodes before `checked`, each on its own (CheckNode); their closed-loop edges into `edges`.
+  Check Nodes(std::uint32_t checked, std::vector<std::pair<std::uint32_t, std::uint32_t>>& edges) {
+    safe_.assign(table_.nodes.size(), 0);
+    for (std::uint32_t v = 0; v < checked; ++v) {
+      if (progress_ && v % 4096 == 0) progress_("nodes", "checked", v, checked);
+      if (Check failed = CheckNode(v, edges)) return failed;
+    }
+    return std::nullopt;
+  }
+
+  const std::vector<std::uint8_t>& safe() const { return safe_; }
   std::string Name(std::uint32_t v) const {
     const MemoryNode& node = table_.nodes[v];
     return WindowText(node.cells, node.inputs, n_);
@@ -252,6 +266,24 @@ class MemoryCertifier {
     const MemoryNode& node = table_.nodes[v];
     return {node.cells.end() - static_cast<std::ptrdiff_t>(n_), node.cells.end()};
   }
+
+  void CountJCoverage() {
+    for (std::vector<std::int64_t> j = ranges_.j_lo;;) {
+      ++result_.j_cells;
+      if (!window_.contains(j)) {  // a one-cell window's key is its cell
+        ++result_.j_cells_uncovered;
+        if (!first_uncovered_) first_uncovered_ = j;
+      }
+      std::size_t i = n_;
+      while (i > 0 && j[i - 1] == ranges_.j_hi[i - 1]) j[i - 1] = ranges_.j_lo[i - 1], --i;
+      if (i == 0) break;
+      ++j[i - 1];
+    }
+  }
+
+  const std::optional<std::vector<std::int64_t>>& first_uncovered() const { return first_uncovered_; }
+
+ private:
   Failure NodeFailure(std::uint32_t v, const std::string& what) const {
     return Failure{"node " + Name(v) + what, Current(v)};
   }
@@ -493,19 +525,7 @@ class MemoryCertifier {
     return std::nullopt;
   }
 
-  void CountJCoverage() {
-    for (std::vector<std::int64_t> j = ranges_.j_lo;;) {
-      ++result_.j_cells;
-      if (!window_.contains(j)) {  // a one-cell window's key is its cell
-        ++result_.j_cells_uncovered;
-        if (!first_uncovered_) first_uncovered_ = j;
-      }
-      std::size_t i = n_;
-      while (i > 0 && j[i - 1] == ranges_.j_hi[i - 1]) j[i - 1] = ranges_.j_lo[i - 1], --i;
-      if (i == 0) break;
-      ++j[i - 1];
-    }
-  }
+
 
   const Spec& spec_;
   const MemoryTable& table_;
@@ -531,7 +551,23 @@ class MemoryCertifier {
   std::optional<std::vector<std::int64_t>> first_uncovered_;
 };
 
-}  // namespace
+}  // namespace certificate
+
+MemoryNodeChecks::MemoryNodeChecks(const Spec& spec, const runtime::MemoryTable& table, unsigned memory,
+                                   const StepProgress& progress, Certificate& result)
+    : certifier_(std::make_unique<certificate::MemoryCertifier>(spec, table, memory, progress, result)) {}
+MemoryNodeChecks::~MemoryNodeChecks() = default;
+Check MemoryNodeChecks::Shape() { return certifier_->Shape(); }
+Check MemoryNodeChecks::Nodes(std::uint32_t checked, std::vector<std::pair<std::uint32_t, std::uint32_t>>& edges) {
+  return certifier_->Nodes(checked, edges);
+}
+void MemoryNodeChecks::CountJCoverage() { certifier_->CountJCoverage(); }
+const std::vector<std::uint8_t>& MemoryNodeChecks::safe() const { return certifier_->safe(); }
+std::string MemoryNodeChecks::Name(std::uint32_t v) const { return certifier_->Name(v); }
+std::vector<std::int64_t> MemoryNodeChecks::Current(std::uint32_t v) const { return certifier_->Current(v); }
+const std::optional<std::vector<std::int64_t>>& MemoryNodeChecks::first_uncovered() const {
+  return certifier_->first_uncovered();
+}
 
 Certificate CertifyMemory(const Spec& spec, const runtime::MemoryTable& table, unsigned memory,
                           const StepProgress& progress) {
@@ -539,7 +575,7 @@ Certificate CertifyMemory(const Spec& spec, const runtime::MemoryTable& table, u
   Certificate result;
   result.entries = table.nodes.size();
   result.arithmetic = "gmp";  // every decision is an exact LP over GMP integers
-  MemoryCertifier certifier(spec, table, memory, progress, result);
+  certificate::MemoryCertifier certifier(spec, table, memory, progress, result);
   const Check failed = certifier.Run();
   Conclude(result, failed, certifier.first_uncovered(), "start node");
   result.seconds = SecondsSince(start);

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "closed_loop_checks.hpp"
+#include "rank_checks.hpp"
 #include "entry_successors.hpp"
 #include "qsc/synth/controller.hpp"
 #include "qsc/synth/slab_partition.hpp"
@@ -32,86 +33,11 @@ namespace {
 using namespace certificate;
 
 constexpr std::uint64_t kNoEntry = ~std::uint64_t{0};  // an owner's answer for a cell without entry
-constexpr std::uint32_t kNoBound = std::numeric_limits<std::uint32_t>::max();  // a claim of null
-
 std::uint32_t RawSteps(const runtime::ControllerTable& table, std::size_t e) {
   return table.steps(e).value_or(kNoBound);
 }
 
 std::string ClaimText(std::uint32_t claim) { return claim == kNoBound ? "null" : std::to_string(claim); }
-
-// A failure as words, its length first, to travel to rank 0.
-void AppendFailure(const Failure& failure, std::vector<std::uint64_t>& words) {
-  const std::size_t at = words.size();
-  words.push_back(0);
-  words.push_back(failure.undecided);
-  words.push_back(failure.cell ? failure.cell->size() + 1 : 0);
-  if (failure.cell)
-    for (std::int64_t x : *failure.cell) words.push_back(static_cast<std::uint64_t>(x));
-  for (char c : failure.what) words.push_back(static_cast<unsigned char>(c));
-  words[at] = words.size() - at;
-}
-
-Failure FailureAt(const std::vector<std::uint64_t>& words, std::size_t begin) {
-  Failure failure;
-  failure.undecided = words[begin + 1] != 0;
-  std::size_t at = begin + 3;
-  if (words[begin + 2] != 0) {
-    failure.cell.emplace();
-    for (; at < begin + 2 + words[begin + 2]; ++at) failure.cell->push_back(static_cast<std::int64_t>(words[at]));
-  }
-  for (; at < begin + words[begin]; ++at) failure.what.push_back(static_cast<char>(words[at]));
-  return failure;
-}
-
-// The lowest rank's refutation, else the lowest rank's failure to decide: a fault found anywhere
-// settles the verdict.
-Failure FirstFailure(const std::vector<std::uint64_t>& words) {
-  for (std::size_t at = 0; at < words.size(); at += words[at])
-    if (words[at + 1] == 0) return FailureAt(words, at);
-  return FailureAt(words, 0);
-}
-
-// Every rank calls it with its own outcome: on rank 0 the failure FirstFailure picks (a
-// placeholder on the others), or nothing when every rank passed.
-Check Agree(const Check& mine, RankExchange& exchange) {
-  if (exchange.Sum(mine.has_value()) == 0) return std::nullopt;
-  std::vector<std::uint64_t> words;
-  if (mine) AppendFailure(*mine, words);
-  words = GatherOnRankZero(std::move(words), exchange);
-  if (exchange.rank() != 0) return Failure{"another rank's check failed", std::nullopt};
-  return FirstFailure(words);
-}
-
-// K's cells in slabs along its longest axis, one per rank; a J cell beyond K's inner cells goes
-// to the nearest slab.
-class Ownership {
- public:
-  Ownership(const CellRanges& ranges, unsigned ranks) : k_{ranges.k_lo, ranges.k_hi}, partition_(k_, ranks) {}
-
-  const CellRange& k() const { return k_; }
-  unsigned Owner(const std::int64_t* cell) const {
-    const std::size_t a = partition_.axis();
-    return partition_.Owner(std::clamp(cell[a], k_.lower[a], k_.upper[a]));
-  }
-  // The J cells of a rank as a range (empty when lo > hi somewhere).
-  void JCells(unsigned rank, const CellRanges& ranges, std::vector<std::int64_t>& lo, std::vector<std::int64_t>& hi) const {
-    lo = ranges.j_lo;
-    hi = ranges.j_hi;
-    const std::size_t a = partition_.axis();
-    const LayerRange layers = partition_.Layers(rank);
-    if (layers.empty()) {
-      hi[a] = lo[a] - 1;
-      return;
-    }
-    if (layers.first > k_.lower[a]) lo[a] = std::max(lo[a], layers.first);
-    if (layers.end - 1 < k_.upper[a]) hi[a] = std::min(hi[a], layers.end - 1);
-  }
-
- private:
-  CellRange k_;
-  SlabPartition partition_;
-};
 
 // Rank 0's table dealt out: every rank's own entries, in cell order.
 runtime::ControllerTable DealEntries(const Spec& spec, const runtime::ControllerTable* table, const Ownership& owners,
@@ -223,63 +149,6 @@ std::vector<std::vector<std::uint64_t>> AskOwners(const std::vector<std::vector<
   return by_owner;
 }
 
-// Rank 0's part: the entries claiming null, as records (global id, in H, every bounded successor
-// claims 0, the number of null successors, their ids): no cycle among them leaves H, and none
-// of them belongs to F.
-Check CheckUnboundedPart(const std::vector<std::uint64_t>& records, const CellRange& k) {
-  std::vector<std::pair<std::uint64_t, std::size_t>> vertices;  // (id, record offset), by id
-  for (std::size_t at = 0; at < records.size(); at += 4 + records[at + 3]) vertices.emplace_back(records[at], at);
-  std::sort(vertices.begin(), vertices.end());
-  const auto count = static_cast<std::uint32_t>(vertices.size());
-  auto vertex_of = [&](std::uint64_t id) {
-    return static_cast<std::uint32_t>(
-        std::lower_bound(vertices.begin(), vertices.end(), std::pair<std::uint64_t, std::size_t>{id, 0}) - vertices.begin());
-  };
-  std::vector<std::pair<std::uint32_t, std::uint32_t>> edges;
-  std::vector<std::uint8_t> in_h(count), eligible(count);
-  for (std::uint32_t v = 0; v < count; ++v) {
-    const std::size_t at = vertices[v].second;
-    in_h[v] = records[at + 1] != 0;
-    eligible[v] = in_h[v] && records[at + 2] != 0;
-    for (std::uint64_t s = 0; s < records[at + 3]; ++s) edges.emplace_back(v, vertex_of(records[at + 4 + s]));
-  }
-  if (edges.size() >= std::numeric_limits<std::uint32_t>::max())
-    return Undecided("the closed loop among the entries without a bound has more than 2^32 - 1 transitions");
-  std::sort(edges.begin(), edges.end());
-  const Graph graph(boost::edges_are_sorted, edges.begin(), edges.end(), count);
-  Condensation loop;
-  if (Check failed = Condense(graph, count, loop)) return failed;
-  CellIndex cell(k.lower.size());
-  const LoopSubject subject{[&](std::uint32_t v) {
-                              CellOfGlobalId(k, vertices[v].first, cell);
-                              return "cell " + CellText(cell);
-                            },
-                            [&](std::uint32_t v) {
-                              CellOfGlobalId(k, vertices[v].first, cell);
-                              return cell;
-                            },
-                            [](std::uint32_t) { return std::optional<std::uint32_t>(); }, "H"};
-  if (Check failed = CheckCycles(count, loop, in_h, false, subject)) return failed;
-  // The largest part closed under null successors whose bounded successors all lie in Z, taken
-  // component by component, successors first.
-  std::vector<std::uint8_t> in_f(count, 0);
-  for (std::uint32_t c = 0; c < loop.components; ++c) {
-    const std::uint32_t* begin = loop.order.data() + loop.first[c];
-    const std::uint32_t* end = loop.order.data() + loop.first[c + 1];
-    bool closed = true;
-    for (const std::uint32_t* v = begin; v != end && closed; ++v) {
-      closed = eligible[*v] != 0;
-      for (auto [t, t_end] = boost::adjacent_vertices(*v, graph); t != t_end && closed; ++t)
-        closed = loop.component[*t] == c || in_f[*t];
-    }
-    if (closed)
-      for (const std::uint32_t* v = begin; v != end; ++v) in_f[*v] = 1;
-  }
-  for (std::uint32_t v = 0; v < count; ++v)
-    if (in_f[v]) return Failure{subject.name(v) + " claims steps null, the closed loop needs 0", subject.cell(v)};
-  return std::nullopt;
-}
-
 }  // namespace
 
 Certificate DistributedCertify(const Spec& spec, const runtime::ControllerTable* table, RankExchange& exchange,
@@ -361,17 +230,12 @@ Certificate DistributedCertify(const Spec& spec, const runtime::ControllerTable*
   std::vector<std::uint64_t> unbounded_part;  // CheckUnboundedPart's records of this rank's entries
   std::optional<std::uint32_t> most;
   Check contradicted;
+  const ClaimSubject subject{"cell", "H"};
   for (std::size_t e = 0; e < mine.size() && !contradicted; ++e) {
     const std::uint32_t claim = RawSteps(mine, e);
     if (claim != kNoBound) most = std::max(most.value_or(0), claim);
-    auto contradiction = [&](const std::string& why) {
-      return Failure{"cell " + CellText(mine.cell(e)) + " claims steps " + ClaimText(claim) + why, Copy(mine.cell(e))};
-    };
-    const bool in_h = decisions.in_h[e] != 0;
     const std::uint64_t met = images.Translate(e) ? images.cells() : 0;
-    std::uint32_t largest = 0;  // of the bounded successors' claims
-    std::optional<std::vector<std::int64_t>> null_successor, nonzero_successor;
-    std::vector<std::uint64_t> null_ids;
+    SuccessorClaims successors;
     for (std::uint64_t m = 0; m < met && !contradicted; ++m) {
       std::uint64_t successor;
       if (images.in_box()) {
@@ -380,50 +244,21 @@ Certificate DistributedCertify(const Spec& spec, const runtime::ControllerTable*
       } else {
         successor = claim_of(images.Cell(m));
       }
-      if (successor == kNoEntry) {
-        contradicted = refute(e, " reaches cell " + CellText({images.Cell(m), n}) + ", which has no entry");
-      } else if (successor == kNoBound) {
-        const std::int64_t* t = images.Cell(m);
-        if (!null_successor) null_successor.emplace(t, t + n);
-        null_ids.push_back(GlobalIdOf(owners.k(), t));
-      } else {
-        largest = std::max(largest, static_cast<std::uint32_t>(successor));
-        if (successor != 0 && !nonzero_successor) {
-          const std::int64_t* t = images.Cell(m);
-          nonzero_successor.emplace(t, t + n);
-        }
-      }
+      const std::int64_t* t = images.Cell(m);
+      if (successor == kNoEntry)
+        contradicted = refute(e, " reaches cell " + CellText({t, n}) + ", which has no entry");
+      else
+        successors.Add(static_cast<std::uint32_t>(successor), GlobalIdOf(owners.k(), t), [&] { return "cell " + CellText({t, n}); });
     }
     if (contradicted) break;
-    if (reach && in_h) {  // the run is over: the successors have entries, their claims do not matter
-      if (claim != 0) contradicted = contradiction(", the closed loop needs 0");
-      continue;
-    }
-    const bool all_zero = !null_successor && !nonzero_successor;
-    if (claim == 0) {
-      if (!in_h)
-        contradicted = contradiction(" outside H");
-      else if (!all_zero)
-        contradicted = contradiction(", but its successor cell " + CellText(null_successor ? *null_successor : *nonzero_successor) +
-                                     " claims " + (null_successor ? "null" : std::to_string(claim_of(nonzero_successor->data()))));
-    } else if (claim != kNoBound) {
-      if (met == 0)
-        contradicted = contradiction(", the closed loop needs unbounded");
-      else if (null_successor)
-        contradicted = contradiction(", but its successor cell " + CellText(*null_successor) + " claims null");
-      else if (largest + 1 != claim)
-        contradicted = contradiction(", but its successors claim at most " + std::to_string(largest));
-      else if (in_h && all_zero)
-        contradicted = contradiction(", the closed loop needs 0");
-    } else if (reach) {
-      contradicted = contradiction(", but a reach controller brings every cell into H in a bounded number of steps");
-    } else if (!null_successor) {
-      contradicted = contradiction(", but its successors all claim a bound (at most " + std::to_string(largest) + ")");
-    } else {
+    const bool in_h = decisions.in_h[e] != 0;
+    if (const auto why = ClaimContradiction(claim, in_h, reach, successors, subject)) {
+      contradicted = Failure{"cell " + CellText(mine.cell(e)) + " claims steps " + ClaimText(claim) + *why, Copy(mine.cell(e))};
+    } else if (claim == kNoBound) {
       ++result.unbounded_entries;
-      unbounded_part.insert(unbounded_part.end(), {GlobalIdOf(owners.k(), mine.cell(e).data()), in_h, largest == 0,
-                                                   null_ids.size()});
-      unbounded_part.insert(unbounded_part.end(), null_ids.begin(), null_ids.end());
+      unbounded_part.insert(unbounded_part.end(), {GlobalIdOf(owners.k(), mine.cell(e).data()), in_h,
+                                                   successors.largest == 0, successors.null_ids.size()});
+      unbounded_part.insert(unbounded_part.end(), successors.null_ids.begin(), successors.null_ids.end());
     }
   }
   if (Check failed = Agree(contradicted, exchange)) return finish(*failed);
@@ -457,7 +292,14 @@ Certificate DistributedCertify(const Spec& spec, const runtime::ControllerTable*
     if (!first_uncovered || cell < *first_uncovered) first_uncovered = std::move(cell);
   }
   checks_done(3);
-  if (Check failed = CheckUnboundedPart(unbounded_part, owners.k())) return finish(*failed);
+  CellIndex cell(n);
+  auto cell_of = [&](std::uint64_t id) {
+    CellOfGlobalId(owners.k(), id, cell);
+    return cell;
+  };
+  if (Check failed = CheckUnboundedPart(
+          unbounded_part, [&](std::uint64_t id) { return "cell " + CellText(cell_of(id)); }, cell_of, "H"))
+    return finish(*failed);
   checks_done(4);
 
   Conclude(result, std::nullopt, first_uncovered);
