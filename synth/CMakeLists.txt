@@ -25,6 +25,7 @@ add_library(qsc_synth
   src/certify.cpp
   src/distributed_certify.cpp
   src/rank_checks.cpp
+  src/distributed_certify_memory.cpp
   src/certify_memory.cpp
   src/synthesis.cpp
   src/distributed_synthesis.cpp

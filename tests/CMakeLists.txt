@@ -96,6 +96,7 @@ if(QSC_WITH_MPI AND MPI_C_FOUND)
              COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mpi_certify_test.sh ${MPIEXEC_EXECUTABLE} $<TARGET_FILE:qsc-synth> ${ranks}
                      ${PROJECT_SOURCE_DIR}/specs/double_integrator.json ${PROJECT_SOURCE_DIR}/specs/two_input.json
                      ${PROJECT_SOURCE_DIR}/specs/canon3.json ${PROJECT_SOURCE_DIR}/specs/memory_scalar.json
+                     ${PROJECT_SOURCE_DIR}/specs/memory_coarse_velocity.json
                      ${CMAKE_CURRENT_SOURCE_DIR}/data/mpi_reach.json ${CMAKE_CURRENT_SOURCE_DIR}/data/mpi_invariance.json)
     set_tests_properties(Mpi.CertifyOn${ranks}RanksGivesTheSingleProcessVerdict PROPERTIES
       ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1" TIMEOUT 600)

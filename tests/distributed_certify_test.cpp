@@ -7,6 +7,7 @@
 #include <string>
 #include <thread>
 
+#include "qsc/synth/certify_memory.hpp"
 #include "qsc/synth/controller.hpp"
 #include "qsc/synth/synthesis.hpp"
 
@@ -15,40 +16,53 @@ namespace {
 
 Spec Load(const std::string& path) { return ReadSpec(std::string(QSC_SOURCE_DIR) + "/" + path); }
 
-// Every rank on its own thread, rank 0 with the table; rank 0's certificate.
-Certificate OnRanks(const Spec& spec, const runtime::ControllerTable& table, unsigned ranks) {
+// Every rank on its own thread, `certify(root, exchange)` on each; rank 0's certificate.
+template <class F>
+Certificate RunOnRanks(unsigned ranks, F&& certify) {
   auto exchanges = InProcessExchanges(ranks);
   std::vector<Certificate> results(ranks);
   std::vector<std::thread> threads;
-  for (unsigned r = 0; r < ranks; ++r)
-    threads.emplace_back([&, r] { results[r] = DistributedCertify(spec, r == 0 ? &table : nullptr, *exchanges[r]); });
+  for (unsigned r = 0; r < ranks; ++r) threads.emplace_back([&, r] { results[r] = certify(r == 0, *exchanges[r]); });
   for (std::thread& t : threads) t.join();
   for (unsigned r = 1; r < ranks; ++r) EXPECT_EQ(results[r].entries, 0u) << "rank " << r;
   return results[0];
 }
 
-// The single-process certificate (strong components of the whole closed loop) is the reference.
-void ExpectSameVerdict(const Spec& spec, const runtime::ControllerTable& table, unsigned ranks, bool counts) {
-  const Certificate single = Certify(spec, table);
-  const Certificate ranked = OnRanks(spec, table, ranks);
-  SCOPED_TRACE(spec.name + " on " + std::to_string(ranks) + " ranks; Certify says: " +
-               (single.ok ? "ok" : single.failure) + "; on ranks: " + (ranked.ok ? "ok" : ranked.failure));
+Certificate OnRanks(const Spec& spec, const runtime::ControllerTable& table, unsigned ranks) {
+  return RunOnRanks(ranks, [&](bool root, RankExchange& exchange) {
+    return DistributedCertify(spec, root ? &table : nullptr, exchange);
+  });
+}
+
+// The verdict, and (`counts`, when the reference passed) the counts both certificates count alike.
+void ExpectSameVerdictAndCounts(const Certificate& single, const Certificate& ranked, bool counts) {
+  SCOPED_TRACE(std::string("in one process: ") + (single.ok ? "ok" : single.failure) +
+               "; on ranks: " + (ranked.ok ? "ok" : ranked.failure));
   EXPECT_EQ(ranked.ok, single.ok);
   EXPECT_EQ(ranked.undecided, single.undecided);
   EXPECT_EQ(ranked.j_covered, single.j_covered);
   EXPECT_EQ(ranked.entries, single.entries);
   if (!counts || !single.ok) return;
   EXPECT_EQ(ranked.transitions, single.transitions);
-  EXPECT_EQ(ranked.candidates, single.candidates);
   EXPECT_EQ(ranked.j_cells, single.j_cells);
   EXPECT_EQ(ranked.j_cells_uncovered, single.j_cells_uncovered);
   EXPECT_EQ(ranked.max_steps, single.max_steps);
   EXPECT_EQ(ranked.unbounded_entries, single.unbounded_entries);
   EXPECT_EQ(ranked.arithmetic, single.arithmetic);
-  EXPECT_EQ(ranked.projection_rows, single.projection_rows);
   EXPECT_EQ(ranked.failure, single.failure);  // the first J cell without entry, if any
   EXPECT_EQ(ranked.failing_cell, single.failing_cell);
   EXPECT_GE(ranked.linear_programs + ranked.projected_decisions, single.linear_programs + single.projected_decisions);
+}
+
+// The single-process certificate (strong components of the whole closed loop) is the reference.
+void ExpectSameVerdict(const Spec& spec, const runtime::ControllerTable& table, unsigned ranks, bool counts) {
+  SCOPED_TRACE(spec.name + " on " + std::to_string(ranks) + " ranks");
+  const Certificate single = Certify(spec, table);
+  const Certificate ranked = OnRanks(spec, table, ranks);
+  ExpectSameVerdictAndCounts(single, ranked, counts);
+  if (!counts || !single.ok) return;
+  EXPECT_EQ(ranked.candidates, single.candidates);
+  EXPECT_EQ(ranked.projection_rows, single.projection_rows);
 }
 
 runtime::ControllerTable TableOf(const Spec& spec) { return Synthesize(spec, {.certify = false}).table; }
@@ -148,6 +162,80 @@ TEST(DistributedCertify, RefusesATableOfAnotherSpecOnEveryRank) {
   const Certificate ranked = OnRanks(spec, other, 3);
   EXPECT_FALSE(ranked.ok);
   EXPECT_EQ(ranked.failure, Certify(spec, other).failure);
+}
+
+// CertifyMemory (the strong components of the whole closed loop over the nodes) is the reference.
+void ExpectSameMemoryVerdict(const Spec& spec, const runtime::MemoryTable& table, unsigned memory, unsigned ranks,
+                             bool counts) {
+  SCOPED_TRACE(spec.name + " at memory " + std::to_string(memory) + " on " + std::to_string(ranks) + " ranks");
+  const Certificate ranked = RunOnRanks(ranks, [&](bool root, RankExchange& exchange) {
+    return DistributedCertifyMemory(spec, root ? &table : nullptr, memory, exchange);
+  });
+  ExpectSameVerdictAndCounts(CertifyMemory(spec, table, memory), ranked, counts);
+}
+
+struct MemoryCase {
+  const char* path;
+  unsigned memory;
+};
+const MemoryCase kMemorySpecs[] = {{"specs/memory_scalar.json", 2},      {"specs/memory_coarse_velocity.json", 2},
+                                   {"specs/memory_position_only.json", 2}, {"specs/memory_coarse_velocity.json", 3},
+                                   {"tests/data/mpi_reach.json", 2}};
+
+runtime::MemoryTable MemoryTableOf(const Spec& spec, unsigned memory) {
+  return Synthesize(spec, {.memory = memory, .certify = false}).memory_table;
+}
+
+TEST(DistributedCertifyMemory, GivesCertifyMemorysVerdictAndCountsOnSynthesizedTables) {
+  for (const MemoryCase& c : kMemorySpecs) {
+    const Spec spec = Load(c.path);
+    const runtime::MemoryTable table = MemoryTableOf(spec, c.memory);
+    for (unsigned ranks = 1; ranks <= 4; ++ranks) ExpectSameMemoryVerdict(spec, table, c.memory, ranks, true);
+  }
+}
+
+// Faults of every kind, in nodes drawn with a fixed seed: the same verdict as CertifyMemory's.
+TEST(DistributedCertifyMemory, RefutesWhatCertifyMemoryRefutes) {
+  std::mt19937 random(20261221);
+  int refuted = 0, trials = 0;
+  for (const MemoryCase& c : kMemorySpecs) {
+    const Spec spec = Load(c.path);
+    const runtime::MemoryTable table = MemoryTableOf(spec, c.memory);
+    if (table.nodes.empty()) continue;
+    for (int fault = 0; fault < 8; ++fault) {
+      for (int draw = 0; draw < 3; ++draw) {
+        const auto v = std::uniform_int_distribution<std::uint32_t>(0, static_cast<std::uint32_t>(table.nodes.size() - 1))(random);
+        runtime::MemoryTable changed = table;
+        runtime::MemoryNode& node = changed.nodes[v];
+        const std::optional<std::uint32_t> steps = node.steps;
+        switch (fault) {
+          case 0: node.steps = steps.value_or(0) + 1; break;
+          case 1: node.steps = steps && *steps > 0 ? *steps - 1 : 2; break;
+          case 2: node.steps = steps ? std::nullopt : std::optional<std::uint32_t>(1); break;
+          case 3: node.steps = 0; break;
+          case 4: node.input = static_cast<std::int32_t>((node.input + 1) % static_cast<std::int32_t>(spec.inputs.size())); break;
+          case 5:  // a next entry at another node
+            if (!node.next.empty()) node.next.back().second = (node.next.back().second + 1) % changed.nodes.size();
+            break;
+          case 6:  // a next entry dropped
+            if (!node.next.empty()) node.next.pop_back();
+            break;
+          default: {  // the node dropped, the others renumbered (those pointing at it now at node 0)
+            changed.nodes.erase(changed.nodes.begin() + v);
+            for (runtime::MemoryNode& other : changed.nodes)
+              for (auto& [cell, target] : other.next) target = target == v ? 0 : target > v ? target - 1 : target;
+            changed.Index();
+            break;
+          }
+        }
+        const unsigned ranks = 1 + static_cast<unsigned>(trials % 4);
+        ++trials;
+        refuted += !CertifyMemory(spec, changed, c.memory).ok;
+        ExpectSameMemoryVerdict(spec, changed, c.memory, ranks, false);
+      }
+    }
+  }
+  EXPECT_GT(refuted, trials / 2) << "the faults should mostly be refuted";
 }
 
 }  // namespace

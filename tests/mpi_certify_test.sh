@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # `mpirun -np RANKS qsc-synth certify SPEC TABLE` against the single-process `qsc-synth certify`:
 # the same exit code and verdict on each spec's own table, on tables with one fault (a step count
-# raised, an entry's input changed, an entry dropped), and on a table that is not there. The ok
+# raised, an entry's input changed, an entry dropped; of a memory table, a node's step count
+# raised, its input changed, a next entry dropped), and on a table that is not there. The ok
 # line's counts of decided offsets are summed over the ranks, so they are left out of the
 # comparison; of a refutation, the verdict's first words (the ranks may name another cell of the
 # contradiction); of the errors, qsc-synth's lines (mpirun adds its own).
@@ -12,25 +13,28 @@ shift 3
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 
-# The table of $1 with fault $2 written to $3 (the middle entry: "steps", "input" or "drop").
+# The table of $1 with fault $2 written to $3 (the middle entry or node: "steps", "input" or "drop").
 fault() {
   python3 - "$1" "$2" "$3" <<'PY'
 import json, sys
 table = json.load(open(sys.argv[1]))
-cells = table["cells"]
-e = cells[len(cells) // 2]
+entries = table["cells"] if "cells" in table else table["nodes"]
+e = entries[len(entries) // 2]
 if sys.argv[2] == "steps":
     e["steps"] = (e["steps"] if e["steps"] is not None else 0) + 1
 elif sys.argv[2] == "input":
     e["input"] = (e["input"] + 1) % len(table["inputs"])
+elif "cells" in table:
+    entries.remove(e)
 else:
-    cells.remove(e)
+    e["next"] = e["next"][:-1]
 json.dump(table, open(sys.argv[3], "w"))
 PY
 }
 
 verdict() {  # the first line, without the counts that depend on the ranks
   head -1 "$1" | sed -e 's/[0-9]* offsets decided by the projected condition and [0-9]* decided by exact LPs/…/' \
+                     -e 's/[0-9]* decided by exact LPs/…/' \
                      -e 's/^certificate FAILED: .*/certificate FAILED/'
 }
 
@@ -53,8 +57,7 @@ for spec in "$@"; do
   table="$work/$name/controller.json"
   [ -f "$table" ] || { echo "$spec: no controller written"; exit 1; }
   compare "$spec" "$table" "its table"
-  # memoryless tables only (a memory table has nodes, and rank 0 checks it alone)
-  if [ "$(python3 -c 'import json, sys; print(len(json.load(open(sys.argv[1])).get("cells", [])))' "$table")" -gt 1 ]; then
+  if [ "$(python3 -c 'import json, sys; t = json.load(open(sys.argv[1])); print(len(t.get("cells", t.get("nodes"))))' "$table")" -gt 1 ]; then
     for kind in steps input drop; do
       fault "$table" "$kind" "$work/$name.$kind.json"
       compare "$spec" "$work/$name.$kind.json" "one fault: $kind"

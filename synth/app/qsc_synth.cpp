@@ -287,13 +287,16 @@ int RunSynthOnRanks(const std::string& spec_path, const std::string& out_dir, sy
   if (root) ShowPhases(progress.emplace(), "", options);
   std::vector<synth::RankFigures> figures;
   // Rank 0 alone from when the table is gathered (the others are done, or wait in the
-  // certificate until `certifying` ends). A memory table rank 0 certifies alone.
+  // certificate until `certifying` ends).
   bool gathered = false, certifying = false;
-  const bool certified_on_ranks = options.certify && options.memory.value_or(spec->memory) == 1;
   try {
     if (!root) {
       synth::DistributedSynthesize(*spec, options, world);
-      if (certified_on_ranks) synth::DistributedCertify(*spec, nullptr, world);
+      if (!options.certify) return kOk;
+      if (const unsigned memory = options.memory.value_or(spec->memory); memory > 1)
+        synth::DistributedCertifyMemory(*spec, nullptr, memory, world);
+      else
+        synth::DistributedCertify(*spec, nullptr, world);
       return kOk;
     }
     synth::SynthesisResult result;
@@ -302,7 +305,7 @@ int RunSynthOnRanks(const std::string& spec_path, const std::string& out_dir, sy
         [&](const synth::Spec& s, const synth::SynthesisOptions& o) {
           synth::SynthesisResult r = synth::DistributedSynthesize(s, o, world, &figures);
           gathered = true;
-          certifying = certified_on_ranks;
+          certifying = options.certify;
           return r;
         },
         [&](const synth::Spec& s, synth::SynthesisResult& r, const synth::StepProgress& p) {
@@ -483,24 +486,24 @@ int RunSweep(const std::string& spec_path, const std::string& h_range, const std
   return kOk;
 }
 
-// `certify`; `certify_table` checks a memoryless table (Certify, or DistributedCertify on ranks).
-using TableCertification = std::function<synth::Certificate(const synth::Spec&, const qsc::runtime::ControllerTable&)>;
+// `certify`; `certify_table` checks the table (Certify or CertifyMemory; on ranks their distributed forms).
+using AnyTable = std::variant<qsc::runtime::ControllerTable, qsc::runtime::MemoryTable>;
+using TableCertification = std::function<synth::Certificate(const synth::Spec&, const AnyTable&)>;
+
+synth::Certificate CertifyAnyTable(const synth::Spec& spec, const AnyTable& table) {
+  if (const auto* m = std::get_if<qsc::runtime::MemoryTable>(&table)) return synth::CertifyMemory(spec, *m, m->memory);
+  return synth::Certify(spec, std::get<qsc::runtime::ControllerTable>(table));
+}
 
 int RunCertify(const std::string& spec_path, const std::string& controller_path,
-               const TableCertification& certify_table = [](const synth::Spec& spec,
-                                                            const qsc::runtime::ControllerTable& table) {
-                 return synth::Certify(spec, table);
-               }) {
+               const TableCertification& certify_table = CertifyAnyTable) {
   const synth::Spec spec = synth::ReadSpec(spec_path);
   synth::Certificate certificate;
   bool memory = false;
   try {
     const auto table = qsc::runtime::ReadAnyController(controller_path);
     memory = std::holds_alternative<qsc::runtime::MemoryTable>(table);
-    if (const auto* m = std::get_if<qsc::runtime::MemoryTable>(&table))
-      certificate = synth::CertifyMemory(spec, *m, m->memory);
-    else
-      certificate = certify_table(spec, std::get<qsc::runtime::ControllerTable>(table));
+    certificate = certify_table(spec, table);
   } catch (const qsc::runtime::TableUnreadable& e) {
     std::cerr << "qsc-synth: " << e.what() << "\n";
     return kUnreadable;
@@ -536,32 +539,40 @@ int RunCertify(const std::string& spec_path, const std::string& controller_path,
 
 #ifdef QSC_HAVE_MPI
 // `certify` on every rank of an MPI launch: rank 0 reads the spec and the table as one process
-// does; a memoryless table is then checked by all ranks (DistributedCertify), which wait for rank
-// 0 to say so (a memory table, or a failure before, ends them at once).
+// does; the table is then checked by all ranks (DistributedCertify, DistributedCertifyMemory),
+// which wait for rank 0 to tell them whether and which (the table's memory, 1 for a memoryless
+// one; a failure before ends them at once).
 int RunCertifyOnRanks(const std::string& spec_path, const std::string& controller_path, synth::RankExchange& world) {
   const std::string rank_name = "rank " + std::to_string(world.rank()) + " of " + std::to_string(world.ranks());
   bool told = false, certifying = false;  // rank 0: the others know whether to join; they wait in it
   try {
     if (world.rank() != 0) {
-      if (world.Sum(0) == 0) return kOk;
+      const auto memory = static_cast<unsigned>(world.Sum(0));
+      if (memory == 0) return kOk;
       try {
         CheckSameSpecOnEveryRank(spec_path, world);
       } catch (const synth::UnreadableInput&) {
         return kUnreadable;  // rank 0 says why
       }
-      synth::DistributedCertify(synth::ReadSpec(spec_path), nullptr, world);
+      const synth::Spec spec = synth::ReadSpec(spec_path);
+      if (memory == 1)
+        synth::DistributedCertify(spec, nullptr, world);
+      else
+        synth::DistributedCertifyMemory(spec, nullptr, memory, world);
       return kOk;
     }
-    const int code = RunCertify(spec_path, controller_path,
-                                [&](const synth::Spec& spec, const qsc::runtime::ControllerTable& table) {
-                                  world.Sum(1);
-                                  told = true;
-                                  CheckSameSpecOnEveryRank(spec_path, world);
-                                  certifying = true;
-                                  synth::Certificate certificate = synth::DistributedCertify(spec, &table, world);
-                                  certifying = false;
-                                  return certificate;
-                                });
+    const int code = RunCertify(spec_path, controller_path, [&](const synth::Spec& spec, const AnyTable& table) {
+      const auto* m = std::get_if<qsc::runtime::MemoryTable>(&table);
+      world.Sum(m ? m->memory : 1);
+      told = true;
+      CheckSameSpecOnEveryRank(spec_path, world);
+      certifying = true;
+      synth::Certificate certificate =
+          m ? synth::DistributedCertifyMemory(spec, m, m->memory, world)
+            : synth::DistributedCertify(spec, &std::get<qsc::runtime::ControllerTable>(table), world);
+      certifying = false;
+      return certificate;
+    });
     if (!told) world.Sum(0);
     return code;
   } catch (...) {

@@ -226,7 +226,8 @@ SynthesisResult Synthesize(const Spec& spec, const SynthesisOptions& options) {
 void CertifyTable(const Spec& spec, SynthesisResult& result, const StepProgress& progress, RankExchange* ranks) {
   const auto start = std::chrono::steady_clock::now();
   if (result.memory > 1)
-    result.certificate = CertifyMemory(spec, result.memory_table, result.memory, progress);
+    result.certificate = ranks ? DistributedCertifyMemory(spec, &result.memory_table, result.memory, *ranks, progress)
+                               : CertifyMemory(spec, result.memory_table, result.memory, progress);
   else
     result.certificate = ranks ? DistributedCertify(spec, &result.table, *ranks, progress) : Certify(spec, result.table, progress);
   result.certificate_checked = true;

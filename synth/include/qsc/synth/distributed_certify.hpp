@@ -1,10 +1,11 @@
 #pragma once
-/// The memoryless certificate of certify.hpp over ranks that each check one slab of K: rank 0
-/// deals the table's entries out, every rank decides its entries' successors (the same exact
-/// geometry, shared with no part of the abstraction) and checks each entry's claim against the
-/// claims of the cells it reaches, asked of their owners; rank 0 then analyses the closed loop
-/// among the entries that claim no bound.
+/// The certificates of certify.hpp and certify_memory.hpp over ranks that each check one slab of
+/// K: rank 0 deals the table's entries (nodes) out, every rank decides its entries' successors
+/// (the same exact geometry, shared with no part of the abstraction) and checks each entry's
+/// claim against the claims of the cells (nodes) it reaches; rank 0 then analyses the closed
+/// loop among the entries that claim no bound.
 
+#include "qsc/runtime/memory_table.hpp"
 #include "qsc/runtime/table.hpp"
 #include "qsc/synth/certify.hpp"
 #include "qsc/synth/progress.hpp"
@@ -23,5 +24,13 @@ namespace qsc::synth {
 /// `progress` follows rank 0's own entries.
 Certificate DistributedCertify(const Spec& spec, const runtime::ControllerTable* table, RankExchange& exchange,
                                const StepProgress& progress = {});
+
+/// CertifyMemory over the ranks, each checking the nodes whose current cell lies in its slab of K
+/// (their images, next entries and Safe flags) with the claims of the nodes they lead to; rank 0
+/// passes the table (the others nullptr), checks its windows and J's coverage, and gets
+/// CertifyMemory's verdict and counts, linear_programs and candidates summed over the ranks (each
+/// decides the classes its own nodes meet). Failures as DistributedCertify's.
+Certificate DistributedCertifyMemory(const Spec& spec, const runtime::MemoryTable* table, unsigned memory,
+                                     RankExchange& exchange, const StepProgress& progress = {});
 
 }  // namespace qsc::synth

@@ -102,8 +102,9 @@ struct SynthesisResult {
 SynthesisResult Synthesize(const Spec& spec, const SynthesisOptions& options = {});
 
 /// Runs the independent certificate on the result's table (what `certify` does in Synthesize);
-/// `progress` as for Certify (memoryless tables). With `ranks`, this is rank 0's part of
-/// DistributedCertify, which every other rank calls at the same time.
+/// `progress` as for Certify and CertifyMemory. With `ranks`, this is rank 0's part of
+/// DistributedCertify (DistributedCertifyMemory at memory L), which every other rank calls at
+/// the same time.
 void CertifyTable(const Spec& spec, SynthesisResult& result, const StepProgress& progress = {},
                   RankExchange* ranks = nullptr);
 
