@@ -190,6 +190,7 @@ TEST(DistributedSynthesis, WritesTheSingleProcessMemoryTable) {
   for (const char* path : {"specs/memory_scalar.json", "specs/memory_coarse_velocity.json", "specs/memory_position_only.json"})
     for (unsigned ranks = 1; ranks <= 4; ++ranks) ExpectSingleProcessMemoryResult(Load(path), 2, ranks);
   ExpectSingleProcessMemoryResult(Load("specs/memory_coarse_velocity.json"), 3, 3);
+  ExpectSingleProcessMemoryResult(Load("specs/memory_scalar.json"), 2, 7);  // 5 layers: ranks 5 and 6 own none
   ExpectSingleProcessMemoryResult(Load("tests/data/mpi_reach.json"), 2, 3);
   ExpectSingleProcessMemoryResult(Load("tests/data/mpi_invariance.json"), 2, 2);
 }

@@ -540,30 +540,30 @@ int RunCertify(const std::string& spec_path, const std::string& controller_path,
 #ifdef QSC_HAVE_MPI
 // `certify` on every rank of an MPI launch: rank 0 reads the spec and the table as one process
 // does; the table is then checked by all ranks (DistributedCertify, DistributedCertifyMemory),
-// which wait for rank 0 to tell them whether and which (the table's memory, 1 for a memoryless
-// one; a failure before ends them at once).
+// which wait for rank 0 to tell them whether and which (a failure before ends them at once).
 int RunCertifyOnRanks(const std::string& spec_path, const std::string& controller_path, synth::RankExchange& world) {
   const std::string rank_name = "rank " + std::to_string(world.rank()) + " of " + std::to_string(world.ranks());
   bool told = false, certifying = false;  // rank 0: the others know whether to join; they wait in it
   try {
     if (world.rank() != 0) {
-      const auto memory = static_cast<unsigned>(world.Sum(0));
-      if (memory == 0) return kOk;
+      // 0: nothing to check; 1: a memoryless table; 1 + L: a memory table of memory L.
+      const std::uint64_t told_kind = world.Sum(0);
+      if (told_kind == 0) return kOk;
       try {
         CheckSameSpecOnEveryRank(spec_path, world);
       } catch (const synth::UnreadableInput&) {
         return kUnreadable;  // rank 0 says why
       }
       const synth::Spec spec = synth::ReadSpec(spec_path);
-      if (memory == 1)
+      if (told_kind == 1)
         synth::DistributedCertify(spec, nullptr, world);
       else
-        synth::DistributedCertifyMemory(spec, nullptr, memory, world);
+        synth::DistributedCertifyMemory(spec, nullptr, static_cast<unsigned>(told_kind - 1), world);
       return kOk;
     }
     const int code = RunCertify(spec_path, controller_path, [&](const synth::Spec& spec, const AnyTable& table) {
       const auto* m = std::get_if<qsc::runtime::MemoryTable>(&table);
-      world.Sum(m ? m->memory : 1);
+      world.Sum(m ? 1 + std::uint64_t{m->memory} : 1);
       told = true;
       CheckSameSpecOnEveryRank(spec_path, world);
       certifying = true;

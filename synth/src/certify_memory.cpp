@@ -525,12 +525,10 @@ class MemoryCertifier {
     return std::nullopt;
   }
 
-
-
   const Spec& spec_;
   const MemoryTable& table_;
   unsigned memory_;
-  const StepProgress& progress_;
+  StepProgress progress_;  // a copy: callers pass temporaries
   Certificate& result_;
   CellRanges ranges_;
   std::size_t n_;

@@ -37,8 +37,6 @@ std::uint32_t RawSteps(const runtime::ControllerTable& table, std::size_t e) {
   return table.steps(e).value_or(kNoBound);
 }
 
-std::string ClaimText(std::uint32_t claim) { return claim == kNoBound ? "null" : std::to_string(claim); }
-
 // Rank 0's table dealt out: every rank's own entries, in cell order.
 runtime::ControllerTable DealEntries(const Spec& spec, const runtime::ControllerTable* table, const Ownership& owners,
                                      RankExchange& exchange) {

@@ -82,11 +82,14 @@ MemoryTable PartOf(const Spec& spec, unsigned memory, const std::vector<std::uin
   return part;
 }
 
-// Rank 0: every next entry points at a node of the table (the parts hold only those).
-Check CheckTargetsExist(const MemoryTable& table, const MemoryNodeChecks& whole) {
+// Rank 0: every next entry has a cell of n coordinates and points at a node of the table (the
+// words dealt out rely on both; the parts hold only those nodes).
+Check CheckTargetsExist(const MemoryTable& table, const MemoryNodeChecks& whole, std::size_t n) {
   for (std::uint32_t v = 0; v < table.nodes.size(); ++v)
     for (const auto& [cell, target] : table.nodes[v].next)
-      if (target >= table.nodes.size())
+      if (cell.size() != n)
+        return Failure{"node " + whole.Name(v) + " has a next entry whose cell has the wrong dimension", whole.Current(v)};
+      else if (target >= table.nodes.size())
         return Failure{"node " + whole.Name(v) + " with input " + std::to_string(table.nodes[v].input) +
                            ": the next entry for cell " + CellText(cell) + " points at node #" + std::to_string(target) +
                            ", which does not exist",
@@ -98,19 +101,20 @@ Check CheckTargetsExist(const MemoryTable& table, const MemoryNodeChecks& whole)
 std::vector<std::uint64_t> DealNodes(const MemoryTable* table, const Ownership& owners, std::size_t n, RankExchange& exchange) {
   std::vector<std::vector<std::uint64_t>> dealt(exchange.ranks());
   if (table) {
-    std::vector<std::vector<std::uint8_t>> sent(exchange.ranks(), std::vector<std::uint8_t>(table->nodes.size(), 0));
+    auto owner_of = [&](const MemoryNode& node) { return owners.Owner(node.cells.data() + node.cells.size() - n); };
+    std::vector<std::vector<std::uint32_t>> pointed_at(exchange.ranks());  // nodes of other slabs
     for (std::uint32_t v = 0; v < table->nodes.size(); ++v) {
       const MemoryNode& node = table->nodes[v];
-      const unsigned owner = owners.Owner(node.cells.data() + node.cells.size() - n);
+      const unsigned owner = owner_of(node);
       AppendNode(node, v, true, dealt[owner]);
-      // The nodes pointed at that the owner does not own, once each (it owns the others).
-      for (const auto& [cell, target] : node.next) {
-        const MemoryNode& next = table->nodes[target];
-        if (!sent[owner][target] && owners.Owner(next.cells.data() + next.cells.size() - n) != owner) {
-          sent[owner][target] = 1;
-          AppendNode(next, target, false, dealt[owner]);
-        }
-      }
+      for (const auto& [cell, target] : node.next)
+        if (owner_of(table->nodes[target]) != owner) pointed_at[owner].push_back(target);
+    }
+    for (unsigned owner = 0; owner < exchange.ranks(); ++owner) {  // once each
+      std::vector<std::uint32_t>& targets = pointed_at[owner];
+      std::sort(targets.begin(), targets.end());
+      targets.erase(std::unique(targets.begin(), targets.end()), targets.end());
+      for (std::uint32_t target : targets) AppendNode(table->nodes[target], target, false, dealt[owner]);
     }
   }
   std::vector<std::uint64_t> mine = exchange.rank() == 0 ? std::move(dealt[0]) : std::vector<std::uint64_t>();
@@ -142,7 +146,7 @@ Certificate DistributedCertifyMemory(const Spec& spec, const MemoryTable* table,
     result.entries = table->nodes.size();
     whole.emplace(spec, *table, memory, StepProgress{}, whole_counts);
     shape = whole->Shape();
-    if (!shape) shape = CheckTargetsExist(*table, *whole);
+    if (!shape) shape = CheckTargetsExist(*table, *whole, n);
   }
   if (Check failed = Agree(shape, exchange)) return finish(*failed);
 
@@ -174,8 +178,7 @@ Certificate DistributedCertifyMemory(const Spec& spec, const MemoryTable* table,
     }
     const bool safe = checks.safe()[v] != 0;
     if (const auto why = ClaimContradiction(claim, safe, reach, successors, subject)) {
-      contradicted = Failure{"node " + checks.Name(v) + " claims steps " + (claim == kNoBound ? "null" : std::to_string(claim)) + *why,
-                             checks.Current(v)};
+      contradicted = Failure{"node " + checks.Name(v) + " claims steps " + ClaimText(claim) + *why, checks.Current(v)};
     } else if (claim == kNoBound) {
       ++result.unbounded_entries;
       unbounded_part.insert(unbounded_part.end(), {numbers[v], safe, successors.largest == 0, successors.null_ids.size()});

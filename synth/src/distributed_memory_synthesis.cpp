@@ -94,9 +94,9 @@ runtime::MemoryTable TableOfNodes(const Spec& spec, unsigned memory, const CellR
 
 // Per window class of L cells, this rank's owned basin node nearest the origin (then the first):
 // its global id and the class's key, for rank 0 to choose among the ranks' (KnowledgeNodes).
-std::vector<std::uint64_t> KnowledgeOffers(const Spec& spec, const RankWindowAbstraction& part, const FixpointResult& fixpoint) {
+std::vector<std::uint64_t> KnowledgeOffers(const Spec& spec, const Grid& k_grid, const RankWindowAbstraction& part,
+                                           const FixpointResult& fixpoint) {
   std::vector<std::optional<std::pair<Rational, std::uint32_t>>> nearest(part.class_length.size());
-  const Grid k_grid(InnerCells(spec.K, spec.step, spec.offset));
   for (std::uint32_t v = 0; v < part.node_count(); ++v) {
     const std::uint32_t klass = part.window_class[v];
     if (!part.owned[v] || !fixpoint.basin[v] || part.class_length[klass] != part.memory) continue;
@@ -111,6 +111,50 @@ std::vector<std::uint64_t> KnowledgeOffers(const Spec& spec, const RankWindowAbs
       PackText(part.class_keys[klass], words);
     }
   return words;
+}
+
+// The owned nodes' counts, summed over the ranks (but `owned_here`, this rank's).
+struct NodeCounts {
+  std::uint64_t owned_here = 0, safe = 0, invariant = 0, invariant_cells = 0, transitions = 0, out_pairs = 0;
+};
+NodeCounts SumNodeCounts(const RankWindowAbstraction& part, const FixpointResult& fixpoint, RankExchange& exchange) {
+  NodeCounts c;
+  std::vector<std::uint64_t> invariant_at;  // K ids of owned invariant nodes' cells
+  for (std::uint32_t v = 0; v < part.node_count(); ++v) {
+    if (!part.owned[v]) continue;
+    ++c.owned_here;
+    c.safe += part.safe[v];
+    if (fixpoint.invariant[v]) ++c.invariant, invariant_at.push_back(part.cell[v]);
+    const Abstraction::CellView view = part.graph.cell(v);
+    for (std::uint32_t u = 0; u < part.graph.input_count(); ++u) {
+      c.transitions += view.successor_count(u);
+      c.out_pairs += view.out(u);
+    }
+  }
+  std::sort(invariant_at.begin(), invariant_at.end());
+  c.invariant_cells = static_cast<std::uint64_t>(std::unique(invariant_at.begin(), invariant_at.end()) - invariant_at.begin());
+  c.safe = exchange.Sum(c.safe);
+  c.invariant = exchange.Sum(c.invariant);
+  c.invariant_cells = exchange.Sum(c.invariant_cells);  // a cell's nodes are all its owner's
+  c.transitions = exchange.Sum(c.transitions);
+  c.out_pairs = exchange.Sum(c.out_pairs);
+  return c;
+}
+
+// The memoryless basin for the report's comparison, solved on the slabs: its cells' K ids on
+// rank 0 (nothing on the others); `h_cells` gets H's cells in K.
+std::vector<std::uint64_t> GatherMemorylessBasin(const Spec& spec, const RankAbstraction& cells, RankExchange& exchange,
+                                                 std::uint64_t& h_cells) {
+  const CellSet h = CellsOf(cells.local().grid(), InnerCells(spec.H, spec.step, spec.offset));
+  const FixpointResult memoryless = DistributedSolve(cells, h, spec.objective, exchange);
+  std::vector<std::uint64_t> basin;
+  std::uint64_t owned_h = 0;
+  cells.ForEachOwned([&](std::uint32_t c, std::uint64_t global) {
+    owned_h += h[c];
+    if (memoryless.basin[c]) basin.push_back(global);
+  });
+  h_cells = exchange.Sum(owned_h);
+  return GatherOnRankZero(std::move(basin), exchange);
 }
 
 }  // namespace
@@ -146,43 +190,17 @@ SynthesisResult DistributedSynthesizeWithMemory(const Spec& spec, const Synthesi
   phase("controller");
   const ControllerChoice choice = ChooseController(part.graph, fixpoint, part.safe, spec.objective, InputPreference(spec));
   std::vector<std::uint64_t> table_words = GatherOnRankZero(BasinNodeWords(part, fixpoint, choice), exchange);
-  std::vector<std::uint64_t> offers = GatherOnRankZero(KnowledgeOffers(spec, part, fixpoint), exchange);
+  const Grid k_grid(k);
+  std::vector<std::uint64_t> offers = GatherOnRankZero(KnowledgeOffers(spec, k_grid, part, fixpoint), exchange);
   MemorySummary& m = result.memory_summary;
-  std::uint64_t owned = 0, transitions = 0, out_pairs = 0, invariant_cells = 0;
-  std::vector<std::uint64_t> invariant_at;  // K ids of owned invariant nodes' cells
-  for (std::uint32_t v = 0; v < part.node_count(); ++v) {
-    if (!part.owned[v]) continue;
-    ++owned;
-    m.safe_nodes += part.safe[v];
-    if (fixpoint.invariant[v]) ++m.invariant_nodes, invariant_at.push_back(part.cell[v]);
-    const Abstraction::CellView view = part.graph.cell(v);
-    for (std::uint32_t u = 0; u < part.graph.input_count(); ++u) {
-      transitions += view.successor_count(u);
-      out_pairs += view.out(u);
-    }
-  }
-  std::sort(invariant_at.begin(), invariant_at.end());
-  invariant_cells = static_cast<std::uint64_t>(std::unique(invariant_at.begin(), invariant_at.end()) - invariant_at.begin());
-  m.safe_nodes = exchange.Sum(m.safe_nodes);
-  m.invariant_nodes = exchange.Sum(m.invariant_nodes);
-  m.invariant_cells = exchange.Sum(invariant_cells);  // a cell's nodes are all its owner's
-  transitions = exchange.Sum(transitions);
-  out_pairs = exchange.Sum(out_pairs);
+  const NodeCounts counts = SumNodeCounts(part, fixpoint, exchange);
+  m.safe_nodes = counts.safe;
+  m.invariant_nodes = counts.invariant;
+  m.invariant_cells = counts.invariant_cells;
   std::uint64_t h_cells = 0;
-  const CellRange h_range = InnerCells(spec.H, spec.step, spec.offset);
-  std::vector<std::uint64_t> memoryless_basin;  // owned cells' K ids
-  {  // the memoryless basin, for comparison
-    const CellSet h = CellsOf(cells.local().grid(), h_range);
-    const FixpointResult memoryless = DistributedSolve(cells, h, spec.objective, exchange);
-    cells.ForEachOwned([&](std::uint32_t c, std::uint64_t global) {
-      h_cells += h[c];
-      if (memoryless.basin[c]) memoryless_basin.push_back(global);
-    });
-  }
-  memoryless_basin = GatherOnRankZero(std::move(memoryless_basin), exchange);
-  h_cells = exchange.Sum(h_cells);
+  std::vector<std::uint64_t> memoryless_basin = GatherMemorylessBasin(spec, cells, exchange, h_cells);
   const std::vector<std::uint64_t> figures = GatherOnRankZero(
-      {owned, part.node_count(), exchanged.exchanges, exchanged.cells_sent, exchanged.cells_received, PeakResidentBytes()},
+      {counts.owned_here, part.node_count(), exchanged.exchanges, exchanged.cells_sent, exchanged.cells_received, PeakResidentBytes()},
       exchange);
   if (!root) return SynthesisResult{};
   if (ranks)
@@ -192,7 +210,6 @@ SynthesisResult DistributedSynthesizeWithMemory(const Spec& spec, const Synthesi
   std::vector<std::uint64_t> globals;
   result.memory_table = TableOfNodes(spec, memory, k, table_words, globals);
   std::vector<std::uint64_t>().swap(table_words);
-  const Grid k_grid(k);
   m.nodes = part.nodes;
   m.window_classes = part.window_classes;
   m.patterns = part.patterns;
@@ -222,8 +239,8 @@ SynthesisResult DistributedSynthesizeWithMemory(const Spec& spec, const Synthesi
   AbstractionSummary& summary = result.abstraction_summary;
   summary = part.graph.summary();
   summary.cells = m.nodes;
-  summary.transitions = transitions;
-  summary.out_pairs = out_pairs;
+  summary.transitions = counts.transitions;
+  summary.out_pairs = counts.out_pairs;
   summary.exact_tests = m.nodes * spec.inputs.size();  // an explicit graph: every pair is its own
   SetCounts& sets = result.sets;
   sets.k_cells = k_grid.size();

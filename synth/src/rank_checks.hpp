@@ -20,6 +20,8 @@ namespace qsc::synth::certificate {
 
 inline constexpr std::uint32_t kNoBound = std::numeric_limits<std::uint32_t>::max();  // a claim of null
 
+inline std::string ClaimText(std::uint32_t claim) { return claim == kNoBound ? "null" : std::to_string(claim); }
+
 // Every rank calls it with its own outcome: on rank 0 the lowest rank's refutation, else the
 // lowest rank's failure to decide (a placeholder on the others), or nothing when every rank passed.
 Check Agree(const Check& mine, RankExchange& exchange);

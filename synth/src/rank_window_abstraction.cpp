@@ -29,7 +29,9 @@ std::uint32_t RankWindowAbstraction::LocalOfGlobal(std::uint32_t global_id) cons
 namespace {
 
 constexpr std::uint32_t kUnassigned = std::numeric_limits<std::uint32_t>::max();
-constexpr std::uint32_t kNoSlot = std::numeric_limits<std::uint32_t>::max();
+constexpr std::uint32_t kNoSlot = std::numeric_limits<std::uint32_t>::max();      // no discovery this level
+constexpr std::uint32_t kAsked = std::numeric_limits<std::uint32_t>::max() - 1;   // a halo node asked of its owner
+constexpr std::uint64_t kNotExpanded = std::numeric_limits<std::uint64_t>::max();
 
 std::uint64_t DistinctTexts(const std::vector<std::uint64_t>& words) {
   std::set<std::string> texts;
@@ -40,7 +42,7 @@ std::uint64_t DistinctTexts(const std::vector<std::uint64_t>& words) {
 class RankBuilder {
  public:
   RankBuilder(const Spec& spec, unsigned memory, const RankAbstraction& cells, RankExchange& exchange)
-      : spec_(spec), memory_(memory), n_(spec.n()), inputs_(static_cast<std::uint32_t>(spec.inputs.size())),
+      : memory_(memory), n_(spec.n()), inputs_(static_cast<std::uint32_t>(spec.inputs.size())),
         cells_(cells), exchange_(exchange), patterns_(spec, memory),
         index_(cells.local().cell_count(), kDenseNodeIndexBudget) {
     r_.memory = memory;
@@ -94,7 +96,7 @@ class RankBuilder {
       r_.safe.push_back(patterns_.Safe(klass, patterns_.k_grid().Index(static_cast<std::uint32_t>(global_cell))));
       r_.window_first.push_back(0);
       slot_.push_back(kNoSlot);
-      expanded_.push_back(kNoSlot);
+      expanded_.push_back(kNotExpanded);
     }
     return v;
   }
@@ -140,7 +142,7 @@ class RankBuilder {
       const Window window(first, first + static_cast<std::ptrdiff_t>(patterns_.class_length(r_.window_class[v]) * (n_ + 1) - 1));
       const CellIndex c = k_grid.Index(static_cast<std::uint32_t>(r_.cell[v]));
       const WindowPattern& p = patterns_.PatternOf(r_.window_class[v], c, floor_a, [&] { return window; });
-      expanded_[v] = static_cast<std::uint32_t>(pair_end_.size());
+      expanded_[v] = pair_end_.size();
       for (std::uint32_t u = 0; u < inputs_; ++u) {
         const bool leaves = patterns_.Leaves(p, floor_a, u);
         out_.push_back(leaves);
@@ -157,7 +159,7 @@ class RankBuilder {
             if (r_.owned[t]) {
               if (slot_[t] == kNoSlot) Offer(t, {r_.global[v], step, Extended(window, u, cell)});
             } else if (slot_[t] == kNoSlot) {  // the first from this rank: the owner decides
-              slot_[t] = 0;
+              slot_[t] = kAsked;
               const unsigned owner = cells_.partition().Owner(cells_.Layer(local_cell));
               asked_[owner].push_back(t);
               std::vector<std::uint64_t>& words = outgoing_[owner];
@@ -204,7 +206,8 @@ class RankBuilder {
     std::vector<std::vector<std::uint64_t>> numbers(exchange_.ranks());
     if (exchange_.rank() == 0) {
       std::vector<std::array<std::uint64_t, 4>> merged;  // parent, step, rank, index
-      for (unsigned s = 0, at = 0; s < sizes.size(); ++s)
+      std::size_t at = 0;
+      for (unsigned s = 0; s < sizes.size(); ++s)
         for (std::uint64_t i = 0; i < sizes[s]; ++i, at += 2) merged.push_back({all[at], all[at + 1], s, i});
       std::sort(merged.begin(), merged.end());
       for (unsigned s = 0; s < sizes.size(); ++s) numbers[s].resize(sizes[s]);
@@ -244,7 +247,9 @@ class RankBuilder {
   // Why this rank's nodes and transitions so far are beyond the budget, or nothing.
   std::string Refusal(std::uint64_t memory_budget) const {
     try {
-      CheckMemoryBudget("$.synthesis.memory", WindowSynthesisBytes(r_.node_count(), targets_.size()), memory_budget,
+      // The synthesis's estimate, and the windows this rank keeps of its nodes (one process keeps a link).
+      const Integer bytes = WindowSynthesisBytes(r_.node_count(), targets_.size()) + Integer(8) * Integer(std::to_string(r_.window_words.size()));
+      CheckMemoryBudget("$.synthesis.memory", bytes, memory_budget,
                         "memory " + std::to_string(memory_) + " on rank " + std::to_string(exchange_.rank()) + " of " +
                             std::to_string(exchange_.ranks()) + ": the synthesis over its " +
                             std::to_string(r_.node_count()) + " nodes and " + std::to_string(targets_.size()) +
@@ -277,7 +282,7 @@ class RankBuilder {
     targets.reserve(targets_.size());
     for (std::uint32_t v = 0; v < r_.node_count(); ++v)
       for (std::uint32_t u = 0; u < inputs_; ++u) {
-        if (expanded_[v] != kNoSlot) {
+        if (expanded_[v] != kNotExpanded) {
           const std::size_t pair = expanded_[v] + u;
           const std::uint64_t begin = pair == 0 ? 0 : pair_end_[pair - 1];
           targets.insert(targets.end(), targets_.begin() + static_cast<std::ptrdiff_t>(begin),
@@ -295,7 +300,6 @@ class RankBuilder {
     return std::move(r_);
   }
 
-  const Spec& spec_;
   unsigned memory_;
   std::size_t n_;
   std::uint32_t inputs_;
@@ -304,7 +308,8 @@ class RankBuilder {
   WindowPatterns patterns_;
   NodeIndex index_;
   RankWindowAbstraction r_;
-  std::vector<std::uint32_t> slot_, expanded_;
+  std::vector<std::uint32_t> slot_;
+  std::vector<std::uint64_t> expanded_;  // per node, its first pair in pair_end_
   std::vector<std::uint32_t> pending_;
   std::vector<Discovery> discoveries_;
   std::vector<std::vector<std::uint64_t>> outgoing_;

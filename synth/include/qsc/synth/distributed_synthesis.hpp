@@ -25,8 +25,8 @@ struct RankFigures {
 
 /// Every rank calls it together. Rank 0's result is the one of
 /// Synthesize with keep_engine_arrays false and certify false (the table, the counts, the
-/// summaries; the engine arrays empty), plus `ranks` with every rank's figures; the other ranks'
-/// results are empty. A rank whose part is beyond its memory budget (options.abstraction) makes
+/// summaries; the engine arrays empty, at memory L > 1 the window abstraction too, whatever the
+/// flag), plus `ranks` with every rank's figures; the other ranks' results are empty. A rank whose part is beyond its memory budget (options.abstraction) makes
 /// every rank throw BudgetExceeded, with that rank's reason on rank 0.
 SynthesisResult DistributedSynthesize(const Spec& spec, const SynthesisOptions& options, RankExchange& exchange,
                                       std::vector<RankFigures>* ranks = nullptr);

@@ -44,14 +44,14 @@ struct RankWindowAbstraction {
   /// Per local node its window class (local ids); per class its cells and its name on every rank.
   std::vector<std::uint32_t> window_class, class_length;
   std::vector<std::string> class_keys;
-  /// Per owned node, where its window starts in window_words.
+  /// Per node, where its window starts in window_words (owned nodes only: the halo's are not kept).
   std::vector<std::uint64_t> window_first;
   std::vector<std::int64_t> window_words;
   /// Over all ranks (on rank 0): the nodes, and the distinct window classes and patterns.
   std::uint64_t nodes = 0, window_classes = 0, patterns = 0;
 
   std::uint32_t node_count() const { return static_cast<std::uint32_t>(global.size()); }
-  /// The window an owned node was first reached by.
+  /// The window an owned node was first reached by (halo nodes have none).
   Window WindowOf(std::uint32_t local) const;
   /// The local id of a node by its global id, or kNoNode when this rank has none.
   std::uint32_t LocalOfGlobal(std::uint32_t global_id) const;
