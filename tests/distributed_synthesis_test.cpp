@@ -128,14 +128,12 @@ TEST(DistributedSynthesis, RanksWithoutHCellsOrWithoutLayers) {
   ExpectSingleProcessResult(spec, ranks);
 }
 
-TEST(DistributedSynthesis, ARankBeyondItsBudgetStopsEveryRank) {
-  const Spec spec = Load("tests/data/mpi_long_first_axis.json");
-  SynthesisOptions options;
-  options.abstraction.memory_budget = ParseByteCount("35M");  // every slab needs more (over 36 MiB)
-  auto exchanges = InProcessExchanges(4);
-  std::vector<std::string> errors(4);
+// Every rank on its own thread; what each one's BudgetExceeded says (empty: none thrown).
+std::vector<std::string> RefusalsOnRanks(const Spec& spec, const SynthesisOptions& options, unsigned ranks) {
+  auto exchanges = InProcessExchanges(ranks);
+  std::vector<std::string> errors(ranks);
   std::vector<std::thread> threads;
-  for (unsigned r = 0; r < 4; ++r)
+  for (unsigned r = 0; r < ranks; ++r)
     threads.emplace_back([&, r] {
       try {
         DistributedSynthesize(spec, options, *exchanges[r]);
@@ -144,6 +142,14 @@ TEST(DistributedSynthesis, ARankBeyondItsBudgetStopsEveryRank) {
       }
     });
   for (std::thread& t : threads) t.join();
+  return errors;
+}
+
+TEST(DistributedSynthesis, ARankBeyondItsBudgetStopsEveryRank) {
+  const Spec spec = Load("tests/data/mpi_long_first_axis.json");
+  SynthesisOptions options;
+  options.abstraction.memory_budget = ParseByteCount("35M");  // every slab needs more (over 36 MiB)
+  const std::vector<std::string> errors = RefusalsOnRanks(spec, options, 4);
   for (unsigned r = 0; r < 4; ++r) EXPECT_NE(errors[r].find("$.sets.K: rank "), std::string::npos) << errors[r];
   EXPECT_NE(errors[0].find("of 4 (its slab of K and the halo): the synthesis over K's"), std::string::npos) << errors[0];
   // The same budget is enough for each slab of eight.
@@ -200,18 +206,7 @@ TEST(DistributedSynthesis, AMemoryRankBeyondItsBudgetStopsEveryRank) {
   const Spec spec = Load("specs/bench/P1.json");
   SynthesisOptions options{.memory = 2};
   options.abstraction.memory_budget = ParseByteCount("100M");
-  auto exchanges = InProcessExchanges(4);
-  std::vector<std::string> errors(4);
-  std::vector<std::thread> threads;
-  for (unsigned r = 0; r < 4; ++r)
-    threads.emplace_back([&, r] {
-      try {
-        DistributedSynthesize(spec, options, *exchanges[r]);
-      } catch (const BudgetExceeded& e) {
-        errors[r] = e.what();
-      }
-    });
-  for (std::thread& t : threads) t.join();
+  const std::vector<std::string> errors = RefusalsOnRanks(spec, options, 4);
   for (unsigned r = 0; r < 4; ++r) EXPECT_NE(errors[r].find("$.synthesis.memory: "), std::string::npos) << errors[r];
   EXPECT_NE(errors[0].find("$.synthesis.memory: memory 2 on rank 0 of 4: the synthesis over its "), std::string::npos)
       << errors[0];

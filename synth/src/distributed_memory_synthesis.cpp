@@ -70,14 +70,7 @@ runtime::MemoryTable TableOfNodes(const Spec& spec, unsigned memory, const CellR
     if (const std::uint32_t steps = PackedSteps(words[at + 1]); steps != kUnreached) m.steps = steps;
     const std::size_t length = words[at + 2];
     at += 3;
-    for (std::size_t j = 0; j < length; ++j) {
-      const auto word = static_cast<std::int64_t>(words[at + j]);
-      if (j % (n + 1) == n) {
-        m.inputs.push_back(static_cast<std::int32_t>(word));
-      } else {
-        m.cells.push_back(word);
-      }
-    }
+    SetNodeWindow(m, {reinterpret_cast<const std::int64_t*>(words.data() + at), length}, n);
     at += length;
     const std::uint64_t next = words[at++];
     for (std::uint64_t e = 0; e < next; ++e, at += 2) {

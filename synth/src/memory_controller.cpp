@@ -2,6 +2,8 @@
 
 #include <algorithm>
 
+#include "memory_summary.hpp"
+
 namespace qsc::synth {
 
 runtime::MemoryTable MakeMemoryTable(const Spec& spec, const WindowAbstraction& windows, const Abstraction& graph,
@@ -17,14 +19,7 @@ runtime::MemoryTable MakeMemoryTable(const Spec& spec, const WindowAbstraction& 
   for (std::uint32_t v = 0; v < nodes; ++v) {
     if (!fixpoint.basin[v]) continue;
     runtime::MemoryNode node;
-    const Window w = windows.WindowOf(v);
-    for (std::size_t k = 0; k < w.size(); ++k) {
-      if (k % (n + 1) == n) {
-        node.inputs.push_back(static_cast<std::int32_t>(w[k]));
-      } else {
-        node.cells.push_back(w[k]);
-      }
-    }
+    SetNodeWindow(node, windows.WindowOf(v), n);
     node.input = choice.input[v];
     if (choice.steps[v] != kUnreached) node.steps = choice.steps[v];
     if (node.input >= 0)

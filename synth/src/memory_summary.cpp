@@ -24,6 +24,16 @@ Window WindowOfNode(const runtime::MemoryNode& node, std::size_t n) {
   return window;
 }
 
+void SetNodeWindow(runtime::MemoryNode& node, std::span<const std::int64_t> window, std::size_t n) {
+  for (std::size_t k = 0; k < window.size(); ++k) {
+    if (k % (n + 1) == n) {
+      node.inputs.push_back(static_cast<std::int32_t>(window[k]));
+    } else {
+      node.cells.push_back(window[k]);
+    }
+  }
+}
+
 void CountStartCells(MemorySummary& m) {
   for (std::size_t c = 0; c < m.memory_basin.size(); ++c) {
     const bool with_memory = m.memory_basin[c], memoryless_too = m.memoryless_basin[c];

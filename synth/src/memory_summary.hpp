@@ -1,8 +1,9 @@
 #pragma once
 // The parts of a memory-L synthesis's MemorySummary that the single process and the ranks
-// compute alike from the start cells' basins and the machine table.
+// compute alike from the start cells' basins and the machine table, and a table node's window both ways.
 
 #include <cstdint>
+#include <span>
 #include <vector>
 
 #include "qsc/runtime/memory_table.hpp"
@@ -13,8 +14,9 @@ namespace qsc::synth {
 // The squared distance of a cell's centre from the origin (the knowledge figure's preference).
 Rational SquaredCentreDistance(const Spec& spec, const CellIndex& cell);
 
-// A table node's window: c_1, u_1, …, c_l.
+// A table node's window: c_1, u_1, …, c_l; and the node's cells and inputs from one.
 Window WindowOfNode(const runtime::MemoryNode& node, std::size_t n);
+void SetNodeWindow(runtime::MemoryNode& node, std::span<const std::int64_t> window, std::size_t n);
 
 // basin_start_cells, memoryless_basin_cells and the start_cells_* counts from memory_basin and
 // memoryless_basin.

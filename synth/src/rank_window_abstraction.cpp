@@ -116,14 +116,6 @@ class RankBuilder {
     }
   }
 
-  Window Extended(const Window& window, std::uint32_t u, const CellIndex& cell) const {
-    Window next = window;
-    next.push_back(u);
-    next.insert(next.end(), cell.begin(), cell.end());
-    if ((next.size() + 1) / (n_ + 1) > memory_) next.erase(next.begin(), next.begin() + static_cast<std::ptrdiff_t>(n_ + 1));
-    return next;
-  }
-
   // The frontier's nodes, in global order: their pairs, and discoveries of their successors.
   void Expand(const std::vector<std::uint32_t>& frontier, std::uint64_t memory_budget, const StepProgress& progress,
               std::string& refusal) {
@@ -157,13 +149,13 @@ class RankBuilder {
             if (r_.global[t] != kUnassigned) return;
             const CellIndex cell = k_grid.Index(global_cell);
             if (r_.owned[t]) {
-              if (slot_[t] == kNoSlot) Offer(t, {r_.global[v], step, Extended(window, u, cell)});
+              if (slot_[t] == kNoSlot) Offer(t, {r_.global[v], step, ExtendedWindow(window, u, cell, memory_)});
             } else if (slot_[t] == kNoSlot) {  // the first from this rank: the owner decides
               slot_[t] = kAsked;
               const unsigned owner = cells_.partition().Owner(cells_.Layer(local_cell));
               asked_[owner].push_back(t);
               std::vector<std::uint64_t>& words = outgoing_[owner];
-              const Window next = Extended(window, u, cell);
+              const Window next = ExtendedWindow(window, u, cell, memory_);
               words.insert(words.end(), {exchange_.rank(), global_cell, r_.global[v], step, next.size()});
               words.insert(words.end(), next.begin(), next.end());
             }

@@ -27,6 +27,15 @@ RationalVector CenterOf(const Spec& spec, const CellIndex& c) {
 
 }  // namespace
 
+Window ExtendedWindow(const Window& window, std::uint32_t u, const CellIndex& cell, unsigned memory) {
+  const std::size_t n = cell.size();
+  Window next = window;
+  next.push_back(u);
+  next.insert(next.end(), cell.begin(), cell.end());
+  if ((next.size() + 1) / (n + 1) > memory) next.erase(next.begin(), next.begin() + static_cast<std::ptrdiff_t>(n + 1));
+  return next;
+}
+
 std::size_t WindowPatterns::VectorHash::operator()(const std::vector<std::int64_t>& v) const {
   std::size_t h = 0x9e3779b97f4a7c15ULL;
   for (std::int64_t x : v) h = (h ^ static_cast<std::size_t>(x)) * 0x100000001b3ULL;
@@ -208,11 +217,7 @@ WindowPattern WindowPatterns::MakePattern(std::uint32_t klass, const CellIndex& 
             met.RemoveRedundant();
             return std::move(met);
           }
-          Window window = window_of_node();
-          window.push_back(u);
-          window.insert(window.end(), cell.begin(), cell.end());
-          window.erase(window.begin(), window.begin() + static_cast<std::ptrdiff_t>(n_ + 1));
-          return Knowledge(window);
+          return Knowledge(ExtendedWindow(window_of_node(), u, cell, memory_));
         });
         for (std::size_t i = 0; i < n_; ++i) p.met.push_back(cell[i] - floor_a[i]);
         p.met_class.push_back(next_class);

@@ -28,6 +28,9 @@ struct WindowPattern {
   std::vector<std::uint32_t> met_class;
 };
 
+// A window extended by (input u, cell) and cut to its last `memory` cells.
+Window ExtendedWindow(const Window& window, std::uint32_t u, const CellIndex& cell, unsigned memory);
+
 class WindowPatterns {
  public:
   // Class 0 is the start class (one-cell windows).
