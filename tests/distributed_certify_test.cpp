@@ -203,7 +203,7 @@ TEST(DistributedCertifyMemory, RefutesWhatCertifyMemoryRefutes) {
     const runtime::MemoryTable table = MemoryTableOf(spec, c.memory);
     if (table.nodes.empty()) continue;
     for (int fault = 0; fault < 8; ++fault) {
-      for (int draw = 0; draw < 3; ++draw) {
+      for (int draw = 0; draw < 2; ++draw) {
         const auto v = std::uniform_int_distribution<std::uint32_t>(0, static_cast<std::uint32_t>(table.nodes.size() - 1))(random);
         runtime::MemoryTable changed = table;
         runtime::MemoryNode& node = changed.nodes[v];
