@@ -13,6 +13,7 @@ option(QSC_WITH_MPI "Build the distributed fixed points over MPI when MPI is fou
 
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
+list(APPEND CMAKE_MODULE_PATH ${PROJECT_SOURCE_DIR}/cmake)
 
 # Debian's interpreter first: a python3 earlier on the PATH (pyenv, a venv) may not see the Debian
 # packages (python3-pybind11, python3-numpy, python3-jsonschema) that tools/setup installs.

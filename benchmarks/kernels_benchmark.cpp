@@ -6,12 +6,12 @@
 
 #include <string>
 
-#include "qsc/synth/abstraction.hpp"
-#include "qsc/synth/certify.hpp"
-#include "qsc/synth/controller.hpp"
-#include "qsc/synth/fixpoint.hpp"
-#include "qsc/synth/image_shape.hpp"
-#include "qsc/synth/synthesis.hpp"
+#include "qsc/synth/abstraction/abstraction.hpp"
+#include "qsc/synth/abstraction/image_shape.hpp"
+#include "qsc/synth/certificate/certify.hpp"
+#include "qsc/synth/games/controller.hpp"
+#include "qsc/synth/games/fixpoint.hpp"
+#include "qsc/synth/pipeline/synthesis.hpp"
 
 namespace qsc::synth {
 namespace {

@@ -5,7 +5,7 @@ add_library(qsc_fuzz_targets STATIC targets.cpp)
 target_include_directories(qsc_fuzz_targets PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(qsc_fuzz_targets PUBLIC qsc::synth)
 # The .qsct checksum, to reseal mutated files (a private header of the runtime).
-target_include_directories(qsc_fuzz_targets PRIVATE ${PROJECT_SOURCE_DIR}/runtime/src)
+target_include_directories(qsc_fuzz_targets PRIVATE ${PROJECT_SOURCE_DIR}/runtime/tables/src)
 
 if(QSC_BUILD_FUZZERS)
   if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")

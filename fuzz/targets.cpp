@@ -7,14 +7,14 @@
 #include <optional>
 
 #include "qsc/runtime/friction/testbed.hpp"
-#include "qsc/runtime/memory_table.hpp"
-#include "qsc/runtime/memory_table_binary.hpp"
-#include "qsc/runtime/table_binary.hpp"
+#include "qsc/runtime/tables/memory_table.hpp"
+#include "qsc/runtime/tables/memory_table_binary.hpp"
+#include "qsc/runtime/tables/table_binary.hpp"
+#include "qsc/synth/abstraction/abstraction.hpp"
+#include "qsc/synth/certificate/certify.hpp"
+#include "qsc/synth/model/spec.hpp"
+#include "qsc/synth/pipeline/synthesis.hpp"
 #include "qsct_format.hpp"
-#include "qsc/synth/abstraction.hpp"
-#include "qsc/synth/certify.hpp"
-#include "qsc/synth/spec.hpp"
-#include "qsc/synth/synthesis.hpp"
 
 namespace qsc::fuzz {
 namespace {

@@ -1,20 +1,44 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
-set(QSC_TESTS rational json_tree exact spec grid image_shape successor_patterns abstraction fixpoint controller certify table table_binary c_header
-    theory sweep svg system quantizer closed_loop report_page atomic_write friction end_to_end memory_reference window_abstraction certify_memory
-    memory_table memory_table_binary knowledge report interruption memory_budget fuzz_targets error_catalogue
-    symbol_reference cascade cascade_report progress slab_partition rank_exchange rank_abstraction distributed_fixpoint
-    distributed_synthesis distributed_certify rank_window_abstraction)
-foreach(name IN LISTS QSC_TESTS)
-  add_executable(${name}_test ${name}_test.cpp)
-  target_link_libraries(${name}_test PRIVATE qsc::synth GTest::gtest_main nlohmann_json::nlohmann_json)
-  target_compile_definitions(${name}_test PRIVATE
-    QSC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-    QSC_SYNTH_EXE="$<TARGET_FILE:qsc-synth>"
-    QSC_EMBEDDED_EXE="$<TARGET_FILE:embedded_lookup>"
-    QSC_RUN_EXE="$<TARGET_FILE:qsc-run>")
-  gtest_discover_tests(${name}_test DISCOVERY_TIMEOUT 60)
+# The suites mirror the components (tests/<library>/<component>/); the commands' end-to-end tests
+# are in tests/commands/, the helpers they share in tests/support/.
+set(QSC_TESTS
+    runtime/base:rational,json_tree,atomic_write,interruption,progress
+    runtime/tables:table,table_binary,memory_table,memory_table_binary
+    runtime/quantizer:quantizer
+    runtime/simulation:system,closed_loop
+    runtime/reports:svg,report_page
+    runtime/friction:friction
+    runtime/cascade:symbol_reference,cascade,cascade_report
+    synth/model:exact,spec,grid,memory_budget
+    synth/ranks:slab_partition,rank_exchange
+    synth/abstraction:image_shape,successor_patterns,abstraction
+    synth/games:fixpoint,controller
+    synth/memory:window_abstraction,knowledge,memory_reference
+    synth/theory:theory
+    synth/certificate:certify,certify_memory,distributed_certify
+    synth/pipeline:sweep
+    synth/distributed:rank_abstraction,distributed_fixpoint,distributed_synthesis,rank_window_abstraction
+    synth/outputs:c_header,report
+    commands:end_to_end,error_catalogue
+    fuzz:fuzz_targets)
+foreach(folder_tests IN LISTS QSC_TESTS)
+  string(REPLACE ":" ";" parts "${folder_tests}")
+  list(GET parts 0 folder)
+  list(GET parts 1 names)
+  string(REPLACE "," ";" names "${names}")
+  foreach(name IN LISTS names)
+    add_executable(${name}_test ${folder}/${name}_test.cpp)
+    target_include_directories(${name}_test PRIVATE support)
+    target_link_libraries(${name}_test PRIVATE qsc::synth GTest::gtest_main nlohmann_json::nlohmann_json)
+    target_compile_definitions(${name}_test PRIVATE
+      QSC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+      QSC_SYNTH_EXE="$<TARGET_FILE:qsc-synth>"
+      QSC_EMBEDDED_EXE="$<TARGET_FILE:embedded_lookup>"
+      QSC_RUN_EXE="$<TARGET_FILE:qsc-run>")
+    gtest_discover_tests(${name}_test DISCOVERY_TIMEOUT 60)
+  endforeach()
 endforeach()
 add_dependencies(end_to_end_test qsc-synth qsc-run)
 add_dependencies(error_catalogue_test qsc-synth qsc-run)
@@ -33,7 +57,7 @@ if(QSC_SYSTEM_PYTHON3)
 endif()
 if(QSC_SYSTEM_PYTHON3 AND no_jsonschema EQUAL 0)
   add_test(NAME Schema.AgreesWithTheReaderAndTheShippedSpecs
-           COMMAND ${QSC_SYSTEM_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/schema_test.py $<TARGET_FILE:qsc-synth> ${PROJECT_SOURCE_DIR})
+           COMMAND ${QSC_SYSTEM_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/commands/schema_test.py $<TARGET_FILE:qsc-synth> ${PROJECT_SOURCE_DIR})
 else()
   # A check that cannot run is a failure, not a silent skip.
   add_test(NAME Schema.AgreesWithTheReaderAndTheShippedSpecs
@@ -52,7 +76,7 @@ if(TARGET qsc_python)
 endif()
 
 add_test(NAME Package.DebUnpacksAndItsCommandsRun
-         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/package_test.sh ${CMAKE_CPACK_COMMAND} ${PROJECT_BINARY_DIR} ${PROJECT_VERSION}
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/commands/package_test.sh ${CMAKE_CPACK_COMMAND} ${PROJECT_BINARY_DIR} ${PROJECT_VERSION}
                  ${PROJECT_SOURCE_DIR}/specs/scalar_unstable.json)
 if(TARGET qsc_python)
   set_tests_properties(Package.DebUnpacksAndItsCommandsRun PROPERTIES ENVIRONMENT "QSC_PYTHON=${QSC_SYSTEM_PYTHON3}")
@@ -60,8 +84,9 @@ endif()
 
 # The distributed fixed points under mpirun, on 1 to 4 processes (more than the cores: oversubscribed).
 if(QSC_WITH_MPI AND MPI_C_FOUND)
-  add_executable(mpi_distributed_test mpi_distributed_test.cpp)
-  target_link_libraries(mpi_distributed_test PRIVATE qsc::mpi GTest::gtest)
+  add_executable(mpi_distributed_test synth/distributed/mpi_distributed_test.cpp)
+  target_include_directories(mpi_distributed_test PRIVATE support)
+  target_link_libraries(mpi_distributed_test PRIVATE qsc::synth qsc::mpi GTest::gtest)
   target_compile_definitions(mpi_distributed_test PRIVATE QSC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   foreach(ranks 1 2 3 4)
     add_test(NAME Mpi.DistributedSolveOn${ranks}Ranks
@@ -71,7 +96,7 @@ if(QSC_WITH_MPI AND MPI_C_FOUND)
     # The command itself: practical stability, reach and invariance, with disturbance, two inputs,
     # three dimensions, K split along its last axis (mpi_invariance), P1, and the memory-2 specs.
     add_test(NAME Mpi.SynthOn${ranks}RanksWritesTheSingleProcessController
-             COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mpi_synth_test.sh ${MPIEXEC_EXECUTABLE} $<TARGET_FILE:qsc-synth> ${ranks}
+             COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/commands/mpi_synth_test.sh ${MPIEXEC_EXECUTABLE} $<TARGET_FILE:qsc-synth> ${ranks}
                      ${PROJECT_SOURCE_DIR}/specs/canon_unstable.json ${PROJECT_SOURCE_DIR}/specs/double_integrator.json
                      ${PROJECT_SOURCE_DIR}/specs/two_input.json ${PROJECT_SOURCE_DIR}/specs/scalar_unstable.json
                      ${PROJECT_SOURCE_DIR}/specs/canon3.json ${PROJECT_SOURCE_DIR}/specs/bench/P1.json
@@ -84,7 +109,7 @@ if(QSC_WITH_MPI AND MPI_C_FOUND)
   # The rounding feedback on 3 ranks (double_integrator's rounding basin is empty; mpi_invariance's
   # is 6 % of the maximal one).
   add_test(NAME Mpi.SynthOn3RanksWritesTheSingleProcessRoundingController
-           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mpi_synth_test.sh ${MPIEXEC_EXECUTABLE} $<TARGET_FILE:qsc-synth> 3
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/commands/mpi_synth_test.sh ${MPIEXEC_EXECUTABLE} $<TARGET_FILE:qsc-synth> 3
                    --method rounding ${PROJECT_SOURCE_DIR}/specs/canon_unstable.json ${PROJECT_SOURCE_DIR}/specs/canon3.json
                    ${PROJECT_SOURCE_DIR}/specs/double_integrator.json ${CMAKE_CURRENT_SOURCE_DIR}/data/mpi_invariance.json
                    ${CMAKE_CURRENT_SOURCE_DIR}/data/mpi_reach.json)
@@ -93,7 +118,7 @@ if(QSC_WITH_MPI AND MPI_C_FOUND)
   # `certify` on ranks: synthesized tables, faulted ones, a memory table (rank 0 alone), none.
   foreach(ranks 1 3)
     add_test(NAME Mpi.CertifyOn${ranks}RanksGivesTheSingleProcessVerdict
-             COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mpi_certify_test.sh ${MPIEXEC_EXECUTABLE} $<TARGET_FILE:qsc-synth> ${ranks}
+             COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/commands/mpi_certify_test.sh ${MPIEXEC_EXECUTABLE} $<TARGET_FILE:qsc-synth> ${ranks}
                      ${PROJECT_SOURCE_DIR}/specs/double_integrator.json ${PROJECT_SOURCE_DIR}/specs/two_input.json
                      ${PROJECT_SOURCE_DIR}/specs/canon3.json ${PROJECT_SOURCE_DIR}/specs/memory_scalar.json
                      ${PROJECT_SOURCE_DIR}/specs/memory_coarse_velocity.json
@@ -102,12 +127,12 @@ if(QSC_WITH_MPI AND MPI_C_FOUND)
       ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1" TIMEOUT 600)
   endforeach()
   add_test(NAME Mpi.RanksReadingDifferentSpecsStopAtOnce
-           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mpi_different_specs_test.sh ${MPIEXEC_EXECUTABLE} $<TARGET_FILE:qsc-synth>)
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/commands/mpi_different_specs_test.sh ${MPIEXEC_EXECUTABLE} $<TARGET_FILE:qsc-synth>)
   set_tests_properties(Mpi.RanksReadingDifferentSpecsStopAtOnce PROPERTIES
     ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1" TIMEOUT 120)
   # mpi_long_first_axis: about 57 MiB estimated in one process, under 40 MiB per rank on four.
   add_test(NAME Mpi.MaxMemoryIsPerRank
-           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mpi_budget_test.sh ${MPIEXEC_EXECUTABLE} $<TARGET_FILE:qsc-synth>
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/commands/mpi_budget_test.sh ${MPIEXEC_EXECUTABLE} $<TARGET_FILE:qsc-synth>
                    ${CMAKE_CURRENT_SOURCE_DIR}/data/mpi_long_first_axis.json 50M 35M)
   set_tests_properties(Mpi.MaxMemoryIsPerRank PROPERTIES
     ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1" TIMEOUT 300)

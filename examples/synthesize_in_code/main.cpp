@@ -3,8 +3,8 @@
 
 #include <iostream>
 
-#include "qsc/runtime/quantizer.hpp"
-#include "qsc/synth/synthesis.hpp"
+#include "qsc/runtime/quantizer/quantizer.hpp"
+#include "qsc/synth/pipeline/synthesis.hpp"
 
 int main(int argc, char** argv) {
   if (argc != 2) {

@@ -13,15 +13,15 @@
 #include <variant>
 #include <vector>
 
-#include "qsc/runtime/atomic_write.hpp"
-#include "qsc/runtime/closed_loop.hpp"
-#include "qsc/runtime/memory_table.hpp"
-#include "qsc/runtime/quantizer.hpp"
-#include "qsc/synth/memory_budget.hpp"
-#include "qsc/synth/outputs.hpp"
-#include "qsc/synth/report.hpp"
-#include "qsc/synth/spec.hpp"
-#include "qsc/synth/synthesis.hpp"
+#include "qsc/runtime/base/atomic_write.hpp"
+#include "qsc/runtime/quantizer/quantizer.hpp"
+#include "qsc/runtime/simulation/closed_loop.hpp"
+#include "qsc/runtime/tables/memory_table.hpp"
+#include "qsc/synth/model/memory_budget.hpp"
+#include "qsc/synth/model/spec.hpp"
+#include "qsc/synth/outputs/outputs.hpp"
+#include "qsc/synth/outputs/report.hpp"
+#include "qsc/synth/pipeline/synthesis.hpp"
 
 namespace py = pybind11;
 

@@ -6,17 +6,17 @@
 #include <optional>
 #include <variant>
 
-#include "qsc/runtime/atomic_write.hpp"
+#include "qsc/runtime/base/atomic_write.hpp"
+#include "qsc/runtime/base/command_line.hpp"
+#include "qsc/runtime/base/exit_codes.hpp"
+#include "qsc/runtime/base/interruption.hpp"
+#include "qsc/runtime/base/progress.hpp"
 #include "qsc/runtime/cascade/cascade_report.hpp"
-#include "qsc/runtime/closed_loop.hpp"
-#include "qsc/runtime/command_line.hpp"
-#include "qsc/runtime/exit_codes.hpp"
 #include "qsc/runtime/friction/testbed.hpp"
-#include "qsc/runtime/interruption.hpp"
-#include "qsc/runtime/progress.hpp"
-#include "qsc/runtime/memory_table.hpp"
-#include "qsc/runtime/simulation_report.hpp"
-#include "qsc/runtime/table_binary.hpp"
+#include "qsc/runtime/reports/simulation_report.hpp"
+#include "qsc/runtime/simulation/closed_loop.hpp"
+#include "qsc/runtime/tables/memory_table.hpp"
+#include "qsc/runtime/tables/table_binary.hpp"
 
 namespace {
 

@@ -27,22 +27,22 @@
 #include <sstream>
 #include <thread>
 
-#include "qsc/runtime/atomic_write.hpp"
-#include "qsc/runtime/command_line.hpp"
-#include "qsc/runtime/exit_codes.hpp"
-#include "qsc/runtime/interruption.hpp"
-#include "qsc/runtime/progress.hpp"
-#include "qsc/synth/certify_memory.hpp"
-#include "qsc/synth/distributed_certify.hpp"
-#include "qsc/synth/distributed_synthesis.hpp"
-#include "qsc/synth/memory_budget.hpp"
+#include "qsc/runtime/base/atomic_write.hpp"
+#include "qsc/runtime/base/command_line.hpp"
+#include "qsc/runtime/base/exit_codes.hpp"
+#include "qsc/runtime/base/interruption.hpp"
+#include "qsc/runtime/base/progress.hpp"
+#include "qsc/synth/certificate/certify_memory.hpp"
+#include "qsc/synth/certificate/distributed_certify.hpp"
+#include "qsc/synth/distributed/distributed_synthesis.hpp"
+#include "qsc/synth/model/memory_budget.hpp"
 #ifdef QSC_HAVE_MPI
-#include "qsc/synth/mpi_exchange.hpp"
+#include "qsc/synth/mpi/mpi_exchange.hpp"
 #endif
-#include "qsc/synth/outputs.hpp"
-#include "qsc/synth/report.hpp"
-#include "qsc/synth/sweep.hpp"
-#include "qsc/synth/synthesis.hpp"
+#include "qsc/synth/outputs/outputs.hpp"
+#include "qsc/synth/outputs/report.hpp"
+#include "qsc/synth/pipeline/sweep.hpp"
+#include "qsc/synth/pipeline/synthesis.hpp"
 
 namespace {
 

@@ -1,0 +1,135 @@
+#include "qsc/synth/memory/window_abstraction.hpp"
+
+#include <gtest/gtest.h>
+
+#include <map>
+#include <random>
+#include <set>
+
+#include "memory_reference.hpp"
+#include "test_support.hpp"
+
+namespace qsc::synth {
+namespace {
+
+// The engine's node graph against the independent reference over windows: every reference
+// window is the node of its key, with the same Safe flag, out pairs and successors (as keys);
+// every node is the key of some reference window.
+void ExpectSameAsReference(const Spec& spec, unsigned memory) {
+  const WindowAbstraction w = BuildWindowAbstraction(spec, memory);
+  const testing::MemoryReference ref = testing::ReferenceMemory(spec, memory);
+  std::map<std::vector<Rational>, std::uint32_t> node_of;
+  for (std::uint32_t v = 0; v < w.node_count(); ++v) {
+    const Window window = w.WindowOf(v);
+    ASSERT_TRUE(ref.windows.contains(window)) << "memory " << memory << ": node " << v << " is not a reference window";
+    ASSERT_TRUE(node_of.emplace(testing::TranslationKey(spec, window), v).second) << "memory " << memory << ": two nodes of one key";
+    EXPECT_EQ(w.CurrentCell(v), CellIndex(window.end() - static_cast<std::ptrdiff_t>(spec.n()), window.end()));
+  }
+  for (const auto& [window, facts] : ref.windows) {
+    const auto it = node_of.find(testing::TranslationKey(spec, window));
+    ASSERT_NE(it, node_of.end()) << "memory " << memory << ": a reference window has no node";
+    const std::uint32_t v = it->second;
+    EXPECT_EQ(w.safe[v] != 0, facts.safe) << "memory " << memory << " node " << v;
+    for (std::uint32_t u = 0; u < w.graph.input_count(); ++u) {
+      const auto pair = w.graph.Pair(v, u);
+      const auto listed = ref.successors.find({window, u});
+      ASSERT_EQ(w.graph.out(pair), listed == ref.successors.end()) << "memory " << memory << " node " << v << " u " << u;
+      if (listed == ref.successors.end()) continue;
+      std::set<std::uint32_t> expected;
+      for (const Window& s : listed->second) {
+        const auto t = node_of.find(testing::TranslationKey(spec, s));
+        ASSERT_NE(t, node_of.end()) << "memory " << memory << ": a reference successor has no node";
+        expected.insert(t->second);
+      }
+      const std::vector<std::uint32_t> mine = w.graph.successors(pair);
+      EXPECT_EQ(std::set<std::uint32_t>(mine.begin(), mine.end()), expected) << "memory " << memory << " node " << v << " u " << u;
+    }
+  }
+}
+
+// memory_scalar at memory 2: x+ = 2x + u, unit cells centred on the integers, u in steps of 1/2.
+// A window (c0, u, c1) has offset d = c1 − 2c0 − u; cell(c1) meets [2c0 + u − 1, 2c0 + u + 1)
+// exactly for d in {−1, −1/2, 0, 1/2, 1}: five classes beside the start class. The 80 windows
+// of the count become fewer nodes, with the same answers.
+TEST(WindowAbstraction, MemoryScalarWindowsFallIntoSixClasses) {
+  const Spec spec = ReadSpec(QSC_SOURCE_DIR "/specs/memory_scalar.json");
+  const WindowAbstraction one = BuildWindowAbstraction(spec, 1);
+  EXPECT_EQ(one.class_count(), 1u);
+  EXPECT_EQ(one.node_count(), 5u);
+  const WindowAbstraction two = BuildWindowAbstraction(spec, 2);
+  EXPECT_EQ(two.class_count(), 6u);
+  EXPECT_LT(two.node_count(), 80u);
+  ExpectSameAsReference(spec, 2);
+  ExpectSameAsReference(spec, 3);
+}
+
+TEST(WindowAbstraction, AgreesWithTheReferenceOnRandomSystems) {
+  std::mt19937 rng(2026);
+  for (int trial = 0; trial < 7; ++trial) {
+    Spec spec = testing::RandomSpec(rng, trial % 3 == 2 ? 2 : 1);  // the LP reference is slow in 2-D
+    if (spec.n() == 2) spec.inputs.resize(std::min<std::size_t>(spec.inputs.size(), 3));
+    SCOPED_TRACE("trial " + std::to_string(trial));
+    for (unsigned memory = 1; memory <= (spec.n() == 1 ? 3u : 2u); ++memory) ExpectSameAsReference(spec, memory);
+  }
+}
+
+// The node index's open-addressing fallback (budgets 0: never dense; 12 entries: dense for the
+// first two classes of 5 cells, then moved over) numbers the nodes exactly as the dense rows do.
+TEST(WindowAbstraction, NodeIndexFallbackGivesTheSameGraph) {
+  const Spec spec = ReadSpec(QSC_SOURCE_DIR "/specs/memory_scalar.json");
+  const WindowAbstraction dense = BuildWindowAbstraction(spec, 3);
+  for (const std::uint64_t budget : {std::uint64_t{0}, std::uint64_t{12}}) {
+    const WindowAbstraction sparse = BuildWindowAbstraction(spec, 3, budget);
+    ASSERT_EQ(sparse.node_count(), dense.node_count()) << budget;
+    EXPECT_EQ(sparse.cell, dense.cell);
+    EXPECT_EQ(sparse.window_class, dense.window_class);
+    EXPECT_EQ(sparse.safe, dense.safe);
+    for (std::uint32_t v = 0; v < dense.node_count(); ++v)
+      for (std::uint32_t u = 0; u < dense.graph.input_count(); ++u)
+        EXPECT_EQ(sparse.graph.successors(sparse.graph.Pair(v, u)), dense.graph.successors(dense.graph.Pair(v, u)));
+  }
+}
+
+// Memory 1 is the memoryless abstraction: node = cell, the same successors.
+TEST(WindowAbstraction, MemoryOneIsTheMemorylessAbstraction) {
+  std::mt19937 rng(11);
+  for (int trial = 0; trial < 8; ++trial) {
+    const Spec spec = testing::RandomSpec(rng, 1 + trial % 2);
+    const Abstraction cells = BuildAbstraction(spec);
+    const WindowAbstraction w = BuildWindowAbstraction(spec, 1);
+    ASSERT_EQ(w.node_count(), cells.cell_count());
+    EXPECT_EQ(w.class_count(), 1u);
+    for (std::uint32_t c = 0; c < cells.cell_count(); ++c) {
+      EXPECT_EQ(w.WindowOf(c), cells.grid().Index(c));
+      EXPECT_EQ(w.safe[c] != 0, InnerCells(spec.H, spec.step, spec.offset).Contains(cells.grid().Index(c)));
+      for (std::uint32_t u = 0; u < cells.input_count(); ++u)
+        EXPECT_EQ(w.graph.successors(w.graph.Pair(c, u)), cells.successors(cells.Pair(c, u))) << c << " " << u;
+    }
+  }
+}
+
+// A longer memory never loses a start cell: what a shorter window forces, a longer one forces too.
+TEST(WindowAbstraction, LongerMemoryKeepsEveryBasinStartCell) {
+  std::mt19937 rng(5);
+  int grew = 0;
+  for (int trial = 0; trial < 12; ++trial) {
+    const Spec spec = testing::RandomSpec(rng, 1);
+    SynthesisOptions options = testing::WithoutCertificate();
+    std::vector<std::uint8_t> previous;
+    for (unsigned memory = 1; memory <= 3; ++memory) {
+      options.memory = memory;
+      const SynthesisResult r = Synthesize(spec, options);
+      std::vector<std::uint8_t> start(r.sets.k_cells);
+      for (std::uint32_t c = 0; c < start.size(); ++c) start[c] = r.fixpoint.basin[c];  // start nodes come first
+      if (!previous.empty()) {
+        for (std::size_t c = 0; c < start.size(); ++c) EXPECT_LE(previous[c], start[c]) << "trial " << trial << " cell " << c;
+        grew += start != previous;
+      }
+      previous = start;
+    }
+  }
+  EXPECT_GT(grew, 0);  // memory helps somewhere
+}
+
+}  // namespace
+}  // namespace qsc::synth
