@@ -40,6 +40,8 @@ foreach(folder_tests IN LISTS QSC_TESTS)
     gtest_discover_tests(${name}_test DISCOVERY_TIMEOUT 60)
   endforeach()
 endforeach()
+add_subdirectory(architecture)
+
 add_dependencies(end_to_end_test qsc-synth qsc-run)
 add_dependencies(error_catalogue_test qsc-synth qsc-run)
 add_dependencies(cascade_test qsc-synth)

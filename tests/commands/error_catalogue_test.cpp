@@ -178,7 +178,7 @@ TEST(ErrorCatalogue, EveryMessageInTheSourcesIsCatalogued) {
   const std::vector<std::string> printing{"std::cerr << \"qsc-", "std::cerr << app.get_name()", "Say(program"};
   std::vector<std::string> missing;
   int messages = 0;
-  for (const char* dir : {"synth/src", "synth/app", "synth/include", "runtime/src", "runtime/app", "runtime/include"}) {
+  for (const char* dir : {"synth", "runtime"}) {  // every component, and the commands
     std::vector<fs::path> files;
     for (const auto& entry : fs::recursive_directory_iterator(kSource / dir))
       if (entry.path().extension() == ".cpp" || entry.path().extension() == ".hpp") files.push_back(entry.path());

@@ -25,6 +25,7 @@
 #include "qsc/synth/model/spec.hpp"
 #include "qsc/synth/model/table_header.hpp"
 #include "qsc/synth/pipeline/synthesis.hpp"
+#include "table_expectations.hpp"
 #include "test_support.hpp"
 
 namespace qsc::synth::testing {
@@ -56,21 +57,6 @@ inline runtime::MemoryTable HandMemoryTable() {
   };
   if (!table.Index()) throw std::logic_error("hand table: two start nodes for one cell");
   return table;
-}
-
-/// Field by field: equal headers, windows, inputs, steps and next entries.
-inline void ExpectSameTable(const runtime::MemoryTable& a, const runtime::MemoryTable& b) {
-  EXPECT_TRUE(static_cast<const runtime::TableHeader&>(a) == static_cast<const runtime::TableHeader&>(b));
-  EXPECT_EQ(a.memory, b.memory);
-  ASSERT_EQ(a.nodes.size(), b.nodes.size());
-  for (std::size_t v = 0; v < a.nodes.size(); ++v) {
-    SCOPED_TRACE(v);
-    EXPECT_EQ(a.nodes[v].cells, b.nodes[v].cells);
-    EXPECT_EQ(a.nodes[v].inputs, b.nodes[v].inputs);
-    EXPECT_EQ(a.nodes[v].input, b.nodes[v].input);
-    EXPECT_EQ(a.nodes[v].steps, b.nodes[v].steps);
-    EXPECT_EQ(a.nodes[v].next, b.nodes[v].next);
-  }
 }
 
 /// A memory table from the reference at `memory`: the basin nodes, each with its chosen input.

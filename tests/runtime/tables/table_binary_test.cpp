@@ -7,20 +7,11 @@
 #include <fstream>
 
 #include "qsc/synth/pipeline/synthesis.hpp"
+#include "table_expectations.hpp"
 #include "test_support.hpp"
 
 namespace qsc::runtime {
 namespace {
-
-void ExpectSameTable(const ControllerTable& a, const ControllerTable& b) {
-  EXPECT_TRUE(static_cast<const TableHeader&>(a) == static_cast<const TableHeader&>(b));
-  ASSERT_EQ(a.size(), b.size());
-  for (std::size_t i = 0; i < a.size(); ++i) {
-    EXPECT_TRUE(std::ranges::equal(a.cell(i), b.cell(i)));
-    EXPECT_EQ(a.input(i), b.input(i));
-    EXPECT_EQ(a.steps(i), b.steps(i));
-  }
-}
 
 ControllerTable Synthesized(const std::string& spec) {
   return synth::Synthesize(synth::ReadSpec(std::string(QSC_SOURCE_DIR) + "/specs/" + spec),
@@ -32,7 +23,7 @@ TEST(ControllerBinary, JsonAndBinaryGiveTheSameTable) {
   for (const char* spec : {"canon_unstable.json", "canon3.json", "two_input.json", "double_integrator.json"}) {
     SCOPED_TRACE(spec);
     const ControllerTable table = Synthesized(spec);
-    ExpectSameTable(ParseControllerBinary(ControllerBinary(table)), ParseControllerJson(ControllerJson(table)));
+    synth::testing::ExpectSameTable(ParseControllerBinary(ControllerBinary(table)), ParseControllerJson(ControllerJson(table)));
   }
 }
 
@@ -66,7 +57,7 @@ TEST(ControllerBinary, SparseLayoutAndSentinelsRoundTrip) {
   table.set_steps(table.size() - 1, std::nullopt);
   table.Add(std::vector<std::int64_t>{100000}, 3, 70000);  // far cell: sparse layout, 4-byte values
   const ControllerTable back = ParseControllerBinary(ControllerBinary(table));
-  ExpectSameTable(back, table);
+  synth::testing::ExpectSameTable(back, table);
 }
 
 TEST(ControllerBinary, RejectsCorruptedAndTruncatedFiles) {
@@ -109,7 +100,7 @@ TEST(ReadController, DetectsTheFormat) {
   const auto binary = dir / ("qsc_rc_" + std::to_string(::getpid()) + ".qsct");
   std::ofstream(json) << ControllerJson(table);
   std::ofstream(binary, std::ios::binary) << ControllerBinary(table);
-  ExpectSameTable(ReadController(json), ReadController(binary));
+  synth::testing::ExpectSameTable(ReadController(json), ReadController(binary));
   std::filesystem::remove(json);
   std::filesystem::remove(binary);
   EXPECT_THROW(ReadController(dir / "does_not_exist.qsct"), TableUnreadable);

@@ -15,6 +15,24 @@ Spec Canon() { return ReadSpec(QSC_SOURCE_DIR "/specs/canon_unstable.json"); }
 
 runtime::ControllerTable CanonTable() { return Synthesize(Canon(), testing::WithoutCertificate()).table; }
 
+// On every cell_stride-th cell of K and input_stride-th input, for every cell of the image's
+// hull: the projected condition decides, and as the exact LP does; counts the pairs and meetings.
+void ExpectProjectedAgreesWithLps(const Spec& spec, std::uint32_t cell_stride, std::size_t input_stride, int& decided,
+                                  int& met) {
+  const Grid grid(InnerCells(spec.K, spec.step, spec.offset));
+  for (std::uint32_t c = 0; c < grid.size(); c += cell_stride) {
+    const CellIndex cell = grid.Index(c);
+    for (std::size_t u = 0; u < spec.inputs.size(); u += input_stride)
+      for (const CellIndex& target : testing::HullCells(spec, cell, u)) {
+        const std::optional<bool> projected = ProjectedMeets(spec, cell, u, target);
+        ASSERT_TRUE(projected.has_value()) << "cell " << c;
+        ASSERT_EQ(*projected, LpMeets(spec, cell, u, target)) << "cell " << c << " input " << u;
+        ++decided;
+        met += *projected;
+      }
+  }
+}
+
 // The projected meeting condition (Fourier–Motzkin) decides exactly as one exact LP per
 // candidate, on random systems with disturbances, offsets and uneven data.
 TEST(Certify, ProjectedConditionAgreesWithExactLps) {
@@ -23,19 +41,8 @@ TEST(Certify, ProjectedConditionAgreesWithExactLps) {
   for (int trial = 0; trial < 9; ++trial) {
     Spec spec = testing::RandomSpec(rng, 1 + trial % 3);
     if (trial % 2 == 0) spec.step[0] = spec.step[0] * Rational(2, 3);
-    const Grid grid(InnerCells(spec.K, spec.step, spec.offset));
-    const std::uint32_t stride = spec.n() == 3 ? 37 : spec.n() == 2 ? 7 : 2;
-    for (std::uint32_t c = 0; c < grid.size(); c += stride) {
-      const CellIndex cell = grid.Index(c);
-      for (std::size_t u = 0; u < spec.inputs.size(); u += 3)
-        for (const CellIndex& target : testing::HullCells(spec, cell, u)) {
-          const std::optional<bool> projected = ProjectedMeets(spec, cell, u, target);
-          ASSERT_TRUE(projected.has_value()) << "trial " << trial;
-          ASSERT_EQ(*projected, LpMeets(spec, cell, u, target)) << "trial " << trial << " cell " << c;
-          ++decided;
-          met += *projected;
-        }
-    }
+    const std::uint32_t cell_stride = spec.n() == 3 ? 37 : spec.n() == 2 ? 7 : 2;
+    ASSERT_NO_FATAL_FAILURE(ExpectProjectedAgreesWithLps(spec, cell_stride, 3, decided, met)) << "trial " << trial;
   }
   EXPECT_GT(met, decided / 10);  // both answers occur often
   EXPECT_GT(decided - met, decided / 10);
@@ -239,18 +246,7 @@ TEST(Certify, ProjectedConditionAgreesWithExactLpsAtLargeDenominators) {
     Spec spec = testing::RandomSpec(rng, 1 + trial % 2);
     for (auto& row : spec.A)
       for (auto& a : row) a = Rational(ToDouble(a) + jitter(rng));  // the exact value of a double
-    const Grid grid(InnerCells(spec.K, spec.step, spec.offset));
-    for (std::uint32_t c = 0; c < grid.size(); c += 3) {
-      const CellIndex cell = grid.Index(c);
-      for (std::size_t u = 0; u < spec.inputs.size(); u += 4)
-        for (const CellIndex& target : testing::HullCells(spec, cell, u)) {
-          const std::optional<bool> projected = ProjectedMeets(spec, cell, u, target);
-          ASSERT_TRUE(projected.has_value()) << "trial " << trial;
-          ASSERT_EQ(*projected, LpMeets(spec, cell, u, target)) << "trial " << trial << " cell " << c;
-          ++decided;
-          met += *projected;
-        }
-    }
+    ASSERT_NO_FATAL_FAILURE(ExpectProjectedAgreesWithLps(spec, 3, 4, decided, met)) << "trial " << trial;
   }
   EXPECT_GT(met, decided / 10);
   EXPECT_GT(decided - met, decided / 10);

@@ -8,6 +8,7 @@
 #include "qsc/synth/certificate/certify_memory.hpp"
 #include "qsc/synth/model/memory_budget.hpp"
 #include "qsc/synth/ranks/slab_partition.hpp"
+#include "table_expectations.hpp"
 
 namespace qsc::synth {
 namespace {
@@ -25,17 +26,6 @@ SynthesisResult OnRanks(const Spec& spec, unsigned ranks, const SynthesisOptions
   for (std::thread& t : threads) t.join();
   for (unsigned r = 1; r < ranks; ++r) EXPECT_TRUE(results[r].table.empty()) << "rank " << r << " holds a table";
   return std::move(results[0]);
-}
-
-void ExpectSameTable(const runtime::ControllerTable& expected, const runtime::ControllerTable& actual) {
-  ASSERT_EQ(actual.size(), expected.size());
-  for (std::size_t i = 0; i < expected.size(); ++i) {
-    ASSERT_TRUE(std::ranges::equal(actual.cell(i), expected.cell(i))) << "entry " << i;
-    EXPECT_EQ(actual.input(i), expected.input(i)) << "entry " << i;
-    EXPECT_EQ(actual.steps(i), expected.steps(i)) << "entry " << i;
-  }
-  EXPECT_EQ(actual.spec_name, expected.spec_name);
-  EXPECT_EQ(actual.inputs_exact, expected.inputs_exact);
 }
 
 // The counts both runs report: the sets, the verdict, the basins' summaries, the abstraction's.
@@ -67,7 +57,7 @@ void ExpectSingleProcessResult(const Spec& spec, unsigned ranks) {
   const SynthesisResult single = Synthesize(spec, {.certify = false});
   std::vector<RankFigures> figures;
   const SynthesisResult ranked = OnRanks(spec, ranks, {}, &figures);
-  ExpectSameTable(single.table, ranked.table);
+  testing::ExpectSameTable(single.table, ranked.table);
   ExpectSameCounts(single, ranked);
   ASSERT_EQ(figures.size(), ranks);
   std::uint64_t owned = 0;
@@ -101,7 +91,7 @@ TEST(DistributedSynthesis, WritesTheSingleProcessRoundingTable) {
     for (unsigned ranks = 1; ranks <= 4; ++ranks) {
       SCOPED_TRACE(spec.name + " on " + std::to_string(ranks) + " ranks");
       const SynthesisResult ranked = OnRanks(spec, ranks, {.method = Method::kRounding});
-      ExpectSameTable(single.table, ranked.table);
+      testing::ExpectSameTable(single.table, ranked.table);
       ASSERT_TRUE(ranked.rounding.has_value());
       ExpectSameCounts(single, ranked);
     }
