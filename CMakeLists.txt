@@ -76,5 +76,5 @@ set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)
 set(CPACK_DEBIAN_PACKAGE_SECTION science)
 set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)
 # What the headers and the CMake package need (find_package(qsc)), and the Python module.
-set(CPACK_DEBIAN_PACKAGE_RECOMMENDS "libcgal-dev, libeigen3-dev, libboost-graph-dev, nlohmann-json3-dev, libgmp-dev, libmpfr-dev, python3, python3-numpy")
+set(CPACK_DEBIAN_PACKAGE_RECOMMENDS "libcgal-dev, libeigen3-dev, libboost-graph-dev, nlohmann-json3-dev, libcli11-dev, libgmp-dev, libmpfr-dev, python3, python3-numpy")
 include(CPack)

@@ -3,8 +3,9 @@
 # One component of a library (synth or runtime): the static library qsc_<LIBRARY>_<COMPONENT>
 # (qsc::<LIBRARY>_<COMPONENT>) of the sources in its folder, whose public headers are
 # <folder>/include/qsc/<LIBRARY>/<COMPONENT>/. USES names the components (and external targets)
-# its public headers or sources may use: only their include folders are on its include path, so
-# an include of any other component fails to compile. PRIVATE targets are for its sources alone.
+# its public headers need; PRIVATE those its sources alone need. Only the include folders of these
+# and of what they use in turn are on its include path, so an include of any other component fails
+# to compile.
 function(qsc_component library component)
   cmake_parse_arguments(PARSE_ARGV 2 arg "" "" "SOURCES;USES;PRIVATE")
   set(target qsc_${library}_${component})

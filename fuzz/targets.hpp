@@ -1,6 +1,6 @@
 #pragma once
 // The fuzz targets' bodies, shared by the libFuzzer harnesses (tools/fuzz NAME SECONDS) and the
-// regression test that replays every kept input (tests/fuzz_regression_test.cpp). Each takes any
+// regression test that replays every kept input (tests/fuzz/fuzz_targets_test.cpp). Each takes any
 // bytes; a broken property prints what broke and aborts, which both runners report as a failure.
 
 #include <string>

@@ -79,7 +79,8 @@ endif()
 
 add_test(NAME Package.DebUnpacksAndItsCommandsRun
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/commands/package_test.sh ${CMAKE_CPACK_COMMAND} ${PROJECT_BINARY_DIR} ${PROJECT_VERSION}
-                 ${PROJECT_SOURCE_DIR}/specs/scalar_unstable.json)
+                 ${PROJECT_SOURCE_DIR}/specs/scalar_unstable.json ${CMAKE_COMMAND} ${CMAKE_CXX_COMPILER}
+                 "${CMAKE_CXX_FLAGS}" "${CMAKE_EXE_LINKER_FLAGS}")
 if(TARGET qsc_python)
   set_tests_properties(Package.DebUnpacksAndItsCommandsRun PROPERTIES ENVIRONMENT "QSC_PYTHON=${QSC_SYSTEM_PYTHON3}")
 endif()

@@ -36,6 +36,7 @@ qsc_include_rules(qsc_synth_games ${games} ${memory} ${certificate})
 qsc_include_rules(qsc_synth_memory ${memory} ${certificate} ${pipeline})
 qsc_include_rules(qsc_synth_pipeline ${pipeline} ${distributed} ${outputs})
 qsc_include_rules(qsc_synth_distributed qsc/synth/distributed/distributed_synthesis.hpp ${outputs})
+qsc_include_rules(qsc_synth_outputs ${outputs} ${distributed})
 # The runtime never uses the engine.
 qsc_include_rules(qsc_runtime_base qsc/runtime/base/atomic_write.hpp ${model} qsc/runtime/tables/table.hpp)
 qsc_include_rules(qsc_runtime_tables qsc/runtime/tables/memory_table.hpp ${model} qsc/runtime/simulation/system.hpp)
@@ -44,3 +45,5 @@ qsc_include_rules(qsc_runtime_simulation qsc/runtime/simulation/closed_loop.hpp 
 qsc_include_rules(qsc_runtime_reports qsc/runtime/reports/report_page.hpp ${model} qsc/runtime/friction/testbed.hpp)
 qsc_include_rules(qsc_runtime_friction qsc/runtime/friction/testbed.hpp ${model} qsc/runtime/cascade/cascade.hpp)
 qsc_include_rules(qsc_runtime_cascade qsc/runtime/cascade/cascade.hpp ${model} ${certificate})
+add_test(NAME Architecture.CgalAndBoostOnlyInTheCertificate
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/library_use_check.sh ${PROJECT_SOURCE_DIR})

@@ -1,11 +1,12 @@
 #!/usr/bin/env bash
 # cpack -G DEB in a temporary directory, then the package unpacked (dpkg-deb -x) into a temporary
 # root: its files are where a Debian system expects them, and its commands and module run.
-# Usage: package_test.sh CPACK BUILD_DIR VERSION SPEC (a spec that a find_package(qsc) program built
-# against the unpacked package synthesizes, and the unpacked Python module reads, when
-# QSC_PYTHON names an interpreter)
+# Usage: package_test.sh CPACK BUILD_DIR VERSION SPEC CMAKE CXX CXX_FLAGS LINKER_FLAGS: SPEC is a spec
+# that a find_package(qsc) program built against the unpacked package synthesizes (with CMAKE, and
+# CXX and the flags the package was built with: a sanitized build's libraries need its flags), and
+# that the unpacked Python module reads when QSC_PYTHON names an interpreter.
 set -euo pipefail
-cpack=$1 build=$2 version=$3 spec=$4
+cpack=$1 build=$2 version=$3 spec=$4 cmake=$5 cxx=$6 cxx_flags=$7 linker_flags=$8
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 "$cpack" -G DEB --config "$build/CPackConfig.cmake" -B "$work/out" > "$work/cpack.log" 2>&1 || { cat "$work/cpack.log"; exit 1; }
@@ -47,8 +48,9 @@ find_package(qsc REQUIRED)
 add_executable(consumer main.cpp)
 target_link_libraries(consumer PRIVATE qsc::synth)
 CMAKE
-cmake -S "$work/consumer" -B "$work/consumer/build" -DCMAKE_PREFIX_PATH="$root" > "$work/consumer.log" 2>&1 &&
-  cmake --build "$work/consumer/build" >> "$work/consumer.log" 2>&1 || { cat "$work/consumer.log"; exit 1; }
+"$cmake" -S "$work/consumer" -B "$work/consumer/build" -DCMAKE_PREFIX_PATH="$root" -DCMAKE_CXX_COMPILER="$cxx" \
+  -DCMAKE_CXX_FLAGS="$cxx_flags" -DCMAKE_EXE_LINKER_FLAGS="$linker_flags" > "$work/consumer.log" 2>&1 &&
+  "$cmake" --build "$work/consumer/build" >> "$work/consumer.log" 2>&1 || { cat "$work/consumer.log"; exit 1; }
 run=$("$work/consumer/build/consumer" "$spec")
 grep -q "certified: true" <<< "$run" || { echo "the find_package(qsc) consumer printed:"; echo "$run"; exit 1; }
 echo "$(basename "$deb"): $(dpkg-deb -c "$deb" | wc -l) entries; the unpacked commands run"
