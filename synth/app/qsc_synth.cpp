@@ -495,15 +495,36 @@ synth::Certificate CertifyAnyTable(const synth::Spec& spec, const AnyTable& tabl
   return synth::Certify(spec, std::get<qsc::runtime::ControllerTable>(table));
 }
 
+// The spec read at a table's memory: a memory-L table is checked at memory L whatever the spec's
+// synthesis.memory says (an H without a complete cell is then no error); a memoryless one at the
+// spec's own.
+synth::Spec ReadSpecForTable(const std::string& spec_path, unsigned table_memory) {
+  return synth::ReadSpec(spec_path, table_memory > 1 ? std::optional<unsigned>(table_memory) : std::nullopt);
+}
+
 int RunCertify(const std::string& spec_path, const std::string& controller_path,
                const TableCertification& certify_table = CertifyAnyTable) {
-  const synth::Spec spec = synth::ReadSpec(spec_path);
-  synth::Certificate certificate;
-  bool memory = false;
+  // The table is read first for its memory; a spec error is still reported before a table error.
+  std::optional<AnyTable> table;
+  std::exception_ptr table_error;
   try {
-    const auto table = qsc::runtime::ReadAnyController(controller_path);
-    memory = std::holds_alternative<qsc::runtime::MemoryTable>(table);
-    certificate = certify_table(spec, table);
+    table = qsc::runtime::ReadAnyController(controller_path);
+  } catch (const qsc::runtime::TableError&) {
+    table_error = std::current_exception();
+  }
+  const auto* memory_table = table ? std::get_if<qsc::runtime::MemoryTable>(&*table) : nullptr;
+  const bool memory = memory_table != nullptr;
+  const synth::Spec spec = ReadSpecForTable(spec_path, memory ? memory_table->memory : 1);
+  if (table && spec.stated_memory != spec.memory)
+    std::cout << "note: the table has memory " << spec.memory << " and the spec's synthesis.memory is "
+              << spec.stated_memory << ": checked at the table's memory " << spec.memory << "\n";
+  else if (table && !memory && spec.stated_memory > 1)
+    std::cout << "note: the table is memoryless and the spec's synthesis.memory is " << spec.stated_memory
+              << ": checked as a memoryless controller\n";
+  synth::Certificate certificate;
+  try {
+    if (table_error) std::rethrow_exception(table_error);
+    certificate = certify_table(spec, *table);
   } catch (const qsc::runtime::TableUnreadable& e) {
     std::cerr << "qsc-synth: " << e.what() << "\n";
     return kUnreadable;
@@ -554,7 +575,7 @@ int RunCertifyOnRanks(const std::string& spec_path, const std::string& controlle
       } catch (const synth::UnreadableInput&) {
         return kUnreadable;  // rank 0 says why
       }
-      const synth::Spec spec = synth::ReadSpec(spec_path);
+      const synth::Spec spec = ReadSpecForTable(spec_path, static_cast<unsigned>(told_kind - 1));
       if (told_kind == 1)
         synth::DistributedCertify(spec, nullptr, world);
       else

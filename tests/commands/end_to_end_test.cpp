@@ -583,6 +583,37 @@ TEST(EndToEnd, UnknownCommandsAreNamed) {
 
 const fs::path kTestData = fs::path(QSC_SOURCE_DIR) / "tests" / "data";
 
+// certify checks a table at the table's memory: a memory-2 table of a spec without
+// synthesis.memory, whose H holds no complete cell (an error at memory 1 only), is checked, not
+// refused, and certify's verdict is synth's; a memoryless table against a spec of memory 2 is
+// checked as memoryless. Either mismatch is said in a note.
+TEST(EndToEnd, CertifyChecksATableAtItsOwnMemory) {
+  const fs::path out = TempDir("table_memory");
+  const std::string spec = (kTestData / "memory_h_without_a_cell.json").string();
+  EXPECT_EQ(Execute("check " + spec).status, 65);  // at the spec's own memory 1
+  const CommandResult run = Execute("synth " + spec + " --memory 2 -o " + out.string());
+  ASSERT_EQ(run.status, 10) << run.output;  // J is not covered: the verdict certify must repeat
+  ASSERT_NE(run.output.find("is certified"), std::string::npos) << run.output;
+  for (const char* table : {"controller.json", "controller.qsct"}) {
+    const CommandResult check = Execute("certify " + spec + " " + (out / table).string());
+    EXPECT_EQ(check.status, 10) << check.output;
+    EXPECT_NE(check.output.find("note: the table has memory 2 and the spec's synthesis.memory is 1: checked at the "
+                                "table's memory 2"),
+              std::string::npos)
+        << check.output;
+    EXPECT_NE(check.output.find("certificate ok: the table is sound on its 0 nodes"), std::string::npos) << check.output;
+  }
+  const std::string memoryless = (kSpecs / "memory_scalar.json").string();
+  const CommandResult scalar = Execute("synth " + memoryless + " --memory 1 -o " + (out / "m1").string());
+  ASSERT_EQ(scalar.status, 10) << scalar.output;  // memory_scalar needs memory 2
+  const CommandResult check = Execute("certify " + memoryless + " " + (out / "m1" / "controller.json").string());
+  EXPECT_EQ(check.status, 10) << check.output;
+  EXPECT_NE(check.output.find("note: the table is memoryless and the spec's synthesis.memory is 2"), std::string::npos)
+      << check.output;
+  EXPECT_NE(check.output.find("certificate ok"), std::string::npos) << check.output;
+  fs::remove_all(out);
+}
+
 // A and B pasted from expm (full-precision doubles, two inputs): the certificate decides at a
 // denominator far beyond 64 bits. The spec is unrealizable (J sticks out of the basin):
 // synth hands out the certified table of its basin and says so, and certify on that table agrees

@@ -287,6 +287,7 @@ Spec ParseSpec(std::string_view json_text, std::optional<unsigned> memory) {
     spec.objective = ReadObjective(*synthesis, "$.synthesis");
     spec.memory = ReadMemory(*synthesis, "$.synthesis");
   }
+  spec.stated_memory = spec.memory;
   if (memory) {
     if (*memory < 1 || *memory > kMaxMemory)
       throw SpecError("$.synthesis.memory", "expected an integer from 1 to " + std::to_string(kMaxMemory));

@@ -31,6 +31,8 @@ struct Spec {
   Objective objective = Objective::kPracticalStability;
   /// Output words of this many cells (synthesis.memory); 1: memoryless, cell → input.
   unsigned memory = 1;
+  /// synthesis.memory as the spec states it (1 when absent), before any memory given instead.
+  unsigned stated_memory = 1;
 
   std::size_t n() const { return A.size(); }
   std::size_t m() const { return B.empty() ? 0 : B.front().size(); }
