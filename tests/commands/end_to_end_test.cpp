@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 #include <poll.h>
+#include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -887,6 +888,26 @@ TEST(EndToEnd, MaxMemoryRefusesBeyondTheBudget) {
   run = Execute("synth " + (kSpecs / "memory_scalar.json").string() + " -o " + out.string() + " --max-memory lots");
   EXPECT_EQ(run.status, 64) << run.output;
   fs::remove_all(out);
+}
+
+// At memory 2 on a sampled plant (nearly every node has a window class and a successor pattern of
+// its own) the budget holds during the node search: the run is refused, resident no more than
+// 10 % beyond --max-memory. (The sanitizers' shadow memory is not the program's: there only the
+// refusal is checked.)
+TEST(EndToEnd, MaxMemoryHoldsDuringTheNodeSearch) {
+  const fs::path out = TempDir("max_memory_nodes");
+  const pid_t child = Spawn({"synth", (kSpecs / "sampled" / "pendulum.json").string(), "--memory", "2", "-o", out.string(),
+                             "--max-memory", "64M"});
+  int status = 0;
+  struct rusage usage {};
+  ASSERT_EQ(::wait4(child, &status, 0, &usage), child);
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 65);
+  EXPECT_FALSE(fs::exists(out));
+#if !defined(__SANITIZE_ADDRESS__)
+  const double resident_mib = static_cast<double>(usage.ru_maxrss) / 1024.0;  // ru_maxrss is in KiB
+  EXPECT_LE(resident_mib, 1.1 * 64) << "peak resident " << resident_mib << " MiB";
+#endif
 }
 
 }  // namespace

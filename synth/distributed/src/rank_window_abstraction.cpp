@@ -124,7 +124,7 @@ class RankBuilder {
     std::vector<std::int64_t> floor_a;
     std::vector<std::uint32_t> list;
     for (std::size_t i = 0; i < frontier.size() && refusal.empty(); ++i) {
-      if (++expansions_ % (1u << 16) == 0) {
+      if (++expansions_ % 64 == 0) {  // as often as one process (window_abstraction.cpp)
         refusal = Refusal(memory_budget);
         if (progress) progress("nodes", "expanded", expansions_, r_.node_count());
       }
@@ -240,7 +240,9 @@ class RankBuilder {
   std::string Refusal(std::uint64_t memory_budget) const {
     try {
       // The synthesis's estimate, and the windows this rank keeps of its nodes (one process keeps a link).
-      const Integer bytes = WindowSynthesisBytes(r_.node_count(), targets_.size()) + Integer(8) * Integer(std::to_string(r_.window_words.size()));
+      const Integer bytes = WindowSynthesisBytes(r_.node_count(), targets_.size()) +
+                            Integer(8) * Integer(std::to_string(r_.window_words.size())) +
+                            Integer(std::to_string(patterns_.bytes() + index_.bytes()));
       CheckMemoryBudget("$.synthesis.memory", bytes, memory_budget,
                         "memory " + std::to_string(memory_) + " on rank " + std::to_string(exchange_.rank()) + " of " +
                             std::to_string(exchange_.ranks()) + ": the synthesis over its " +

@@ -24,6 +24,8 @@ Window WindowAbstraction::WindowOf(std::uint32_t node) const {
 
 namespace {
 
+constexpr std::uint32_t kExpansionsPerCheck = 64;
+
 class Builder {
  public:
   Builder(const Spec& spec, unsigned memory, std::uint64_t dense_index_budget)
@@ -42,12 +44,17 @@ class Builder {
     std::vector<std::uint8_t> out;
     std::vector<std::int64_t> floor_a;
     auto check_budget = [&] {
-      CheckMemoryBudget("$.synthesis.memory", WindowSynthesisBytes(r.node_count(), targets.size()), memory_budget,
+      CheckMemoryBudget("$.synthesis.memory",
+                        WindowSynthesisBytes(r.node_count(), targets.size()) +
+                            Integer(std::to_string(patterns_.bytes() + index_.bytes())),
+                        memory_budget,
                         "memory " + std::to_string(memory_) + ": the synthesis over the " + std::to_string(r.node_count()) +
                             " nodes and " + std::to_string(targets.size()) + " transitions found so far");
     };
     for (std::uint32_t v = 0; v < r.node_count(); ++v) {
-      if (v % (1u << 16) == 0) {
+      // Often: with generic data one node's expansion can add its inputs' worth of classes and
+      // patterns of a few KB each, and takes long enough for the progress line to move.
+      if (v % kExpansionsPerCheck == 0) {
         check_budget();
         if (progress) progress("nodes", "expanded", v, r.node_count());
       }

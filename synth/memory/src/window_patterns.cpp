@@ -18,6 +18,33 @@ std::int64_t ToInt64(const Integer& value, const char* what) {
   return value.get_si();
 }
 
+// The heap a block of `bytes` takes with glibc's malloc: its size and an 8-byte header in
+// 16-byte steps, at least 32.
+std::uint64_t Chunk(std::uint64_t bytes) { return bytes == 0 ? 0 : std::max<std::uint64_t>(32, (bytes + 8 + 15) / 16 * 16); }
+
+// The heap bytes of an exact number beyond its own size: the limbs of its numerator and denominator.
+std::uint64_t RationalBytes(const Rational& x) {
+  return Chunk(sizeof(mp_limb_t) * static_cast<std::uint64_t>(x.get_num_mpz_t()->_mp_alloc)) +
+         Chunk(sizeof(mp_limb_t) * static_cast<std::uint64_t>(x.get_den_mpz_t()->_mp_alloc));
+}
+
+template <class T>
+std::uint64_t VectorBytes(const std::vector<T>& v) {
+  return Chunk(sizeof(T) * v.capacity());
+}
+
+std::uint64_t PolyhedronBytes(const Polyhedron& p) {
+  std::uint64_t bytes = VectorBytes(p.rows());
+  for (const LinearRow& row : p.rows()) {
+    bytes += RationalBytes(row.b) + VectorBytes(row.a);
+    for (const Rational& a : row.a) bytes += RationalBytes(a);
+  }
+  return bytes;
+}
+
+// A std::map node or hash table entry besides its key and value: links, colour or hash, header.
+constexpr std::uint64_t kMapEntryBytes = 48;
+
 RationalVector CenterOf(const Spec& spec, const CellIndex& c) {
   RationalVector center(c.size());
   for (std::size_t i = 0; i < c.size(); ++i)
@@ -95,6 +122,8 @@ const WindowPattern& WindowPatterns::PatternOf(std::uint32_t klass, const CellIn
   if (fresh) {
     // MakePattern may add classes, which does not touch patterns_.
     WindowPattern p = MakePattern(klass, c, floor_a, window_of_node);
+    bytes_ += sizeof(WindowPattern) + VectorBytes(p.lower) + VectorBytes(p.upper) + VectorBytes(p.first) + VectorBytes(p.met) +
+              VectorBytes(p.met_class) + 2 * (VectorBytes(residue) + sizeof(residue)) + kMapEntryBytes;
     patterns_.push_back(std::move(p));
     pattern_residue_.push_back(std::move(residue));
   }
@@ -116,13 +145,19 @@ std::uint32_t WindowPatterns::AddClass(Class wc) {
     wc.safe_upper.push_back(ToInt64(Floor((spec_.H.upper[i] - *range.upper + origin) / spec_.step[i]), "a Safe bound"));
   }
   class_of_.emplace(wc.offsets, static_cast<std::uint32_t>(classes_.size()));
+  bytes_ += sizeof(Class) + 2 * VectorBytes(wc.offsets) + sizeof(wc.offsets) + VectorBytes(wc.cell) +
+            PolyhedronBytes(wc.knowledge) + VectorBytes(wc.safe_lower) + VectorBytes(wc.safe_upper) + kMapEntryBytes;
   classes_.push_back(std::move(wc));
   return static_cast<std::uint32_t>(classes_.size() - 1);
 }
 
 std::uint32_t WindowPatterns::OffsetId(const RationalVector& delta) {
   const auto [it, fresh] = offset_id_.try_emplace(delta, static_cast<std::uint32_t>(offset_id_.size()));
-  if (fresh) offset_of_id_.push_back(&it->first);
+  if (fresh) {
+    offset_of_id_.push_back(&it->first);
+    bytes_ += VectorBytes(it->first) + kMapEntryBytes + sizeof(std::uint32_t) + sizeof(const RationalVector*);
+    for (const Rational& x : delta) bytes_ += RationalBytes(x);
+  }
   return it->second;
 }
 

@@ -1,6 +1,7 @@
 #pragma once
 // Node ids of a memory-L abstraction by (current cell, window class), for its builders.
 
+#include <algorithm>
 #include <cstdint>
 #include <limits>
 #include <vector>
@@ -8,18 +9,25 @@
 namespace qsc::synth {
 
 // Node ids by (current cell, class): a node is looked up once per transition. While classes ×
-// cells stays within the budget, one dense row of cells per class (successors of neighbouring
-// nodes are neighbouring cells); beyond it, open addressing over (cell, class) keys.
+// cells stays within the budget and within kDenseRowsPerNode times the nodes stored (few classes,
+// each at many cells, as on lattice-aligned data), one dense row of cells per class (successors of
+// neighbouring nodes are neighbouring cells); beyond it (generic data: about a class per node),
+// open addressing over (cell, class) keys.
 class NodeIndex {
  public:
   static constexpr std::uint64_t kEmpty = std::numeric_limits<std::uint64_t>::max();
   static constexpr std::uint32_t kAbsent = std::numeric_limits<std::uint32_t>::max();
+  // Dense rows may take this many entries per node stored (and kMinDenseEntries in any case).
+  static constexpr std::uint64_t kDenseRowsPerNode = 16;
+  static constexpr std::uint64_t kMinDenseEntries = std::uint64_t{1} << 20;
+
   NodeIndex(std::uint32_t cells, std::uint64_t dense_budget)
       : cells_(cells), dense_budget_(dense_budget), keys_(1024, kEmpty), values_(1024) {}
   // The node of (cell, klass), or `fresh` (which is then stored) when it has none; `found` says which.
   std::uint32_t FindOrInsert(std::uint32_t cell, std::uint32_t klass, std::uint32_t fresh, bool& found) {
     if (dense_ && klass >= rows_.size()) {
-      if ((std::uint64_t{klass} + 1) * cells_ > dense_budget_) {
+      const std::uint64_t entries = (std::uint64_t{klass} + 1) * cells_;
+      if (entries > dense_budget_ || entries > std::max(kMinDenseEntries, kDenseRowsPerNode * (size_ + 1))) {
         ToSparse();
       } else {
         rows_.resize(klass + 1);
@@ -29,10 +37,16 @@ class NodeIndex {
       std::vector<std::uint32_t>& row = rows_[klass];
       if (row.empty()) row.assign(cells_, kAbsent);
       found = row[cell] != kAbsent;
-      if (!found) row[cell] = fresh;
+      if (!found) row[cell] = fresh, ++size_;
       return row[cell];
     }
     return Sparse((std::uint64_t{cell} << 32) | klass, fresh, found);
+  }
+  // The bytes of its rows or its table (counted against the memory budget).
+  std::uint64_t bytes() const {
+    std::uint64_t row_bytes = 0;
+    for (const std::vector<std::uint32_t>& row : rows_) row_bytes += sizeof(std::uint32_t) * row.capacity();
+    return row_bytes + (sizeof(std::uint64_t) + sizeof(std::uint32_t)) * keys_.size();
   }
 
  private:
@@ -48,6 +62,7 @@ class NodeIndex {
   }
   void ToSparse() {
     dense_ = false;
+    size_ = 0;  // Sparse counts them again
     bool found = false;
     for (std::uint32_t klass = 0; klass < rows_.size(); ++klass)
       for (std::uint32_t cell = 0; cell < rows_[klass].size(); ++cell)

@@ -40,6 +40,10 @@ class WindowPatterns {
   const Grid& k_grid() const { return k_grid_; }
   std::size_t class_count() const { return classes_.size(); }
   std::size_t pattern_count() const { return patterns_.size(); }
+  /// About the bytes its classes (knowledge, offsets) and patterns hold: with generic data nearly
+  /// every node has a class and a pattern of its own, so this grows with the nodes and counts
+  /// against the memory budget beside the nodes and transitions.
+  std::uint64_t bytes() const { return bytes_; }
   std::uint32_t class_length(std::uint32_t klass) const {
     return static_cast<std::uint32_t>(classes_[klass].offsets.size() + 1);
   }
@@ -107,6 +111,7 @@ class WindowPatterns {
   std::unordered_map<std::vector<std::int64_t>, std::uint32_t, VectorHash> pattern_of_;  // residue, class
   std::vector<WindowPattern> patterns_;
   std::vector<std::vector<std::int64_t>> pattern_residue_;
+  std::uint64_t bytes_ = 0;
 };
 
 }  // namespace qsc::synth
