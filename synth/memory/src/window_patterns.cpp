@@ -238,6 +238,13 @@ WindowPattern WindowPatterns::MakePattern(std::uint32_t klass, const CellIndex& 
       p.lower.push_back(lo[i] - floor_a[i]);
       p.upper.push_back(hi[i] - floor_a[i]);
     }
+    // An image wider than K leaves it from every node this pattern serves: no cell to enumerate.
+    bool wider_than_k = false;
+    for (std::size_t i = 0; i < n_; ++i) wider_than_k = wider_than_k || hi[i] - lo[i] > k_.upper[i] - k_.lower[i];
+    if (wider_than_k) {
+      p.first.push_back(static_cast<std::uint32_t>(p.met_class.size()));
+      continue;
+    }
     const Polyhedron image = unforced.Translated(input_shift_[u]);
     for (CellIndex cell = lo;;) {
       Polyhedron met = image;

@@ -63,6 +63,25 @@ TEST(WindowAbstraction, MemoryScalarWindowsFallIntoSixClasses) {
   ExpectSameAsReference(spec, 3);
 }
 
+// x+ = 10^6 x + u (or x+ = 2x + u + w, |w| <= 10^6) on memory_scalar's five unit cells: the image
+// of a cell is 10^6 cells wide, so every pair leaves K and no start node has a successor; the
+// engine finds this without enumerating the cells of the image (as the memoryless path does).
+TEST(WindowAbstraction, AnImageWiderThanKLeavesIt) {
+  for (const bool disturbed : {false, true}) {
+    SCOPED_TRACE(disturbed ? "W = [-10^6, 10^6]" : "A = 10^6");
+    Spec spec = ReadSpec(QSC_SOURCE_DIR "/specs/memory_scalar.json");
+    if (disturbed) {
+      spec.disturbance = Box{{Rational(-1000000)}, {Rational(1000000)}};
+    } else {
+      spec.A = {{Rational(1000000)}};
+    }
+    const WindowAbstraction w = BuildWindowAbstraction(spec, 2);
+    EXPECT_EQ(w.node_count(), 5u);
+    for (std::uint32_t v = 0; v < w.node_count(); ++v)
+      for (std::uint32_t u = 0; u < w.graph.input_count(); ++u) EXPECT_TRUE(w.graph.out(w.graph.Pair(v, u))) << v << " " << u;
+  }
+}
+
 TEST(WindowAbstraction, AgreesWithTheReferenceOnRandomSystems) {
   std::mt19937 rng(2026);
   for (int trial = 0; trial < 7; ++trial) {
