@@ -661,7 +661,12 @@ TEST(EndToEnd, MessagesAgreeWithTheExitCode) {
       const bool solved = run.status == 0;
       EXPECT_EQ(run.output.rfind("realizable: ", 0) == 0, solved) << run.output;
       EXPECT_EQ(run.output.find("covers all") != std::string::npos, solved) << run.output;
-      EXPECT_EQ(run.output.find("J cells have no entry") != std::string::npos, !solved) << run.output;
+      const bool realizable_but = run.output.rfind("realizable (every J cell is in the maximal basin), but ", 0) == 0;
+      EXPECT_EQ(run.output.find(realizable_but ? "J cells without an entry" : "J cells have no entry") != std::string::npos,
+                !solved)
+          << run.output;
+      if (realizable_but) EXPECT_EQ(run.output.find("have no entry"), std::string::npos) << "ungrammatical: " << run.output;
+      EXPECT_EQ(run.output.find("after at most 1 steps"), std::string::npos) << run.output;
       EXPECT_EQ(run.output.find("FAILED"), std::string::npos) << run.output;
       const CommandResult check = Execute("certify " + spec.string() + " " + (out / "controller.json").string());
       EXPECT_EQ(check.status, run.status) << check.output;

@@ -42,12 +42,12 @@ std::string Verdict(const SynthesisResult& result) {
     text = Status(result) + ": " + controller + " on its basin of " + basin + " covers all " +
            std::to_string(sets.j_cells) + " J cells";
   } else {
-    const std::string missing = std::to_string(sets.j_cells_outside_table) + " of " + std::to_string(sets.j_cells) +
-                                " J cells have no entry" +
-                                (sets.first_j_cell_outside_table ? " (first " + CellText(*sets.first_j_cell_outside_table) + ")"
-                                                                 : std::string());
-    text = result.realizable ? "realizable (every J cell is in the maximal basin), but " + controller + " leaves " + missing
-                             : "unrealizable: " + missing;
+    const std::string cells = std::to_string(sets.j_cells_outside_table) + " of " + std::to_string(sets.j_cells) + " J cells";
+    const std::string first =
+        sets.first_j_cell_outside_table ? " (first " + CellText(*sets.first_j_cell_outside_table) + ")" : std::string();
+    text = result.realizable ? "realizable (every J cell is in the maximal basin), but " + controller + " leaves " + cells +
+                                   " without an entry" + first
+                             : "unrealizable: " + cells + " have no entry" + first;
     if (sets.j_cells_outside_k > 0)
       text += ", " + std::to_string(sets.j_cells_outside_k) + " of them outside K's cells";
     text += "; " + controller + " on its basin of " +
@@ -61,7 +61,8 @@ std::string Verdict(const SynthesisResult& result) {
   if (c.undecided) return text + is + " not certified: the certificate " + c.failure;
   if (!c.ok) return text + ": certificate FAILED: " + c.failure;
   return text + (result.table_covers_j ? ", certified" : " is certified") +
-         (c.max_steps ? " (every run in H after at most " + std::to_string(*c.max_steps) + " steps)" : std::string());
+         (c.max_steps ? " (every run in H after at most " + std::to_string(*c.max_steps) + (*c.max_steps == 1 ? " step)" : " steps)")
+                      : std::string());
 }
 
 std::optional<std::string> JOutsideKNote(const Spec& spec) {
