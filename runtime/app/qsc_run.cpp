@@ -62,7 +62,12 @@ int RunSimulate(const std::string& spec_path, const std::string& controller_path
               << " initial states skipped)\n";
     return kNotSatisfied;
   }
-  std::cout << result.trials << " runs of " << result.steps << " steps: " << result.violations << " violations, "
+  std::cout << result.trials << " runs of " << result.steps << " steps";
+  // Starts whose cell has no entry are not run: a sound table that does not cover J says so here.
+  if (result.skipped_outside_table > 0)
+    std::cout << " (" << result.skipped_outside_table << " of " << result.trials + result.skipped_outside_table
+              << " initial states in J skipped: their cell has no entry)";
+  std::cout << ": " << result.violations << " violations, "
             << result.numerical_artefacts << " numerical artefacts (flagged in double, not confirmed by the exact replay)"
             << "; largest steps seen " << result.max_steps_seen << " (certified " << result.certified_max_steps << ")";
   if (result.first_violation)

@@ -232,6 +232,27 @@ TEST(EndToEnd, TablesWhoseDoublesDisagreeWithTheirExactTextExit65) {
 }
 
 // A table is simulated only on its own grid and alphabet; another spec name is only a warning.
+// A table that does not cover J (expm_two_input: sound, J cells outside its basin): the runs
+// from starts without an entry are skipped, and the summary line says how many of all.
+TEST(EndToEnd, SimulateSaysHowManyStartsItSkipped) {
+  const fs::path out = TempDir("simulate_skipped");
+  const std::string spec = (kSpecs.parent_path() / "tests" / "data" / "expm_two_input.json").string();
+  ASSERT_EQ(Execute("synth " + spec + " -o " + out.string()).status, 10);
+  const CommandResult run =
+      Execute("simulate " + spec + " " + (out / "controller.json").string() + " --trials 2000 -o " + (out / "sim").string(), QSC_RUN_EXE);
+  EXPECT_EQ(run.status, 0) << run.output;
+  const nlohmann::json sim = nlohmann::json::parse(Slurp(out / "sim" / "simulation.json"));
+  const std::uint64_t skipped = sim["initial_states"]["skipped_outside_table"].get<std::uint64_t>();
+  const std::uint64_t runs = sim["trials"].get<std::uint64_t>();
+  ASSERT_GT(skipped, 0u);
+  EXPECT_EQ(runs + skipped, 2000u);
+  EXPECT_NE(run.output.find(std::to_string(runs) + " runs of "), std::string::npos) << run.output;
+  EXPECT_NE(run.output.find("(" + std::to_string(skipped) + " of 2000 initial states in J skipped: their cell has no entry)"),
+            std::string::npos)
+      << run.output;
+  fs::remove_all(out);
+}
+
 TEST(EndToEnd, SimulateRefusesATableForAnotherGrid) {
   const fs::path out = TempDir("other_grid");
   ASSERT_EQ(Execute("synth " + (kSpecs / "canon_unstable.json").string() + " -o " + out.string()).status, 0);
