@@ -9,4 +9,5 @@ qsc_library(runtime ${QSC_RUNTIME_COMPONENTS})
 
 add_executable(qsc-run app/qsc_run.cpp)
 target_link_libraries(qsc-run PRIVATE qsc::runtime CLI11::CLI11)
+target_compile_definitions(qsc-run PRIVATE QSC_VERSION="${PROJECT_VERSION}" QSC_BUILD_TYPE="${CMAKE_BUILD_TYPE}")
 install(TARGETS qsc-run EXPORT qscTargets RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -15,6 +15,7 @@ endif()
 
 add_executable(qsc-synth app/qsc_synth.cpp)
 target_link_libraries(qsc-synth PRIVATE qsc::synth CLI11::CLI11)
+target_compile_definitions(qsc-synth PRIVATE QSC_VERSION="${PROJECT_VERSION}" QSC_BUILD_TYPE="${CMAKE_BUILD_TYPE}")
 if(MPI_C_FOUND)
   # `synth` under mpirun runs distributed; started otherwise, qsc-synth never initialises MPI.
   target_link_libraries(qsc-synth PRIVATE qsc::mpi)

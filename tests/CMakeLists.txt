@@ -34,6 +34,7 @@ foreach(folder_tests IN LISTS QSC_TESTS)
     target_link_libraries(${name}_test PRIVATE qsc::synth GTest::gtest_main nlohmann_json::nlohmann_json)
     target_compile_definitions(${name}_test PRIVATE
       QSC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+      QSC_VERSION="${PROJECT_VERSION}"
       QSC_SYNTH_EXE="$<TARGET_FILE:qsc-synth>"
       QSC_EMBEDDED_EXE="$<TARGET_FILE:embedded_lookup>"
       QSC_RUN_EXE="$<TARGET_FILE:qsc-run>")

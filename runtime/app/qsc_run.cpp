@@ -194,6 +194,7 @@ int main(int argc, char** argv) {
   CLI::App app{"qsc-run: run qsc controller tables on the concrete system", "qsc-run"};
   app.option_defaults()->always_capture_default();  // --help shows every default
   app.require_subcommand(1);
+  runtime::AddVersionFlag(app, QSC_VERSION, "build " + std::string(QSC_BUILD_TYPE));
   std::string spec_path, controller_path, out_dir;
   runtime::SimulationOptions options;
   CLI::App* simulate = app.add_subcommand("simulate", "Closed-loop simulation of a controller table on its spec");

@@ -648,6 +648,13 @@ int main(int argc, char** argv) {
   CLI::App app{"qsc-synth: exact symbolic controller synthesis under assigned I/O quantization", "qsc-synth"};
   app.option_defaults()->always_capture_default();  // --help shows every default
   app.require_subcommand(1);
+#ifdef QSC_HAVE_MPI
+  const std::string ranks = "MPI ranks: yes";
+#else
+  const std::string ranks = "MPI ranks: no";
+#endif
+  qsc::runtime::AddVersionFlag(app, QSC_VERSION,
+                               "build " + std::string(QSC_BUILD_TYPE) + ", " + ranks + ", exact arithmetic: GMP " + gmp_version);
   std::string spec_path, out_dir, controller_path;
   unsigned threads = 0;
   bool no_certify = false;

@@ -605,6 +605,18 @@ TEST(EndToEnd, UnknownCommandsAreNamed) {
 
 const fs::path kTestData = fs::path(QSC_SOURCE_DIR) / "tests" / "data";
 
+// --version: the version and the build's options, exit 0, for both commands.
+TEST(EndToEnd, VersionNamesTheReleaseAndTheBuild) {
+  const CommandResult synth = Execute("--version");
+  EXPECT_EQ(synth.status, 0) << synth.output;
+  EXPECT_EQ(synth.output.rfind(std::string("qsc-synth ") + QSC_VERSION + " (build ", 0), 0u) << synth.output;
+  EXPECT_NE(synth.output.find("MPI ranks: "), std::string::npos) << synth.output;
+  EXPECT_NE(synth.output.find("GMP "), std::string::npos) << synth.output;
+  const CommandResult run = Execute("--version", QSC_RUN_EXE);
+  EXPECT_EQ(run.status, 0) << run.output;
+  EXPECT_EQ(run.output.rfind(std::string("qsc-run ") + QSC_VERSION + " (build ", 0), 0u) << run.output;
+}
+
 // certify checks a table at the table's memory: a memory-2 table of a spec without
 // synthesis.memory, whose H holds no complete cell (an error at memory 1 only), is checked, not
 // refused, and certify's verdict is synth's; a memoryless table against a spec of memory 2 is

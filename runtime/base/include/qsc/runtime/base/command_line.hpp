@@ -40,6 +40,12 @@ std::optional<int> ParseCommandLine(CLI::App& app, int argc, char** argv, Check&
   return std::nullopt;
 }
 
+/// `--version`: prints "<command> <version> (<build options>)" and ends the run with 0.
+inline void AddVersionFlag(CLI::App& app, const std::string& version, const std::string& build_options) {
+  app.set_version_flag("--version", app.get_name() + " " + version + " (" + build_options + ")",
+                       "Print the version and the build's options and exit");
+}
+
 inline std::optional<int> ParseCommandLine(CLI::App& app, int argc, char** argv) {
   return ParseCommandLine(app, argc, argv, [] {});
 }
