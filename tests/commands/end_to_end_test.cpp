@@ -605,6 +605,19 @@ TEST(EndToEnd, UnknownCommandsAreNamed) {
 
 const fs::path kTestData = fs::path(QSC_SOURCE_DIR) / "tests" / "data";
 
+// docs/outputs.md: the abstraction takes --threads threads, at most one per 64 cells of K.
+TEST(EndToEnd, AbstractionThreadsAreAtMostOnePer64Cells) {
+  const fs::path out = TempDir("threads");
+  for (const auto& [spec, cells] : {std::pair{"scalar_unstable.json", 17}, std::pair{"canon_unstable.json", 289}}) {
+    const CommandResult run = Execute("synth " + (kSpecs / spec).string() + " --threads 16 -o " + out.string());
+    ASSERT_EQ(run.status, 0) << run.output;
+    const nlohmann::json report = nlohmann::json::parse(Slurp(out / "report.json"));
+    ASSERT_EQ(report["sets"]["K_cells"], cells);
+    EXPECT_EQ(report["abstraction"]["threads"], std::max(1, std::min(16, cells / 64))) << spec;
+  }
+  fs::remove_all(out);
+}
+
 // --version: the version and the build's options, exit 0, for both commands.
 TEST(EndToEnd, VersionNamesTheReleaseAndTheBuild) {
   const CommandResult synth = Execute("--version");
