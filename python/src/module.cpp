@@ -155,7 +155,8 @@ py::dict CertificateDict(const synth::Certificate& c) {
   d["ok"] = c.ok;
   d["j_covered"] = c.j_covered;
   d["undecided"] = c.undecided;
-  d["failure"] = c.failure;
+  // None for both when nothing failed: Python code tests `if cert["failure"]:` alike for either.
+  d["failure"] = c.failure.empty() ? py::object(py::none()) : py::object(py::str(c.failure));
   d["failing_cell"] = c.failing_cell;
   d["entries"] = c.entries;
   d["transitions"] = c.transitions;

@@ -377,3 +377,13 @@ def test_the_example_script_draws_the_basin(tmp_path):
     subprocess.run([sys.executable, str(SOURCE / "examples" / "python_basin" / "basin.py"),
                     str(SPECS / "double_integrator.json"), str(out)], check=True, capture_output=True)
     assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and out.stat().st_size > 10000
+
+
+def test_certify_says_none_for_what_did_not_fail():
+    certified = qsc.synthesize(SPECS / "canon_unstable.json").certify()
+    assert certified["ok"] and certified["j_covered"]
+    assert certified["failure"] is None and certified["failing_cell"] is None
+    # memory_scalar at memory 1: a sound table (of no cell) that leaves J uncovered, which it says
+    uncovered = qsc.synthesize(SPECS / "memory_scalar.json", memory=1).certify()
+    assert uncovered["ok"] and not uncovered["j_covered"]
+    assert isinstance(uncovered["failure"], str) and "J cell" in uncovered["failure"]
