@@ -48,7 +48,8 @@ py::array_t<double> Doubles(const std::vector<double>& v) { return py::array_t<d
 py::tuple BoxArrays(const synth::Box& box) { return py::make_tuple(Doubles(box.lower), Doubles(box.upper)); }
 
 // A spec from a path (str or os.PathLike) or from a dict, which is read as its JSON text (so a
-// float is the number its shortest text names: 0.1 is 1/10).
+// float is the number its shortest text names: 0.1 is 1/10). NumPy arrays and scalars in the dict
+// are taken as the lists and numbers they hold (tolist()), so a float64 is read as a float is.
 synth::Spec ReadSpec(const py::object& source, std::optional<unsigned> memory) {
   if (py::isinstance<synth::Spec>(source)) {
     synth::Spec spec = source.cast<synth::Spec>();
@@ -56,7 +57,12 @@ synth::Spec ReadSpec(const py::object& source, std::optional<unsigned> memory) {
     return spec;
   }
   if (py::isinstance<py::dict>(source)) {
-    const std::string text = py::module_::import("json").attr("dumps")(source).cast<std::string>();
+    const py::cpp_function array_likes([](const py::object& value) -> py::object {
+      if (py::hasattr(value, "tolist")) return value.attr("tolist")();
+      throw py::type_error(std::string(py::str(py::type::of(value).attr("__name__"))) + " is not a number, list or dict");
+    });
+    const std::string text =
+        py::module_::import("json").attr("dumps")(source, py::arg("default") = array_likes).cast<std::string>();
     return synth::ParseSpec(text, memory);
   }
   const std::string path = py::module_::import("os").attr("fspath")(source).cast<std::string>();

@@ -387,3 +387,19 @@ def test_certify_says_none_for_what_did_not_fail():
     uncovered = qsc.synthesize(SPECS / "memory_scalar.json", memory=1).certify()
     assert uncovered["ok"] and not uncovered["j_covered"]
     assert isinstance(uncovered["failure"], str) and "J cell" in uncovered["failure"]
+
+
+def test_read_spec_takes_numpy_arrays_as_the_lists_they_hold(tmp_path):
+    import json
+    import numpy as np
+    text = json.loads((SPECS / "double_integrator.json").read_text())
+    system = dict(text["system"], A=np.array(text["system"]["A"], dtype=np.float64), B=np.array(text["system"]["B"]))
+    sets = dict(text["sets"], K={"hypercube": np.float64(text["sets"]["K"]["hypercube"])})
+    from_arrays = qsc.synthesize(dict(text, system=system, sets=sets))
+    from_lists = qsc.synthesize(text)
+    assert from_arrays.verdict == from_lists.verdict
+    from_arrays.write(tmp_path / "arrays")
+    from_lists.write(tmp_path / "lists")
+    assert (tmp_path / "arrays" / "controller.json").read_bytes() == (tmp_path / "lists" / "controller.json").read_bytes()
+    with pytest.raises(TypeError, match="object is not a number, list or dict"):
+        qsc.read_spec(dict(text, name=object()))
