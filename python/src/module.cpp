@@ -456,8 +456,13 @@ PYBIND11_MODULE(qsc, m) {
   m.def("load_controller", [](const std::filesystem::path& path) { return Controller(runtime::ReadAnyController(path)); },
         py::arg("path"), "Reads controller.json or controller.qsct (memoryless or memory L). Raises TableError or OSError.");
 
-  m.def("simulate", [](const py::object& source, const Controller& controller, std::uint64_t trials, std::uint32_t steps,
+  m.def("simulate", [](const py::object& source, const py::object& table, std::uint64_t trials, std::uint32_t steps,
                        std::uint64_t seed) {
+    // A Controller, or the path of a table file (as the spec may be a path).
+    const Controller controller = py::isinstance<Controller>(table)
+                                      ? table.cast<Controller>()
+                                      : Controller(runtime::ReadAnyController(
+                                            py::module_::import("os").attr("fspath")(table).cast<std::string>()));
     const synth::Spec spec = ReadSpec(source, controller.memory());  // the table's memory, as qsc-run reads it
     const runtime::LinearSystem system = synth::ToRuntimeSystem(spec);
     runtime::SimulationOptions options;
@@ -481,6 +486,7 @@ PYBIND11_MODULE(qsc, m) {
     }
     return SimulationDict(result);
   }, py::arg("spec"), py::arg("controller"), py::arg("trials") = 10000, py::arg("steps") = 0, py::arg("seed") = 1,
-        "Closed-loop runs of a controller on the concrete system, as qsc-run simulate (steps 0: the certified "
-        "largest steps + 20). Violations are confirmed by an exact replay.");
+        "Closed-loop runs of a controller (a Controller, or the path of controller.json or .qsct) on the concrete "
+        "system, as qsc-run simulate (steps 0: the certified largest steps + 20). Violations are confirmed by an "
+        "exact replay.");
 }

@@ -403,3 +403,15 @@ def test_read_spec_takes_numpy_arrays_as_the_lists_they_hold(tmp_path):
     assert (tmp_path / "arrays" / "controller.json").read_bytes() == (tmp_path / "lists" / "controller.json").read_bytes()
     with pytest.raises(TypeError, match="object is not a number, list or dict"):
         qsc.read_spec(dict(text, name=object()))
+
+
+def test_simulate_takes_a_controller_path_as_it_takes_a_spec_path(tmp_path):
+    spec = SPECS / "canon_unstable.json"
+    r = qsc.synthesize(spec)
+    r.write(tmp_path)
+    by_object = qsc.simulate(spec, r.controller(), trials=300)
+    for table in ("controller.json", "controller.qsct"):
+        by_path = qsc.simulate(spec, tmp_path / table, trials=300)
+        assert by_path["trials"] == by_object["trials"] == 300 and by_path["violations"] == by_object["violations"] == 0
+        assert by_path["max_steps_seen"] == by_object["max_steps_seen"]
+        assert [t["states"].tolist() for t in by_path["trajectories"]] == [t["states"].tolist() for t in by_object["trajectories"]]
