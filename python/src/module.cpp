@@ -350,7 +350,19 @@ PYBIND11_MODULE(qsc, m) {
       .def("__repr__", [](const AnyInput&) { return std::string("qsc.ANY_INPUT"); });
   m.attr("ANY_INPUT") = py::cast(AnyInput{});
 
-  py::class_<synth::Spec>(m, "Spec", "A validated problem spec (exact data; the arrays are nearest doubles).")
+  // All classes first, so that every signature names them as Python does (qsc.Controller).
+  py::class_<synth::Spec> spec_class(m, "Spec", "A validated problem spec (exact data; the arrays are nearest doubles).");
+  py::class_<Result, std::shared_ptr<Result>> result_class(m, "Result",
+                                                           "A synthesis: sets, inputs and steps as arrays over the K grid.");
+  py::class_<Controller> controller_class(m, "Controller",
+                                          "A controller table (memoryless or memory L) with its exact quantizer.");
+
+  spec_class
+      .def("__repr__", [](const synth::Spec& s) {
+        return "qsc.Spec('" + s.name + "', n=" + std::to_string(s.n()) + ", m=" + std::to_string(s.m()) + ", " +
+               std::to_string(s.inputs.size()) + " inputs, " + std::string(synth::ObjectiveName(s.objective)) +
+               ", memory " + std::to_string(s.memory) + ")";
+      })
       .def_readonly("name", &synth::Spec::name)
       .def_property_readonly("n", &synth::Spec::n, "state dimension")
       .def_property_readonly("m", &synth::Spec::m, "input dimension")
@@ -374,7 +386,16 @@ PYBIND11_MODULE(qsc, m) {
         "Reads and validates a spec: a path, or a dict of the JSON format (docs/spec.md). Raises SpecError, "
         "whose json_path names the key at fault, or OSError.");
 
-  py::class_<Result, std::shared_ptr<Result>>(m, "Result", "A synthesis: sets, inputs and steps as arrays over the K grid.")
+  result_class
+      .def("__repr__", [](const Result& r) {
+        const bool memory = r.result.memory > 1;
+        const std::uint64_t basin = memory ? r.result.memory_summary.basin_nodes : r.result.table.size();
+        const std::string certified = !r.result.certificate_checked ? "not yet"
+                                      : r.result.certificate.solves_spec() ? "yes" : "no";
+        return "qsc.Result('" + r.spec.name + "', memory " + std::to_string(r.result.memory) + ": " +
+               (r.result.realizable ? "realizable" : "unrealizable") + ", basin of " + std::to_string(basin) +
+               (memory ? " nodes" : " cells") + ", certified: " + certified + ")";
+      })
       .def_property_readonly("spec", [](const Result& r) { return r.spec; })
       .def_property_readonly("memory", [](const Result& r) { return r.result.memory; })
       .def_property_readonly("realizable", [](const Result& r) { return r.result.realizable; },
@@ -433,7 +454,18 @@ PYBIND11_MODULE(qsc, m) {
         "Synthesizes the maximal controller (memory: output words of this many cells, default the spec's). "
         "The certificate is not run: call certify().");
 
-  py::class_<Controller>(m, "Controller", "A controller table (memoryless or memory L) with its exact quantizer.")
+  controller_class
+      .def("__repr__", [](const Controller& c) {
+        const std::string size = std::visit(
+            [](const auto& t) {
+              if constexpr (std::is_same_v<std::decay_t<decltype(t)>, runtime::MemoryTable>)
+                return "memory " + std::to_string(t.memory) + ", " + std::to_string(t.nodes.size()) + " nodes";
+              else
+                return "memoryless, " + std::to_string(t.size()) + " cells";
+            },
+            c.table());
+        return "qsc.Controller('" + c.header().spec_name + "', " + size + ")";
+      })
       .def_property_readonly("memory", &Controller::memory)
       .def_property_readonly("alphabet", [](const Controller& c) {
         const auto& h = c.header();

@@ -415,3 +415,17 @@ def test_simulate_takes_a_controller_path_as_it_takes_a_spec_path(tmp_path):
         assert by_path["trials"] == by_object["trials"] == 300 and by_path["violations"] == by_object["violations"] == 0
         assert by_path["max_steps_seen"] == by_object["max_steps_seen"]
         assert [t["states"].tolist() for t in by_path["trajectories"]] == [t["states"].tolist() for t in by_object["trajectories"]]
+
+
+def test_reprs_say_what_an_object_is_and_signatures_name_python_types():
+    spec = qsc.read_spec(SPECS / "canon_unstable.json")
+    assert repr(spec) == f"qsc.Spec('canon_unstable', n=2, m=1, {len(spec.alphabet)} inputs, practical_stability, memory 1)"
+    r = qsc.synthesize(spec)
+    basin = int((r.inputs != -1).sum())
+    assert repr(r) == f"qsc.Result('canon_unstable', memory 1: realizable, basin of {basin} cells, certified: not yet)"
+    r.certify()
+    assert repr(r).endswith("certified: yes)")
+    assert repr(r.controller()) == f"qsc.Controller('canon_unstable', memoryless, {basin} cells)"
+    m = qsc.synthesize(SPECS / "memory_scalar.json")
+    assert repr(m.controller()).startswith("qsc.Controller('memory_scalar', memory 2, ")
+    assert "-> qsc.Controller" in qsc.Result.controller.__doc__ and "anonymous" not in qsc.load_controller.__doc__
