@@ -143,15 +143,33 @@ py::array_t<T> PerCell(const Result& r, Field field) {
   return values;
 }
 
-// The faces of the K cells per axis: extent + 1 values, for plots (pcolormesh).
+// Face k (from the lower face of K's first cell) on axis i: o + (k − ½)Δ, exactly.
+synth::Rational Face(const Result& r, std::size_t i, std::int64_t k) {
+  return r.spec.offset[i] +
+         (synth::Rational(synth::Integer(static_cast<long>(r.grid.range().lower[i] + k))) - synth::Rational(1, 2)) *
+             r.spec.step[i];
+}
+
+// The faces of the K cells per axis: extent + 1 values, for plots (pcolormesh), each the double
+// nearest the exact face.
 py::list Edges(const Result& r) {
   py::list edges;
   for (std::size_t i = 0; i < r.grid.dimension(); ++i) {
-    const double step = synth::ToDouble(r.spec.step[i]), offset = synth::ToDouble(r.spec.offset[i]);
     py::array_t<double> e(r.grid.extent(i) + 1);
-    for (std::int64_t k = 0; k <= r.grid.extent(i); ++k)
-      e.mutable_at(k) = offset + (static_cast<double>(r.grid.range().lower[i] + k) - 0.5) * step;
+    for (std::int64_t k = 0; k <= r.grid.extent(i); ++k) e.mutable_at(k) = synth::ToDouble(Face(r, i, k));
     edges.append(e);
+  }
+  return edges;
+}
+
+// The same faces exactly, as fractions.Fraction.
+py::list EdgesExact(const Result& r) {
+  const py::object fraction = py::module_::import("fractions").attr("Fraction");
+  py::list edges;
+  for (std::size_t i = 0; i < r.grid.dimension(); ++i) {
+    py::list axis;
+    for (std::int64_t k = 0; k <= r.grid.extent(i); ++k) axis.append(fraction(synth::ToString(Face(r, i, k))));
+    edges.append(axis);
   }
   return edges;
 }
@@ -408,7 +426,10 @@ PYBIND11_MODULE(qsc, m) {
       .def_property_readonly("lower", [](const Result& r) { return r.grid.range().lower; },
                              "the cell index of element [0, ..., 0] of the arrays")
       .def_property_readonly("shape", [](const Result& r) { return py::tuple(py::cast(Shape(r.grid))); })
-      .def_property_readonly("edges", &Edges, "per axis, the faces of the K cells (shape[i] + 1 values)")
+      .def_property_readonly("edges", &Edges,
+                             "per axis, the faces of the K cells (shape[i] + 1 values) as the nearest doubles")
+      .def_property_readonly("edges_exact", &EdgesExact,
+                             "per axis, the faces of the K cells exactly, as lists of fractions.Fraction")
       .def_property_readonly("h", [](const Result& r) {
         return CellsIn(r, synth::InnerCells(r.spec.H, r.spec.step, r.spec.offset));
       }, "the cells inside H")

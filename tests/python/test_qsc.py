@@ -429,3 +429,13 @@ def test_reprs_say_what_an_object_is_and_signatures_name_python_types():
     m = qsc.synthesize(SPECS / "memory_scalar.json")
     assert repr(m.controller()).startswith("qsc.Controller('memory_scalar', memory 2, ")
     assert "-> qsc.Controller" in qsc.Result.controller.__doc__ and "anonymous" not in qsc.load_controller.__doc__
+
+
+def test_edges_exact_are_the_faces_the_doubles_round():
+    r = qsc.synthesize(SPECS / "double_integrator.json")
+    step, lower = Fraction(1, 20), Fraction(-41, 40)  # the spec's 0.05 and the face below -1.025 + 0.025 = -1
+    for axis in range(2):
+        exact = r.edges_exact[axis]
+        assert len(exact) == r.shape[axis] + 1 == len(r.edges[axis])
+        assert exact[0] == lower and all(b - a == step for a, b in zip(exact, exact[1:]))
+        assert [float(e) for e in exact] == list(r.edges[axis])
