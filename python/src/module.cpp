@@ -243,12 +243,32 @@ class Controller {
     if (lost_) return py::none();
     node_ = node_ == runtime::MemoryTable::kNone ? m->Start(cell) : m->Next(node_, cell);
     lost_ = node_ == runtime::MemoryTable::kNone;
-    return lost_ ? py::none() : Input(Reported(m->nodes[node_].input));
+    if (!observed_cells_.empty()) observed_inputs_.push_back(last_input_);
+    observed_cells_.push_back(cell);
+    if (observed_cells_.size() > m->memory) {
+      observed_cells_.erase(observed_cells_.begin());
+      observed_inputs_.erase(observed_inputs_.begin());
+    }
+    if (lost_) return py::none();
+    last_input_ = Reported(m->nodes[node_].input);
+    return Input(last_input_);
   }
 
   void Reset() {
     node_ = runtime::MemoryTable::kNone;
     lost_ = false;
+    observed_cells_.clear();
+    observed_inputs_.clear();
+  }
+
+  // The window observed since reset(), at most L cells: the node's window is the one it was first
+  // reached by, whose knowledge contains this one's (the machine is sound for every window it merges).
+  py::object Observed() const {
+    if (!Memory() || observed_cells_.empty()) return py::none();
+    py::dict d;
+    d["cells"] = observed_cells_;
+    d["inputs"] = observed_inputs_;
+    return d;
   }
 
   py::object Node() const {
@@ -278,6 +298,9 @@ class Controller {
   runtime::Quantizer quantizer_;
   std::uint32_t node_ = runtime::MemoryTable::kNone;
   bool lost_ = false;
+  std::vector<std::vector<std::int64_t>> observed_cells_;  // the last (at most L) cells step() was given
+  std::vector<std::int32_t> observed_inputs_;               // the input indices returned between them
+  std::int32_t last_input_ = kOutside;
 };
 
 Controller ControllerOf(const Result& r) {
@@ -504,7 +527,11 @@ PYBIND11_MODULE(qsc, m) {
       .def("step", &Controller::Step, py::arg("cell"),
            "Memory L: the input vector for the cell observed now (or ANY_INPUT); None once the cell leaves the table.")
       .def("reset", &Controller::Reset, "Memory L: forget the window; the next step() starts afresh.")
-      .def_property_readonly("node", &Controller::Node, "Memory L: the current node's window, or None");
+      .def_property_readonly("node", &Controller::Node,
+                             "Memory L: the current node's window (the one it was first reached by), or None")
+      .def_property_readonly("observed", &Controller::Observed,
+                             "Memory L: the window observed since reset() (cells, and the input indices returned "
+                             "between them; -2 for ANY_INPUT), at most memory cells, or None");
 
   m.def("load_controller", [](const std::filesystem::path& path) { return Controller(runtime::ReadAnyController(path)); },
         py::arg("path"), "Reads controller.json or controller.qsct (memoryless or memory L). Raises TableError or OSError.");

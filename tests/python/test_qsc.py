@@ -298,11 +298,20 @@ def test_memory_controller_steps_through_its_windows_in_exact_closed_loops():
         c.reset()
         steps = int(r.steps[k0 - r.lower[0]])
         assert steps >= 0 and c.lookup_cell([k0]) == r.inputs[k0 - r.lower[0]]
-        seen = run_exact(ref, lambda k: c.step([k]), x0, steps + 10, rng)
+        returned = []
+        seen = run_exact(ref, lambda k: returned.append(c.step([k])) or returned[-1], x0, steps + 10, rng)
         check_run(ref, seen, steps)
         node = c.node
         assert node["cells"][-1] == [ref.cell(seen[-1])] and len(node["cells"]) <= 2
+        # what this run observed: the last two cells it gave step(), the input returned between them
+        observed = c.observed
+        assert observed["cells"] == [[ref.cell(x)] for x in seen[-2:]]
+        assert len(observed["inputs"]) == 1
+        index, between = observed["inputs"][0], returned[-2]
+        assert (between is qsc.ANY_INPUT) if index == -2 else list(c.alphabet[index]) == list(between)
         runs += 1
+    c.reset()
+    assert c.observed is None
     assert runs > 100
 
 
