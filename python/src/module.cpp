@@ -229,6 +229,52 @@ class Controller {
     return Doubles(header().inputs[static_cast<std::size_t>(index)]);
   }
 
+  // Row by row over an (N, n) array of states: their cells (N, n).
+  py::array_t<std::int64_t> Cells(const py::array_t<double, py::array::c_style | py::array::forcecast>& states) const {
+    const std::size_t n = header().step.size();
+    if (states.ndim() != 2 || static_cast<std::size_t>(states.shape(1)) != n)
+      throw py::value_error("states must be an (N, " + std::to_string(n) + ") array");
+    const auto rows = static_cast<std::size_t>(states.shape(0));
+    py::array_t<std::int64_t> cells({static_cast<py::ssize_t>(rows), static_cast<py::ssize_t>(n)});
+    const double* x = states.data();
+    std::int64_t* out = cells.mutable_data();
+    for (std::size_t r = 0; r < rows; ++r) {
+      const std::vector<std::int64_t> cell = Cell(std::vector<double>(x + r * n, x + (r + 1) * n));
+      std::copy(cell.begin(), cell.end(), out + r * n);
+    }
+    return cells;
+  }
+
+  // Row by row over an (N, n) array of cells: their input indices (N), as LookupCell.
+  py::array_t<std::int32_t> LookupCells(const py::array_t<std::int64_t, py::array::c_style | py::array::forcecast>& cells) const {
+    const std::size_t n = header().step.size();
+    if (cells.ndim() != 2 || static_cast<std::size_t>(cells.shape(1)) != n)
+      throw py::value_error("cells must be an (N, " + std::to_string(n) + ") array");
+    const auto rows = static_cast<std::size_t>(cells.shape(0));
+    py::array_t<std::int32_t> inputs(static_cast<py::ssize_t>(rows));
+    const std::int64_t* c = cells.data();
+    for (std::size_t r = 0; r < rows; ++r)
+      inputs.mutable_at(static_cast<py::ssize_t>(r)) = LookupCell(std::vector<std::int64_t>(c + r * n, c + (r + 1) * n));
+    return inputs;
+  }
+
+  // Memoryless, row by row over an (N, n) array of states: their input vectors (N, m), NaN where
+  // the table has no entry or requires no input (lookup_cell tells the two apart).
+  py::array_t<double> LookupStates(const py::array_t<double, py::array::c_style | py::array::forcecast>& states) const {
+    if (Memory()) throw py::type_error("a memory controller keeps a state: use reset() and step(cell)");
+    const py::array_t<std::int32_t> indices = LookupCells(Cells(states));
+    const std::size_t m = header().inputs.empty() ? 0 : header().inputs.front().size();
+    const auto rows = static_cast<std::size_t>(indices.shape(0));
+    py::array_t<double> inputs({static_cast<py::ssize_t>(rows), static_cast<py::ssize_t>(m)});
+    double* out = inputs.mutable_data();
+    for (std::size_t r = 0; r < rows; ++r) {
+      const std::int32_t index = indices.at(static_cast<py::ssize_t>(r));
+      for (std::size_t j = 0; j < m; ++j)
+        out[r * m + j] = index >= 0 ? header().inputs[static_cast<std::size_t>(index)][j] : std::nan("");
+    }
+    return inputs;
+  }
+
   py::object Lookup(const std::vector<double>& x) const {
     if (Memory()) throw py::type_error("a memory controller keeps a state: use reset() and step(cell)");
     return Input(LookupCell(Cell(x)));
@@ -519,11 +565,17 @@ PYBIND11_MODULE(qsc, m) {
       })
       .def_property_readonly("spec_name", [](const Controller& c) { return c.header().spec_name; })
       .def("cell", &Controller::Cell, py::arg("x"), "The cell of a state, decided exactly.")
+      .def("cell", &Controller::Cells, py::arg("states"), "The cells of an (N, n) array of states: an (N, n) array.")
       .def("lookup_cell", &Controller::LookupCell, py::arg("cell"),
            "The input index of a cell (memory L: of its start node); -1 outside the table, -2 where no input "
            "is required (reach, inside H).")
+      .def("lookup_cell", &Controller::LookupCells, py::arg("cells"),
+           "The input indices of an (N, n) array of cells: an (N,) array (-1, -2 as for one cell).")
       .def("lookup", &Controller::Lookup, py::arg("x"),
            "Memoryless: the input vector for a state; ANY_INPUT where none is required; None outside the table.")
+      .def("lookup", &Controller::LookupStates, py::arg("states"),
+           "Memoryless: the input vectors of an (N, n) array of states, an (N, m) array; NaN rows outside the table "
+           "and where no input is required.")
       .def("step", &Controller::Step, py::arg("cell"),
            "Memory L: the input vector for the cell observed now (or ANY_INPUT); None once the cell leaves the table.")
       .def("reset", &Controller::Reset, "Memory L: forget the window; the next step() starts afresh.")

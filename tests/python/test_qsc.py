@@ -448,3 +448,27 @@ def test_edges_exact_are_the_faces_the_doubles_round():
         assert len(exact) == r.shape[axis] + 1 == len(r.edges[axis])
         assert exact[0] == lower and all(b - a == step for a, b in zip(exact, exact[1:]))
         assert [float(e) for e in exact] == list(r.edges[axis])
+
+
+def test_cell_and_lookup_take_arrays_of_states_row_by_row():
+    c = qsc.synthesize(SPECS / "double_integrator.json").controller()
+    rng = np.random.default_rng(5)
+    states = rng.uniform(-1.2, 1.2, size=(400, 2))  # some outside K, so outside the table
+    cells = c.cell(states)
+    assert cells.shape == (400, 2) and cells.dtype == np.int64
+    assert all(list(cells[i]) == c.cell(list(states[i])) for i in range(400))
+    indices = c.lookup_cell(cells)
+    assert indices.shape == (400,) and all(indices[i] == c.lookup_cell(list(cells[i])) for i in range(400))
+    inputs = c.lookup(states)
+    assert inputs.shape == (400, 1)
+    outside = 0
+    for i in range(400):
+        one = c.lookup(list(states[i]))
+        if one is None:
+            outside += 1
+            assert np.isnan(inputs[i]).all()
+        else:
+            assert list(inputs[i]) == list(one)
+    assert 0 < outside < 400
+    with pytest.raises(ValueError, match=r"\(N, 2\) array"):
+        c.cell(np.zeros((3, 3)))
