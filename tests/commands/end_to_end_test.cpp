@@ -630,6 +630,28 @@ TEST(EndToEnd, VersionNamesTheReleaseAndTheBuild) {
   EXPECT_EQ(run.output.rfind(std::string("qsc-run ") + QSC_VERSION + " (build ", 0), 0u) << run.output;
 }
 
+// An unrealizable verdict says what to change: the first J cell without an entry also as the states
+// it holds, output words when the memoryless basin misses J, a larger H or a finer grid when H
+// holds no controlled-invariant set.
+TEST(EndToEnd, UnrealizableVerdictsSayWhatToChange) {
+  const fs::path out = TempDir("unrealizable");
+  // expm_two_input: the first uncovered J cell is [-6, -6], the states [-0.325, -0.275)^2 (step 0.05).
+  CommandResult run = Execute("synth " + (kTestData / "expm_two_input.json").string() + " -o " + out.string());
+  EXPECT_EQ(run.status, 10);
+  EXPECT_NE(run.output.find("(first [-6, -6]: states [-0.325, -0.275) x [-0.325, -0.275))"), std::string::npos)
+      << run.output;
+  EXPECT_NE(run.output.find("; output words may enlarge the basin: try --memory 2;"), std::string::npos) << run.output;
+  // memory_scalar at memory 1: H = [-1, 1] holds one cell, [-1/2, 1/2), and under x+ = 2x + u the
+  // image of a cell is 2 wide: no input keeps it in that cell.
+  run = Execute("synth " + (kSpecs / "memory_scalar.json").string() + " --memory 1 -o " + out.string());
+  EXPECT_EQ(run.status, 10);
+  EXPECT_NE(run.output.find("(first [0]: states [-0.5, 0.5)); no controlled-invariant set in H: enlarge H, refine the "
+                            "grid or try output words (--memory 2);"),
+            std::string::npos)
+      << run.output;
+  fs::remove_all(out);
+}
+
 // certify checks a table at the table's memory: a memory-2 table of a spec without
 // synthesis.memory, whose H holds no complete cell (an error at memory 1 only), is checked, not
 // refused, and certify's verdict is synth's; a memoryless table against a spec of memory 2 is

@@ -25,6 +25,37 @@ std::string CellText(const CellIndex& cell) {
   return text + "]";
 }
 
+// A number as a person reads it: at most 6 significant digits.
+std::string Decimal(const Rational& x) {
+  std::ostringstream text;
+  text.precision(6);
+  text << ToDouble(x);
+  return text.str();
+}
+
+// The states of a cell of the emitted table's grid: [lower, upper) per axis, in decimals.
+std::string CellBoxText(const runtime::TableHeader& header, const CellIndex& cell) {
+  std::string text;
+  for (std::size_t i = 0; i < cell.size(); ++i) {
+    const Rational step = *ParseRational(header.step_exact[i]), offset = *ParseRational(header.offset_exact[i]);
+    const Rational centre = offset + Rational(Integer(static_cast<long>(cell[i]))) * step;
+    text += std::string(i ? " x " : "") + "[" + Decimal(centre - step / 2) + ", " + Decimal(centre + step / 2) + ")";
+  }
+  return text;
+}
+
+// What a user can change when J is not covered: an empty invariant set needs a larger H or a finer
+// grid; a memoryless basin that misses J may grow with output words.
+std::string UnrealizableHint(const SynthesisResult& result, const runtime::TableHeader& header) {
+  if (result.method != Method::kMaximal) return {};
+  const bool no_invariant = result.memory > 1 ? result.memory_summary.invariant_nodes == 0 : result.invariant_cells == 0;
+  if (header.objective != "reach" && no_invariant)
+    return result.memory == 1 ? "; no controlled-invariant set in H: enlarge H, refine the grid or try output words (--memory 2)"
+                              : "; no controlled-invariant set in H: enlarge H or refine the grid";
+  if (result.memory == 1) return "; output words may enlarge the basin: try --memory 2";
+  return {};
+}
+
 }  // namespace
 
 std::string Verdict(const SynthesisResult& result) {
@@ -43,13 +74,18 @@ std::string Verdict(const SynthesisResult& result) {
            std::to_string(sets.j_cells) + " J cells";
   } else {
     const std::string cells = std::to_string(sets.j_cells_outside_table) + " of " + std::to_string(sets.j_cells) + " J cells";
-    const std::string first =
-        sets.first_j_cell_outside_table ? " (first " + CellText(*sets.first_j_cell_outside_table) + ")" : std::string();
+    const runtime::TableHeader& header = result.memory > 1 ? static_cast<const runtime::TableHeader&>(result.memory_table)
+                                                           : static_cast<const runtime::TableHeader&>(result.table);
+    const std::string first = sets.first_j_cell_outside_table
+                                  ? " (first " + CellText(*sets.first_j_cell_outside_table) + ": states " +
+                                        CellBoxText(header, *sets.first_j_cell_outside_table) + ")"
+                                  : std::string();
     text = result.realizable ? "realizable (every J cell is in the maximal basin), but " + controller + " leaves " + cells +
                                    " without an entry" + first
                              : "unrealizable: " + cells + " have no entry" + first;
     if (sets.j_cells_outside_k > 0)
       text += ", " + std::to_string(sets.j_cells_outside_k) + " of them outside K's cells";
+    if (!result.realizable) text += UnrealizableHint(result, header);
     text += "; " + controller + " on its basin of " +
             (result.memory > 1 ? basin : std::to_string(result.table.size()) + " cells");
   }
