@@ -85,11 +85,39 @@ std::string Text(const synth::RationalVector& v) {
   return s + "]";
 }
 
-int RunAnalyze(const std::string& spec_path) {
+// A number of `analyze` as a person reads it: its decimal (6 significant digits) when that is the
+// number, else "≈ decimal"; with `exact`, also the exact fraction (which report.json always has):
+// full-precision data give fractions of 80 digits.
+struct Readable {
+  bool exact = false;
+
+  // "0.875", or "≈ 2.80967" (with `exact`: "≈ 2.80967 (exactly 2809674836071919/1000000000000000)").
+  std::string operator()(const synth::Rational& x) const {
+    std::ostringstream out;
+    out.precision(6);
+    out << synth::ToDouble(x);
+    const std::optional<synth::Rational> decimal = synth::ParseRational(out.str());
+    if (decimal && *decimal == x) return out.str();
+    return "≈ " + out.str() + (exact ? " (exactly " + synth::ToString(x) + ")" : std::string());
+  }
+  std::string operator()(const synth::RationalVector& v) const {
+    std::string s = "[";
+    for (std::size_t i = 0; i < v.size(); ++i) s += (i ? ", " : "") + (*this)(v[i]);
+    return s + "]";
+  }
+  // After a name: "= 0.875" or "≈ 2.80967".
+  std::string Is(const synth::Rational& x) const {
+    const std::string text = (*this)(x);
+    return text.rfind("≈ ", 0) == 0 ? text : "= " + text;
+  }
+};
+
+int RunAnalyze(const std::string& spec_path, bool exact) {
   const synth::Spec spec = synth::ReadSpec(spec_path);
   const synth::Theory t = synth::Analyze(spec);
-  std::cout << "characteristic polynomial a (det(zI - A) = z^n + a[n-1] z^(n-1) + ... + a[0]): " << Text(t.a)
-            << "\nS = ||a||_1 = " << Text(t.S) << ", |det A| = " << Text(t.abs_det) << "\neigenvalues:";
+  const Readable text{exact};
+  std::cout << "characteristic polynomial a (det(zI - A) = z^n + a[n-1] z^(n-1) + ... + a[0]): " << text(t.a)
+            << "\nS = ||a||_1 " << text.Is(t.S) << ", |det A| " << text.Is(t.abs_det) << "\neigenvalues:";
   for (const auto& e : t.eigenvalues) std::cout << " " << e.real() << (e.imag() >= 0 ? "+" : "") << e.imag() << "i";
   std::cout << "\n";
   if (t.single_input) {
@@ -97,15 +125,16 @@ int RunAnalyze(const std::string& spec_path) {
     if (t.controllable)
       std::cout << "canonical coordinates: " << (t.canonical_coordinates ? "yes" : "no")
                 << "; cond(T) = " << t.condition_T << (t.ill_conditioned ? " (ill-conditioned)" : "") << "\n"
-                << "dead-beat gain k = " << Text(t.k) << "\n";
-    if (t.alphabet) std::cout << "alphabet: mu = " << Text(t.alphabet->mu) << ", N = " << t.alphabet->N().get_str() << "\n";
+                << "dead-beat gain k = " << text(t.k) << "\n";
+    if (t.alphabet) std::cout << "alphabet: mu " << text.Is(t.alphabet->mu) << ", N = " << t.alphabet->N().get_str() << "\n";
     if (t.epsilon)
-      std::cout << "epsilon = mu/2 + (1/2) sum |k_i| Delta_i = " << Text(*t.epsilon) << "\nbox bound for t >= n: "
-                << Text(t.box_bound) << "\n";
+      std::cout << "epsilon = mu/2 + (1/2) sum |k_i| Delta_i " << text.Is(*t.epsilon) << "\nbox bound for t >= n: "
+                << text(t.box_bound) << "\n";
     if (t.h_star)
-      std::cout << "exact-state minimal invariant half-width: " << Text(*t.exact_state_min_half_width)
-                << "\nh* = (mu + Delta S)/2 = " << Text(*t.h_star) << "\n";
-    if (t.j_min) std::cout << "(J, K, H) = (H_j, H_j, H_h*) in n steps for " << Text(*t.j_min) << " <= j <= " << Text(*t.j_max) << "\n";
+      std::cout << "exact-state minimal invariant half-width " << text.Is(*t.exact_state_min_half_width)
+                << "\nh* = (mu + Delta S)/2 " << text.Is(*t.h_star) << "\n";
+    if (t.j_min)
+      std::cout << "(J, K, H) = (H_j, H_j, H_h*) in n steps for " << text(*t.j_min) << " <= j <= " << text(*t.j_max) << "\n";
   }
   for (const std::string& note : t.notes) std::cout << "note: " << note << "\n";
   return kOk;
@@ -684,6 +713,8 @@ int main(int argc, char** argv) {
 
   CLI::App* analyze = app.add_subcommand("analyze", "Closed-form theory: canonical form, bounds, dead-beat gain");
   analyze->add_option("SPEC", spec_path, "Spec file (qsc: 1)")->required();
+  bool exact = false;
+  analyze->add_flag("--exact", exact, "Print the exact fraction beside each decimal that is not the number itself");
 
   std::string h_range, j_range;
   CLI::App* sweep = app.add_subcommand("sweep", "Re-solve one abstraction for a range of hypercubes H_h (and J_j)");
@@ -772,7 +803,7 @@ int main(int argc, char** argv) {
 #endif
     if (synth_cmd->parsed()) return RunSynth(spec_path, out_dir, std::move(options));
     if (bench->parsed()) return RunBench(bench_specs, out_dir, options);
-    if (analyze->parsed()) return RunAnalyze(spec_path);
+    if (analyze->parsed()) return RunAnalyze(spec_path, exact);
     if (sweep->parsed()) return RunSweep(spec_path, h_range, j_range, sweep_memories, out_dir, options.abstraction);
 #ifdef QSC_HAVE_MPI
     if (certify->parsed() && world) return RunCertifyOnRanks(spec_path, controller_path, *world);

@@ -810,6 +810,25 @@ TEST(EndToEnd, MemoryControllerOfTheScalarExample) {
   fs::remove_all(out);
 }
 
+// analyze on a sampled plant: decimals a person can read, the exact fractions with --exact. For
+// dc_motor, A = [[1, a], [0, d]]: det(zI - A) = (z - 1)(z - d), so S = |d| + |1 + d| = 1 + 2d
+// with d = 0.9048374180359595 (exactly its decimal text).
+TEST(EndToEnd, AnalyzePrintsDecimalsFirst) {
+  const std::string spec = (kSpecs / "sampled" / "dc_motor.json").string();
+  const CommandResult run = Execute("analyze " + spec);
+  EXPECT_EQ(run.status, 0) << run.output;
+  EXPECT_NE(run.output.find("S = ||a||_1 ≈ 2.80967, |det A| ≈ 0.904837\n"), std::string::npos) << run.output;
+  std::istringstream lines(run.output);
+  for (std::string line; std::getline(lines, line);) EXPECT_LT(line.size(), 200u) << line;
+  const CommandResult exact = Execute("analyze " + spec + " --exact");
+  EXPECT_EQ(exact.status, 0) << exact.output;
+  EXPECT_NE(exact.output.find("S = ||a||_1 ≈ 2.80967 (exactly 2809674836071919/1000000000000000)"), std::string::npos)
+      << exact.output;
+  // A number that is its decimal is printed as it is, with "=".
+  const CommandResult canon = Execute("analyze " + (kSpecs / "canon_unstable.json").string());
+  EXPECT_NE(canon.output.find("h* = (mu + Delta S)/2 = 0.875\n"), std::string::npos) << canon.output;
+}
+
 TEST(EndToEnd, AnalyzeRoundingAndSweep) {
   for (const fs::path& spec : ShippedSpecs()) {
     const CommandResult run = Execute("analyze " + spec.string());
