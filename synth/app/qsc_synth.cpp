@@ -502,11 +502,24 @@ int RunSweep(const std::string& spec_path, const std::string& h_range, const std
   }
   qsc::runtime::WriteFilesAtomically(out_dir, {{"sweep.json", synth::SweepJson(spec, result)},
                                         {"sweep.svg", synth::SweepSvg(spec, result)}});
-  std::cout << "h            H cells  invariant  basin   largest J\n";
+  // Columns as wide as their longest entry, numbers right-aligned.
+  std::vector<std::vector<std::string>> table{{"h", "H cells", "invariant", "basin", "J covered", "largest J"}};
   for (const synth::SweepRow& r : result.rows)
-    std::cout << Text(r.h) << "  " << r.h_cells << "  " << r.invariant_cells << (r.h_invariant ? " (all)" : "") << "  "
-              << r.basin_cells << "  " << (r.largest_j ? Text(*r.largest_j) : std::string("-")) << "\n";
-  std::cout << "smallest controlled-invariant H_h: "
+    table.push_back({Text(r.h), std::to_string(r.h_cells),
+                     std::to_string(r.invariant_cells) + (r.h_invariant ? " (all)" : ""), std::to_string(r.basin_cells),
+                     r.realizable ? "yes" : "no", r.largest_j ? Text(*r.largest_j) : std::string("-")});
+  std::vector<std::size_t> width(table.front().size(), 0);
+  for (const auto& row : table)
+    for (std::size_t c = 0; c < row.size(); ++c) width[c] = std::max(width[c], row[c].size());
+  for (const auto& row : table) {
+    std::string line;
+    for (std::size_t c = 0; c < row.size(); ++c)
+      line += (c ? "  " : "") + std::string(width[c] - row[c].size(), ' ') + row[c];
+    std::cout << line << "\n";
+  }
+  std::cout << "smallest realizable H_h (spec's J): "
+            << (result.smallest_realizable_h ? Text(*result.smallest_realizable_h) : std::string("none in range"))
+            << "; smallest controlled-invariant H_h: "
             << (result.smallest_invariant_h ? Text(*result.smallest_invariant_h) : std::string("none in range"))
             << "; theory h* = " << (result.theory.h_star ? Text(*result.theory.h_star) : std::string("n/a")) << "\n";
   for (const synth::MemorySweep& m : result.memories)

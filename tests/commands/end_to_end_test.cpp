@@ -850,6 +850,22 @@ TEST(EndToEnd, AnalyzeRoundingAndSweep) {
   const CommandResult sweep = Execute("sweep " + canon + " --h 0.5:1.5:0.125 -o " + out.string());
   EXPECT_EQ(sweep.status, 0) << sweep.output;
   EXPECT_NE(sweep.output.find("smallest controlled-invariant H_h: 7/8"), std::string::npos) << sweep.output;
+  // The smallest realizable h is that of the first row whose basin holds J (judged by a synthesis
+  // of the spec with that H, independently of the sweep).
+  const nlohmann::json rows = nlohmann::json::parse(Slurp(out / "sweep.json"))["rows"];
+  std::string first_realizable;
+  for (const auto& row : rows) {
+    const std::string h = row["h"]["exact"];
+    nlohmann::json with_h = nlohmann::json::parse(Slurp(canon));
+    with_h["sets"]["H"] = {{"hypercube", h}};
+    const fs::path variant = out / "with_h.json";
+    std::ofstream(variant) << with_h.dump();
+    const bool realizable = Execute("synth " + variant.string() + " --no-certify -o " + (out / "h").string()).status == 0;
+    EXPECT_EQ(row["realizable"].get<bool>(), realizable) << "h = " << h;
+    if (realizable && first_realizable.empty()) first_realizable = h;
+  }
+  ASSERT_FALSE(first_realizable.empty());
+  EXPECT_NE(sweep.output.find("smallest realizable H_h (spec's J): " + first_realizable), std::string::npos) << sweep.output;
   EXPECT_EQ(std::system(("xmllint --noout " + (out / "sweep.svg").string()).c_str()), 0);
   EXPECT_EQ(nlohmann::json::parse(Slurp(out / "sweep.json"))["rows"].size(), 9u);
   EXPECT_EQ(Execute("sweep " + canon + " --h 1:0:1 -o " + out.string()).status, 64);

@@ -74,6 +74,7 @@ SweepResult Sweep(const Spec& spec, const std::vector<Rational>& h_values, std::
   result.abstraction_seconds = SecondsSince(start);
   start = std::chrono::steady_clock::now();
   const Grid& grid = abstraction.grid();
+  const CellRange j_cells = OuterCells(spec.J, spec.step, spec.offset);
   for (const Rational& h : h_values) {
     report("fixed points per H", result.rows.size());
     SweepRow row;
@@ -90,11 +91,12 @@ SweepResult Sweep(const Spec& spec, const std::vector<Rational>& h_values, std::
       if (Inside(Hypercube(j, n), spec.K) &&
           Covered(grid, fix.basin, OuterCells(Hypercube(j, n), spec.step, spec.offset)))
         row.largest_j = row.largest_j ? std::max(*row.largest_j, j) : j;
+    row.realizable = Covered(grid, fix.basin, j_cells);
     if (row.h_invariant && !result.smallest_invariant_h) result.smallest_invariant_h = h;
+    if (row.realizable && !result.smallest_realizable_h) result.smallest_realizable_h = h;
     result.rows.push_back(row);
   }
   result.solve_seconds = SecondsSince(start);
-  const CellRange j_cells = OuterCells(spec.J, spec.step, spec.offset);
   for (const unsigned memory : memories) {
     start = std::chrono::steady_clock::now();
     MemorySweep sweep;
@@ -147,6 +149,7 @@ std::string SweepJson(const Spec& spec, const SweepResult& result) {
                     {"invariant_cells", r.invariant_cells},
                     {"H_controlled_invariant", r.h_invariant},
                     {"basin_cells", r.basin_cells},
+                    {"realizable", r.realizable},
                     {"largest_J", r.largest_j ? exact(*r.largest_j) : ordered_json(nullptr)}});
   const Theory& t = result.theory;
   ordered_json j = {{"qsc_sweep", 1},
@@ -154,6 +157,8 @@ std::string SweepJson(const Spec& spec, const SweepResult& result) {
                     {"rows", rows},
                     {"smallest_invariant_h",
                      result.smallest_invariant_h ? exact(*result.smallest_invariant_h) : ordered_json(nullptr)},
+                    {"smallest_realizable_h",
+                     result.smallest_realizable_h ? exact(*result.smallest_realizable_h) : ordered_json(nullptr)},
                     {"theory",
                      {{"h_star", t.h_star ? exact(*t.h_star) : ordered_json(nullptr)},
                       {"exact_state_min_half_width",

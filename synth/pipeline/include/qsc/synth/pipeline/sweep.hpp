@@ -21,6 +21,7 @@ struct SweepRow {
   Rational h;
   std::uint64_t h_cells = 0, invariant_cells = 0, basin_cells = 0;
   bool h_invariant = false;           // every cell of H_h is in the invariant set
+  bool realizable = false;            // every cell of the spec's J is in the basin
   std::optional<Rational> largest_j;  // largest tested j with every J_j cell in the basin
 };
 
@@ -37,7 +38,8 @@ struct SweepResult {
   std::vector<SweepRow> rows;
   std::vector<MemorySweep> memories;  // one per requested memory, in their order
   std::vector<Rational> j_values;
-  std::optional<Rational> smallest_invariant_h;  // smallest tested h with H_h controlled invariant
+  std::optional<Rational> smallest_invariant_h;   // smallest tested h with H_h controlled invariant
+  std::optional<Rational> smallest_realizable_h;  // smallest tested h whose basin holds the spec's J
   Theory theory;
   double abstraction_seconds = 0, solve_seconds = 0;
 };
