@@ -25,12 +25,19 @@ std::string CellText(const CellIndex& cell) {
   return text + "]";
 }
 
-// A number as a person reads it: at most 6 significant digits.
-std::string Decimal(const Rational& x) {
+// A number as a person reads it: at most `digits` significant digits.
+std::string Decimal(const Rational& x, int digits = 6) {
   std::ostringstream text;
-  text.precision(6);
+  text.precision(digits);
   text << ToDouble(x);
   return text.str();
+}
+
+// "0.5", or "≈ 2.4e-06" where four digits do not give the number exactly.
+std::string Approximately(const Rational& x) {
+  const std::string text = Decimal(x, 4);
+  const std::optional<Rational> decimal = ParseRational(text);
+  return decimal && *decimal == x ? text : "≈ " + text;
 }
 
 // The states of a cell of the emitted table's grid: [lower, upper) per axis, in decimals.
@@ -493,8 +500,8 @@ std::string KnowledgeSvg(const Spec& spec, const SynthesisResult& result, const 
     runtime::PlotFrame frame{cx - span / 2, cx + span / 2, cy - span / 2, cy + span / 2, slot_x + 80, slot_y + 34, side, side};
     svg << "<text x=\"" << slot_x + 80 + side / 2 << "\" y=\"" << slot_y + 12 << "\" text-anchor=\"middle\">"
         << runtime::XmlEscape(WindowText(spec, window)) << "</text>\n<text x=\"" << slot_x + 80 + side / 2 << "\" y=\""
-        << slot_y + 26 << "\" text-anchor=\"middle\">knowledge: " << ToString(nodes[k].fraction)
-        << " of the current cell's area</text>\n"
+        << slot_y + 26 << "\" text-anchor=\"middle\">knowledge: " << Approximately(nodes[k].fraction)
+        << " of the current cell's area<title>exactly " << ToString(nodes[k].fraction) << "</title></text>\n"
         << runtime::AxesSvg(frame, "x1", "x2");
     // Each distinct cell once, labelled with its places in the window (c1 the oldest).
     auto places = [&](const Box& box) {
@@ -523,6 +530,15 @@ std::string KnowledgeSvg(const Spec& spec, const SynthesisResult& result, const 
         << ": knowledge vertices";
     for (const RationalVector& v : nodes[k].vertices) svg << " (" << ToString(v[0]) << ", " << ToString(v[1]) << ")";
     svg << "</title></polygon>\n";
+    // A knowledge under a pixel wide or high is drawn as a marker at its first vertex, so that it shows.
+    double x_low = 1e300, x_high = -1e300, y_low = 1e300, y_high = -1e300;
+    for (const RationalVector& v : nodes[k].vertices) {
+      const double x = frame.X(ToDouble(v[0])), y = frame.Y(ToDouble(v[1]));
+      x_low = std::min(x_low, x), x_high = std::max(x_high, x), y_low = std::min(y_low, y), y_high = std::max(y_high, y);
+    }
+    if (!nodes[k].vertices.empty() && (x_high - x_low < 1 || y_high - y_low < 1))
+      svg << "<circle cx=\"" << (x_low + x_high) / 2 << "\" cy=\"" << (y_low + y_high) / 2
+          << "\" r=\"4\" fill=\"none\" stroke=\"#b35300\" stroke-width=\"2\"><title>knowledge under a pixel across</title></circle>\n";
     label(boxes.back(), frame.Y(ToDouble(boxes.back().upper[1])) - 4, places(boxes.back()) + " (current)", "#222222");
   }
   svg << LegendRow(80, legend, "fill=\"#ff7f0e\" fill-opacity=\"0.75\" stroke=\"#b35300\"",

@@ -78,6 +78,24 @@ TEST(ReportHtml, DrawsTheMemoryMapAndKnowledgePolygons) {
   EXPECT_EQ(checked, 4u);
 }
 
+// Full-precision data (B[0] = 0.12500000000000003): the knowledge areas are fractions of 16 to 34
+// digits; the panels print them as decimals (the exact value in the tooltip), each the area of
+// the drawn polygon over the cell's, to the digits shown.
+TEST(ReportHtml, KnowledgeAreasAreReadableDecimals) {
+  const Spec spec = ReadSpec(QSC_SOURCE_DIR "/tests/data/memory_coarse_velocity_full_precision.json");
+  const SynthesisResult result = Synthesize(spec, testing::WithoutCertificate());
+  const std::string html = ReportHtml(spec, result);
+  const std::regex panel("knowledge: (≈ )?([0-9.e+-]+) of the current cell's area<title>exactly ([0-9]+)/([0-9]+)</title>");
+  std::size_t panels = 0;
+  for (std::sregex_iterator it(html.begin(), html.end(), panel), end; it != end; ++it, ++panels) {
+    const Rational exact(Integer((*it)[3].str()), Integer((*it)[4].str()));
+    EXPECT_GT((*it)[4].str().size(), 15u);  // a long denominator: the case that was unreadable
+    EXPECT_EQ((*it)[1].matched, true);      // not exactly its 4 digits
+    EXPECT_NEAR(std::stod((*it)[2].str()), ToDouble(exact), 1e-4 * ToDouble(exact));
+  }
+  EXPECT_EQ(panels, 4u);
+}
+
 TEST(ReportHtml, DrawsTheMemoryMapAsAStripIn1D) {
   const Spec spec = Shipped("memory_scalar");
   const std::string html = ReportHtml(spec, Synthesize(spec, testing::WithoutCertificate()));
