@@ -528,20 +528,31 @@ PYBIND11_MODULE(qsc, m) {
            "passed or was not run); returns the file names.")
       .def("controller", [](const Result& r) { return ControllerOf(r); }, "The emitted table as a Controller.");
 
-  m.def("synthesize", [](const py::object& source, std::optional<unsigned> memory, unsigned threads) {
+  m.def("synthesize", [](const py::object& source, std::optional<unsigned> memory, unsigned threads,
+                         const py::object& max_memory) {
     auto r = std::make_shared<Result>();
     r->spec = ReadSpec(source, memory);
     synth::SynthesisOptions options;
     options.certify = false;
     options.abstraction.threads = threads;
+    // As --max-memory: "512M", "8G", or a byte count; None: 75 % of this machine's memory.
+    if (!max_memory.is_none()) {
+      const std::string text = py::str(max_memory);
+      try {
+        options.abstraction.memory_budget = synth::ParseByteCount(text);
+      } catch (const std::invalid_argument&) {
+        throw py::value_error("max_memory " + text + ": expected a size such as \"512M\", \"8G\" or a byte count");
+      }
+    }
     {
       py::gil_scoped_release release;
       r->result = synth::Synthesize(r->spec, options);
     }
     r->grid = synth::Grid(synth::InnerCells(r->spec.K, r->spec.step, r->spec.offset));
     return r;
-  }, py::arg("spec"), py::arg("memory") = py::none(), py::arg("threads") = 2,
+  }, py::arg("spec"), py::arg("memory") = py::none(), py::arg("threads") = 2, py::arg("max_memory") = py::none(),
         "Synthesizes the maximal controller (memory: output words of this many cells, default the spec's). "
+        "max_memory as qsc-synth --max-memory (\"512M\"; None: 75 % of physical memory): beyond it BudgetExceeded. "
         "The certificate is not run: call certify().");
 
   controller_class

@@ -472,3 +472,13 @@ def test_cell_and_lookup_take_arrays_of_states_row_by_row():
     assert 0 < outside < 400
     with pytest.raises(ValueError, match=r"\(N, 2\) array"):
         c.cell(np.zeros((3, 3)))
+
+
+def test_max_memory_bounds_a_synthesis_as_the_command_does():
+    # pendulum at memory 2 needs far more than 64 MiB (qsc-synth refuses it with exit 65 as well)
+    with pytest.raises(qsc.BudgetExceeded, match=r"more than the memory budget of") as refused:
+        qsc.synthesize(SPECS / "sampled" / "pendulum.json", memory=2, max_memory="64M")
+    assert refused.value.json_path == "$.synthesis.memory"
+    assert qsc.synthesize(SPECS / "memory_scalar.json", max_memory=64 * 2**20).realizable  # within it
+    with pytest.raises(ValueError, match="max_memory lots"):
+        qsc.synthesize(SPECS / "memory_scalar.json", max_memory="lots")
