@@ -50,6 +50,16 @@ fs::path TempDir(const std::string& name) {
   return dir;
 }
 
+// synth on `spec` with H = [-h, h]^n (h a JSON number or an exact text such as "7/8"), the variant
+// written to `dir`; `options` as on the command line.
+CommandResult SynthWithH(const std::string& spec, const nlohmann::json& h, const fs::path& dir, const std::string& options) {
+  nlohmann::json with_h = nlohmann::json::parse(Slurp(spec));
+  with_h["sets"]["H"] = {{"hypercube", h}};
+  const fs::path file = dir / "with_h.json";
+  std::ofstream(file) << with_h.dump();
+  return Execute("synth " + file.string() + " " + options + " -o " + (dir / "with_h").string());
+}
+
 const fs::path kSpecs = fs::path(QSC_SOURCE_DIR) / "specs";
 
 // Problem specs (not the schema or the testbed config), memoryless and memory.
@@ -856,11 +866,7 @@ TEST(EndToEnd, AnalyzeRoundingAndSweep) {
   std::string first_realizable;
   for (const auto& row : rows) {
     const std::string h = row["h"]["exact"];
-    nlohmann::json with_h = nlohmann::json::parse(Slurp(canon));
-    with_h["sets"]["H"] = {{"hypercube", h}};
-    const fs::path variant = out / "with_h.json";
-    std::ofstream(variant) << with_h.dump();
-    const bool realizable = Execute("synth " + variant.string() + " --no-certify -o " + (out / "h").string()).status == 0;
+    const bool realizable = SynthWithH(canon, h, out, "--no-certify").status == 0;
     EXPECT_EQ(row["realizable"].get<bool>(), realizable) << "h = " << h;
     if (realizable && first_realizable.empty()) first_realizable = h;
   }
@@ -891,13 +897,8 @@ TEST(EndToEnd, SweepOverMemories) {
   EXPECT_EQ(memories[1]["smallest_realizable_h"]["exact"], "1");
   EXPECT_EQ(memories[1]["realizable"], nlohmann::json::parse("[false, false, true, true, true]"));
   EXPECT_EQ(std::system(("xmllint --noout " + (out / "sweep.svg").string()).c_str()), 0);
-  nlohmann::json with_h = nlohmann::json::parse(Slurp(spec));
   auto synth = [&](const std::string& h, unsigned memory) {
-    with_h["sets"]["H"] = {{"hypercube", nlohmann::json::parse(h)}};
-    const fs::path file = out / ("h" + h + ".json");
-    std::ofstream(file) << with_h.dump();
-    return Execute("synth " + file.string() + " --memory " + std::to_string(memory) + " -o " +
-                   (out / ("synth_" + h + "_" + std::to_string(memory))).string());
+    return SynthWithH(spec, nlohmann::json::parse(h), out, "--memory " + std::to_string(memory));
   };
   const CommandResult at_1 = synth("1", 2), below = synth("0.75", 2), memoryless = synth("1.5", 1);
   EXPECT_EQ(at_1.status, 0) << at_1.output;
