@@ -28,8 +28,8 @@ constexpr std::uint32_t kExpansionsPerCheck = 64;
 
 class Builder {
  public:
-  Builder(const Spec& spec, unsigned memory, std::uint64_t dense_index_budget)
-      : memory_(memory), n_(spec.n()), patterns_(spec, memory), index_(patterns_.k_grid().size(), dense_index_budget) {}
+  Builder(const Spec& spec, unsigned memory, std::uint64_t dense_index_budget, WindowGeometry geometry)
+      : memory_(memory), n_(spec.n()), patterns_(spec, memory, geometry), index_(patterns_.k_grid().size(), dense_index_budget) {}
 
   WindowAbstraction Build(const Spec& spec, std::uint64_t memory_budget, const StepProgress& progress) {
     WindowAbstraction& r = result_;
@@ -81,6 +81,7 @@ class Builder {
     }
     check_budget();
     r.patterns = patterns_.pattern_count();
+    r.filtered_patterns = patterns_.filtered_pattern_count();
     ListClassLengths();
     r.graph = Abstraction::FromCsr(Grid(CellRange{{0}, {std::int64_t{r.node_count()} - 1}}), inputs, std::move(offsets),
                                    std::move(targets), std::move(out));
@@ -118,9 +119,9 @@ class Builder {
 }  // namespace
 
 WindowAbstraction BuildWindowAbstraction(const Spec& spec, unsigned memory, std::uint64_t dense_index_budget,
-                                         std::uint64_t memory_budget, const StepProgress& progress) {
+                                         std::uint64_t memory_budget, const StepProgress& progress, WindowGeometry geometry) {
   if (memory < 1) throw std::invalid_argument("BuildWindowAbstraction: memory must be at least 1");
-  return Builder(spec, memory, dense_index_budget).Build(spec, memory_budget, progress);
+  return Builder(spec, memory, dense_index_budget, geometry).Build(spec, memory_budget, progress);
 }
 
 }  // namespace qsc::synth

@@ -1,5 +1,8 @@
 #include "qsc/synth/memory/window_patterns.hpp"
 
+#include "planar_filter.hpp"
+#include "qsc/synth/memory/knowledge.hpp"
+
 namespace qsc::synth {
 namespace {
 
@@ -45,13 +48,6 @@ std::uint64_t PolyhedronBytes(const Polyhedron& p) {
 // A std::map node or hash table entry besides its key and value: links, colour or hash, header.
 constexpr std::uint64_t kMapEntryBytes = 48;
 
-RationalVector CenterOf(const Spec& spec, const CellIndex& c) {
-  RationalVector center(c.size());
-  for (std::size_t i = 0; i < c.size(); ++i)
-    center[i] = spec.offset[i] + Rational(Integer(static_cast<long>(c[i]))) * spec.step[i];
-  return center;
-}
-
 }  // namespace
 
 Window ExtendedWindow(const Window& window, std::uint32_t u, const CellIndex& cell, unsigned memory) {
@@ -63,13 +59,7 @@ Window ExtendedWindow(const Window& window, std::uint32_t u, const CellIndex& ce
   return next;
 }
 
-std::size_t WindowPatterns::VectorHash::operator()(const std::vector<std::int64_t>& v) const {
-  std::size_t h = 0x9e3779b97f4a7c15ULL;
-  for (std::int64_t x : v) h = (h ^ static_cast<std::size_t>(x)) * 0x100000001b3ULL;
-  return h;
-}
-
-WindowPatterns::WindowPatterns(const Spec& spec, unsigned memory)
+WindowPatterns::WindowPatterns(const Spec& spec, unsigned memory, WindowGeometry geometry)
     : spec_(spec), memory_(memory), n_(spec.n()), k_(InnerCells(spec.K, spec.step, spec.offset)), k_grid_(k_) {
   for (const RationalVector& u : spec.inputs) {
     RationalVector b(n_, Rational(0));
@@ -91,13 +81,87 @@ WindowPatterns::WindowPatterns(const Spec& spec, unsigned memory)
   for (std::int64_t a : scaled_a_)
     if (a > (std::int64_t{1} << 60) || a < -(std::int64_t{1} << 60))
       throw SpecError("$.system.A", "memory > 1: A in cell units over its common denominator exceeds 2^60");
+  // The offset of a step, δ = to − A'from − β_u, is an exact rational vector, but with A'from =
+  // floor + r/q (r in [0, q)) and β_u written over a representative input g of the inputs whose
+  // β differ from β_g by a multiple of 1/q, δ = t − ρ/q − β_g with integers ρ in [0, q) and t:
+  // two steps have one δ exactly when they have one (g, ρ, t), which is the key of δ.
+  for (std::size_t u = 0; u < spec.inputs.size(); ++u) {
+    RationalVector beta(n_);
+    for (std::size_t i = 0; i < n_; ++i) {
+      Rational image = input_shift_[u][i] - spec.offset[i];
+      for (std::size_t j = 0; j < n_; ++j) image += spec.A[i][j] * spec.offset[j];
+      beta[i] = image / spec.step[i];
+    }
+    std::uint32_t group = static_cast<std::uint32_t>(u);
+    std::vector<std::int64_t> shift(n_, 0), carry(n_, 0);
+    for (std::uint32_t g = 0; g < u && group == u; ++g) {
+      if (beta_group_[g] != g) continue;
+      bool multiple = true;
+      for (std::size_t i = 0; i < n_ && multiple; ++i) {
+        const Rational d = (beta[i] - beta_[g][i]) * Rational(q);
+        multiple = d.get_den() == 1;
+        if (multiple) {
+          const Integer whole = d.get_num(), rest = whole - Integer(Floor(Rational(whole, q))) * q;
+          shift[i] = ToInt64(rest, "an input's offset in cell units");
+          carry[i] = ToInt64(Integer((whole - rest) / q), "an input's offset in cell units");
+        }
+      }
+      if (multiple) group = g;
+    }
+    if (group == u) std::fill(shift.begin(), shift.end(), 0), std::fill(carry.begin(), carry.end(), 0);
+    beta_.push_back(std::move(beta));
+    beta_group_.push_back(group);
+    beta_shift_.insert(beta_shift_.end(), shift.begin(), shift.end());
+    beta_carry_.insert(beta_carry_.end(), carry.begin(), carry.end());
+  }
+  if (std::optional<PlanarFilter> planar = geometry == WindowGeometry::kFiltered ? PlanarFilter::For(spec, k_, input_shift_) : std::nullopt)
+    planar_ = std::make_unique<PlanarFilter>(std::move(*planar)), planar_successors_ = std::make_unique<PlanarSuccessors>();
   Class start;  // one-cell windows, knowledge = the cell
-  start.cell = CellIndex(n_, 0);
-  start.knowledge = Polyhedron::Cell(spec_, start.cell);
+  start.window = Window(n_, 0);
+  start.knowledge = Polyhedron::Cell(spec_, start.window);
   AddClass(std::move(start));
 }
 
-bool WindowPatterns::Safe(std::uint32_t klass, const CellIndex& c) const {
+WindowPatterns::~WindowPatterns() = default;
+
+CellIndex WindowPatterns::ClassCell(std::uint32_t klass) const {
+  const Window& w = classes_[klass].window;
+  return CellIndex(w.end() - static_cast<std::ptrdiff_t>(n_), w.end());
+}
+
+const Polyhedron& WindowPatterns::ExactKnowledge(std::uint32_t klass) {
+  Class& wc = classes_[klass];
+  if (!wc.knowledge) {
+    wc.knowledge = Knowledge(wc.window);
+    bytes_ += PolyhedronBytes(*wc.knowledge);
+  }
+  return *wc.knowledge;
+}
+
+void WindowPatterns::ComputeSafeBounds(std::uint32_t klass) {
+  const CellIndex cell = ClassCell(klass);
+  std::vector<std::int64_t> lower, upper;
+  std::optional<IntervalPolygon> x;
+  if (planar_) x = planar_->Knowledge(classes_[klass].window, {0, 0});
+  if (!x || !planar_->SafeBounds(*x, cell, lower, upper)) {
+    lower.clear(), upper.clear();
+    const Polyhedron& knowledge = ExactKnowledge(klass);
+    for (std::size_t i = 0; i < n_; ++i) {
+      const CoordinateRange range = knowledge.Range(i);
+      const Rational origin = Rational(Integer(static_cast<long>(cell[i]))) * spec_.step[i];
+      // lower + (c − cell)Δ >= H.lower and upper + (c − cell)Δ <= H.upper.
+      lower.push_back(ToInt64(Ceil((spec_.H.lower[i] - *range.lower + origin) / spec_.step[i]), "a Safe bound"));
+      upper.push_back(ToInt64(Floor((spec_.H.upper[i] - *range.upper + origin) / spec_.step[i]), "a Safe bound"));
+    }
+  }
+  Class& wc = classes_[klass];
+  wc.safe_lower = std::move(lower);
+  wc.safe_upper = std::move(upper);
+  bytes_ += VectorBytes(wc.safe_lower) + VectorBytes(wc.safe_upper);
+}
+
+bool WindowPatterns::Safe(std::uint32_t klass, const CellIndex& c) {
+  if (classes_[klass].safe_lower.empty()) ComputeSafeBounds(klass);
   const Class& wc = classes_[klass];
   for (std::size_t i = 0; i < n_; ++i)
     if (c[i] < wc.safe_lower[i] || c[i] > wc.safe_upper[i]) return false;
@@ -137,68 +201,67 @@ bool WindowPatterns::Leaves(const WindowPattern& p, const std::vector<std::int64
 }
 
 std::uint32_t WindowPatterns::AddClass(Class wc) {
-  for (std::size_t i = 0; i < n_; ++i) {
-    const CoordinateRange range = wc.knowledge.Range(i);
-    const Rational origin = Rational(Integer(static_cast<long>(wc.cell[i]))) * spec_.step[i];
-    // lower + (c − cell)Δ >= H.lower and upper + (c − cell)Δ <= H.upper.
-    wc.safe_lower.push_back(ToInt64(Ceil((spec_.H.lower[i] - *range.lower + origin) / spec_.step[i]), "a Safe bound"));
-    wc.safe_upper.push_back(ToInt64(Floor((spec_.H.upper[i] - *range.upper + origin) / spec_.step[i]), "a Safe bound"));
-  }
   class_of_.emplace(wc.offsets, static_cast<std::uint32_t>(classes_.size()));
-  bytes_ += sizeof(Class) + 2 * VectorBytes(wc.offsets) + sizeof(wc.offsets) + VectorBytes(wc.cell) +
-            PolyhedronBytes(wc.knowledge) + VectorBytes(wc.safe_lower) + VectorBytes(wc.safe_upper) + kMapEntryBytes;
+  bytes_ += sizeof(Class) + 2 * VectorBytes(wc.offsets) + sizeof(wc.offsets) + VectorBytes(wc.window) + kMapEntryBytes;
+  if (wc.knowledge) bytes_ += PolyhedronBytes(*wc.knowledge);
   classes_.push_back(std::move(wc));
   return static_cast<std::uint32_t>(classes_.size() - 1);
 }
 
-std::uint32_t WindowPatterns::OffsetId(const RationalVector& delta) {
-  const auto [it, fresh] = offset_id_.try_emplace(delta, static_cast<std::uint32_t>(offset_id_.size()));
+std::uint32_t WindowPatterns::OffsetId(const CellIndex& from, std::uint32_t u, const CellIndex& to) {
+  std::vector<std::int64_t> key(2 * n_ + 1);
+  key[0] = beta_group_[u];
+  for (std::size_t i = 0; i < n_; ++i) {
+    __int128 sum = 0;
+    for (std::size_t j = 0; j < n_; ++j) sum += static_cast<__int128>(scaled_a_[i * n_ + j]) * from[j];
+    __int128 f = sum / denominator_;
+    if (f * denominator_ > sum) --f;
+    __int128 rho = sum - f * denominator_ + beta_shift_[u * n_ + i];
+    const int carry = rho >= denominator_ ? 1 : 0;
+    rho -= carry * static_cast<__int128>(denominator_);
+    key[1 + i] = static_cast<std::int64_t>(rho);
+    key[1 + n_ + i] = static_cast<std::int64_t>(to[i] - f - beta_carry_[u * n_ + i] - carry);
+  }
+  const auto [it, fresh] = offset_id_.try_emplace(key, static_cast<std::uint32_t>(offset_key_.size()));
   if (fresh) {
-    offset_of_id_.push_back(&it->first);
-    bytes_ += VectorBytes(it->first) + kMapEntryBytes + sizeof(std::uint32_t) + sizeof(const RationalVector*);
-    for (const Rational& x : delta) bytes_ += RationalBytes(x);
+    bytes_ += 2 * (VectorBytes(key) + sizeof(key)) + kMapEntryBytes + sizeof(std::uint32_t);
+    offset_key_.push_back(std::move(key));
   }
   return it->second;
 }
 
-// δ of a step from cell `from` under input u to cell `to`, in cell units.
-RationalVector WindowPatterns::Offset(const CellIndex& from, std::uint32_t u, const CellIndex& to) const {
-  const RationalVector center = CenterOf(spec_, from), target = CenterOf(spec_, to);
+RationalVector WindowPatterns::OffsetValue(std::uint32_t id) const {
+  const std::vector<std::int64_t>& key = offset_key_[id];
   RationalVector delta(n_);
-  for (std::size_t i = 0; i < n_; ++i) {
-    Rational image = input_shift_[u][i];
-    for (std::size_t j = 0; j < n_; ++j) image += spec_.A[i][j] * center[j];
-    delta[i] = (target[i] - image) / spec_.step[i];
-  }
+  for (std::size_t i = 0; i < n_; ++i)
+    delta[i] = Rational(Integer(static_cast<long>(key[1 + n_ + i]))) - Rational(Integer(static_cast<long>(key[1 + i])), Integer(static_cast<long>(denominator_))) -
+               beta_[static_cast<std::size_t>(key[0])][i];
   return delta;
 }
 
-std::uint32_t WindowPatterns::ClassOf(std::vector<std::uint32_t> offsets, const CellIndex& cell,
-                                      const std::function<Polyhedron()>& knowledge) {
+std::uint32_t WindowPatterns::ClassOf(std::vector<std::uint32_t> offsets, const std::function<Window()>& window,
+                                      Polyhedron* knowledge) {
   if (const auto known = class_of_.find(offsets); known != class_of_.end()) return known->second;
   Class wc;
   wc.offsets = std::move(offsets);
-  wc.cell = cell;
-  wc.knowledge = knowledge();
+  wc.window = window();
+  if (knowledge) wc.knowledge = std::move(*knowledge);
   return AddClass(std::move(wc));
 }
 
 std::uint32_t WindowPatterns::ClassOfWindow(const Window& window) {
   std::vector<std::uint32_t> offsets;
-  auto cell_at = [&](std::size_t k) {
-    return CellIndex(window.begin() + static_cast<std::ptrdiff_t>(k * (n_ + 1)),
-                     window.begin() + static_cast<std::ptrdiff_t>(k * (n_ + 1) + n_));
-  };
   const std::size_t cells = (window.size() + 1) / (n_ + 1);
   for (std::size_t k = 1; k < cells; ++k)
-    offsets.push_back(OffsetId(Offset(cell_at(k - 1), static_cast<std::uint32_t>(window[k * (n_ + 1) - 1]), cell_at(k))));
-  return ClassOf(std::move(offsets), cell_at(cells - 1), [&] { return Knowledge(window); });
+    offsets.push_back(OffsetId(WindowCell(window, n_, k - 1), static_cast<std::uint32_t>(window[k * (n_ + 1) - 1]),
+                               WindowCell(window, n_, k)));
+  return ClassOf(std::move(offsets), [&] { return window; }, nullptr);
 }
 
 std::string WindowPatterns::ClassKey(std::uint32_t klass) const {
   std::string key;
   for (std::uint32_t id : classes_[klass].offsets) {
-    for (const Rational& x : *offset_of_id_[id]) key += ToString(x) + ",";
+    for (const Rational& x : OffsetValue(id)) key += ToString(x) + ",";
     key += ";";
   }
   return key;
@@ -218,15 +281,24 @@ std::vector<std::string> WindowPatterns::PatternKeys() const {
 // input, which every node of its class and residue shares translated by its own floor(A'c).
 WindowPattern WindowPatterns::MakePattern(std::uint32_t klass, const CellIndex& c, const std::vector<std::int64_t>& floor_a,
                                           const std::function<Window()>& window_of_node) {
+  std::optional<Window> node_window;
+  auto extended = [&](std::uint32_t u, const CellIndex& cell) {
+    if (!node_window) node_window = window_of_node();
+    return ExtendedWindow(*node_window, u, cell, memory_);
+  };
+  WindowPattern p;
+  if (planar_ && MakeFilteredPattern(klass, c, floor_a, extended, p)) {
+    ++filtered_patterns_;
+    return p;
+  }
+  const CellIndex class_cell = ClassCell(klass);
   RationalVector shift(n_);
-  for (std::size_t i = 0; i < n_; ++i)
-    shift[i] = Rational(Integer(static_cast<long>(c[i] - classes_[klass].cell[i]))) * spec_.step[i];
+  for (std::size_t i = 0; i < n_; ++i) shift[i] = Rational(Integer(static_cast<long>(c[i] - class_cell[i]))) * spec_.step[i];
   const std::vector<std::uint32_t> class_offsets = classes_[klass].offsets;  // classes_ may grow below
-  const Polyhedron knowledge = classes_[klass].knowledge.Translated(shift);
+  const Polyhedron knowledge = ExactKnowledge(klass).Translated(shift);
   const Polyhedron unforced = knowledge.Image(spec_.A, RationalVector(n_, Rational(0)), spec_.disturbance);
   std::vector<CoordinateRange> unforced_ranges;
   for (std::size_t i = 0; i < n_; ++i) unforced_ranges.push_back(unforced.Range(i));
-  WindowPattern p;
   p.first.push_back(0);
   for (std::uint32_t u = 0; u < input_shift_.size(); ++u) {
     std::vector<CoordinateRange> ranges = unforced_ranges;
@@ -251,16 +323,11 @@ WindowPattern WindowPatterns::MakePattern(std::uint32_t klass, const CellIndex& 
       met.Intersect(Polyhedron::Cell(spec_, cell));
       if (!met.Empty()) {
         std::vector<std::uint32_t> offsets = class_offsets;
-        offsets.push_back(OffsetId(Offset(c, u, cell)));
+        offsets.push_back(OffsetId(c, u, cell));
         const bool cut = offsets.size() + 1 > memory_;
         if (cut) offsets.erase(offsets.begin());
-        const std::uint32_t next_class = ClassOf(std::move(offsets), cell, [&] {
-          if (!cut) {
-            met.RemoveRedundant();
-            return std::move(met);
-          }
-          return Knowledge(ExtendedWindow(window_of_node(), u, cell, memory_));
-        });
+        if (!cut) met.RemoveRedundant();
+        const std::uint32_t next_class = ClassOf(std::move(offsets), [&] { return extended(u, cell); }, cut ? nullptr : &met);
         for (std::size_t i = 0; i < n_; ++i) p.met.push_back(cell[i] - floor_a[i]);
         p.met_class.push_back(next_class);
       }
@@ -272,6 +339,34 @@ WindowPattern WindowPatterns::MakePattern(std::uint32_t klass, const CellIndex& 
     p.first.push_back(static_cast<std::uint32_t>(p.met_class.size()));
   }
   return p;
+}
+
+// The same pattern from the planar filter, when it decides every predicate.
+bool WindowPatterns::MakeFilteredPattern(std::uint32_t klass, const CellIndex& c, const std::vector<std::int64_t>& floor_a,
+                                         const std::function<Window(std::uint32_t, const CellIndex&)>& extended,
+                                         WindowPattern& p) {
+  const CellIndex class_cell = ClassCell(klass);
+  const std::optional<IntervalPolygon> x = planar_->Knowledge(classes_[klass].window, {c[0] - class_cell[0], c[1] - class_cell[1]});
+  if (!x || !planar_->Successors(*x, *planar_successors_)) return false;
+  const PlanarSuccessors& s = *planar_successors_;
+  const std::vector<std::uint32_t> class_offsets = classes_[klass].offsets;  // classes_ may grow below
+  p.first.push_back(0);
+  for (std::uint32_t u = 0; u < input_shift_.size(); ++u) {
+    for (std::size_t i = 0; i < n_; ++i) {
+      p.lower.push_back(s.lower[u * n_ + i] - floor_a[i]);
+      p.upper.push_back(s.upper[u * n_ + i] - floor_a[i]);
+    }
+    for (std::uint32_t e = s.first[u]; e < s.first[u + 1]; ++e) {
+      const CellIndex cell(s.met.begin() + static_cast<std::ptrdiff_t>(e * n_), s.met.begin() + static_cast<std::ptrdiff_t>((e + 1) * n_));
+      std::vector<std::uint32_t> offsets = class_offsets;
+      offsets.push_back(OffsetId(c, u, cell));
+      if (offsets.size() + 1 > memory_) offsets.erase(offsets.begin());
+      p.met_class.push_back(ClassOf(std::move(offsets), [&] { return extended(u, cell); }, nullptr));
+      for (std::size_t i = 0; i < n_; ++i) p.met.push_back(cell[i] - floor_a[i]);
+    }
+    p.first.push_back(static_cast<std::uint32_t>(p.met_class.size()));
+  }
+  return true;
 }
 
 // From the oldest cell forward: cell(c_1), then image and next cell for every step.

@@ -227,6 +227,7 @@ std::string ReportJson(const Spec& spec, const SynthesisResult& result) {
     report["abstraction"]["nodes"] = m.nodes;
     report["abstraction"]["window_classes"] = m.window_classes;
     report["abstraction"]["class_patterns"] = m.patterns;
+    if (m.filtered_patterns) report["abstraction"]["filtered_patterns"] = *m.filtered_patterns;
     report["sets"]["safe_nodes"] = m.safe_nodes;
     report["invariant"] = {{"nodes", m.invariant_nodes}, {"cells", m.invariant_cells}};
     report["basin"]["nodes"] = m.basin_nodes;
@@ -571,7 +572,8 @@ std::string MemoryFigures(const Spec& spec, const SynthesisResult& result) {
   return html + "<figure>" + KnowledgeSvg(spec, result, nodes) +
          "<figcaption>Controller nodes with windows of " + memory + " cells whose knowledge is at most half of their "
          "current cell, with distinct fractions of it spread from the smallest to the largest (of equal fractions "
-         "the node nearest the origin): the set of states the controller knows "
+         "the node nearest the origin; of the " + std::to_string(kKnowledgeClasses) + " window classes with nodes nearest the origin "
+         "when there are more): the set of states the controller knows "
          "the system is in after observing the window's cells and applying its inputs, drawn exactly from the "
          "polyhedron's vertices, over the current cell and the earlier cells of the window. Titles: the window the node was first "
          "reached by (a node stands for every window with its current cell and offsets), oldest "

@@ -31,8 +31,14 @@ std::vector<std::uint32_t> KnowledgeNodes(const std::vector<std::pair<std::strin
     const auto [it, fresh] = best.try_emplace(klass, offer);
     if (!fresh && offer < it->second) it->second = offer;
   }
+  std::vector<KnowledgeOffer> nearest;
+  for (const auto& [klass, offer] : best) nearest.push_back(offer);
+  if (nearest.size() > kKnowledgeClasses) {
+    std::nth_element(nearest.begin(), nearest.begin() + kKnowledgeClasses, nearest.end());
+    nearest.resize(kKnowledgeClasses);
+  }
   std::vector<std::uint32_t> nodes;
-  for (const auto& [klass, offer] : best) nodes.push_back(offer.node);
+  for (const KnowledgeOffer& offer : nearest) nodes.push_back(offer.node);
   std::sort(nodes.begin(), nodes.end());
   return nodes;
 }

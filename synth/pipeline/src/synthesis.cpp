@@ -118,6 +118,7 @@ SynthesisResult SynthesizeWithMemory(const Spec& spec, const SynthesisOptions& o
   m.nodes = nodes;
   m.window_classes = result.windows.class_count();
   m.patterns = result.windows.patterns;
+  m.filtered_patterns = result.windows.filtered_patterns;
   std::set<CellIndex> invariant_cells;
   for (std::uint32_t v = 0; v < nodes; ++v) {
     m.safe_nodes += result.h[v];

@@ -92,6 +92,78 @@ TEST(WindowAbstraction, AgreesWithTheReferenceOnRandomSystems) {
   }
 }
 
+// A plane sampled in full precision, as scipy's cont2discrete gives them: A near an expansion
+// with a rotation, B, and W (or none) drawn as doubles, each taken as its exact binary value, so
+// that nearly every window is a class of its own (as with specs/sampled/).
+Spec GenericPlanarSpec(std::mt19937& rng, std::size_t inputs, int half_cells) {
+  std::uniform_real_distribution<double> unit(-1, 1);
+  std::bernoulli_distribution coin(0.5);
+  Spec spec;
+  spec.name = "generic";
+  spec.A = {{Rational(1.05 + 0.05 * unit(rng)), Rational(0.1 * unit(rng))}, {Rational(0.4 * unit(rng)), Rational(1.0 + 0.1 * unit(rng))}};
+  spec.B = {{Rational(0.01 * unit(rng))}, {Rational(0.2 + 0.05 * unit(rng))}};
+  for (std::size_t k = 0; k < inputs; ++k) spec.inputs.push_back({Rational(static_cast<long>(k) - static_cast<long>(inputs / 2), 4)});
+  if (coin(rng)) {
+    const double w0 = 0.004 * (1 + unit(rng)), w1 = 0.01 * (1 + unit(rng));
+    spec.disturbance = Box{{Rational(-w0), Rational(-w1)}, {Rational(w0), Rational(w1)}};
+  }
+  spec.step = {Rational(1, 10), Rational(1, 10)};
+  spec.offset = {Rational(0), Rational(0)};
+  const Rational k(2 * half_cells + 1, 20);
+  spec.K = Box{{-k, -k}, {k, k}};
+  spec.H = Box{{Rational(-3, 20), Rational(-3, 20)}, {Rational(3, 20), Rational(3, 20)}};
+  spec.J = spec.H;
+  return spec;
+}
+
+void ExpectSameAbstraction(const WindowAbstraction& a, const WindowAbstraction& b) {
+  ASSERT_EQ(a.node_count(), b.node_count());
+  EXPECT_EQ(a.cell, b.cell);
+  EXPECT_EQ(a.window_class, b.window_class);
+  EXPECT_EQ(a.parent, b.parent);
+  EXPECT_EQ(a.parent_input, b.parent_input);
+  EXPECT_EQ(a.class_length, b.class_length);
+  EXPECT_EQ(a.safe, b.safe);
+  for (std::uint32_t v = 0; v < a.node_count(); ++v)
+    for (std::uint32_t u = 0; u < a.graph.input_count(); ++u) {
+      ASSERT_EQ(a.graph.out(a.graph.Pair(v, u)), b.graph.out(b.graph.Pair(v, u))) << "node " << v << " u " << u;
+      ASSERT_EQ(a.graph.successors(a.graph.Pair(v, u)), b.graph.successors(b.graph.Pair(v, u))) << "node " << v << " u " << u;
+    }
+}
+
+// The interval filter decides most patterns of generic planar data, and the abstraction is the
+// exact path's to the last node and successor, at memory 2 and 3 (where windows of 2 cells are
+// filtered and longer ones exact), with and without disturbance.
+TEST(WindowAbstraction, FilteredGeometryGivesTheExactAbstractionOnGenericData) {
+  std::mt19937 rng(2612);
+  for (int trial = 0; trial < 4; ++trial) {
+    const bool long_windows = trial == 3;  // the exact path at memory 3 is slow: smaller
+    const Spec spec = GenericPlanarSpec(rng, long_windows ? 3 : 5, long_windows ? 2 : 3);
+    SCOPED_TRACE("trial " + std::to_string(trial) + (spec.disturbance ? " with W" : " without W"));
+    for (unsigned memory = 2; memory <= (long_windows ? 3u : 2u); ++memory) {
+      SCOPED_TRACE("memory " + std::to_string(memory));
+      const WindowAbstraction filtered = BuildWindowAbstraction(spec, memory);
+      const WindowAbstraction exact =
+          BuildWindowAbstraction(spec, memory, kDenseNodeIndexBudget, 0, {}, WindowGeometry::kExact);
+      EXPECT_EQ(exact.filtered_patterns, 0u);
+      if (memory == 2) EXPECT_GT(filtered.filtered_patterns, filtered.patterns * 9 / 10);
+      if (memory == 3) EXPECT_GT(filtered.filtered_patterns, 0u);
+      ExpectSameAbstraction(filtered, exact);
+    }
+  }
+}
+
+// The same filtered path against the independent LP reference, on a small generic plane.
+TEST(WindowAbstraction, FilteredGeometryAgreesWithTheReferenceOnGenericData) {
+  std::mt19937 rng(1226);
+  for (int trial = 0; trial < 2; ++trial) {
+    const Spec spec = GenericPlanarSpec(rng, 3, 3);
+    SCOPED_TRACE("trial " + std::to_string(trial));
+    ASSERT_GT(BuildWindowAbstraction(spec, 2).filtered_patterns, 0u);
+    ExpectSameAsReference(spec, 2);
+  }
+}
+
 // The node index's open-addressing fallback (budgets 0: never dense; 12 entries: dense for the
 // first two classes of 5 cells, then moved over) numbers the nodes exactly as the dense rows do.
 TEST(WindowAbstraction, NodeIndexFallbackGivesTheSameGraph) {

@@ -42,6 +42,8 @@ struct WindowAbstraction {
   std::vector<std::uint32_t> class_length;
   /// (class, residue) pairs whose successor structure was computed from a polyhedron.
   std::uint64_t patterns = 0;
+  /// Of them, those decided in interval arithmetic, without exact polyhedra (the plane, memory <= 2).
+  std::uint64_t filtered_patterns = 0;
   /// The node graph as an explicit abstraction over node ids (the fixed points run on it).
   Abstraction graph;
   CellSet safe;  // per node: its knowledge lies in the closed H box
@@ -61,12 +63,18 @@ struct WindowAbstraction {
 /// this many entries, by open addressing beyond.
 inline constexpr std::uint64_t kDenseNodeIndexBudget = std::uint64_t{1} << 27;
 
+/// How the node search decides its geometric questions: kFiltered decides what it can in interval
+/// arithmetic (the plane, windows of at most 2 cells) and the rest exactly; kExact always uses
+/// exact polyhedra. Both give the same abstraction.
+enum class WindowGeometry { kFiltered, kExact };
+
 /// Builds the nodes reachable from the start windows, with exact successors, out flags and Safe.
 /// Throws BudgetExceeded at $.synthesis.memory as soon as the nodes and transitions found so far make
 /// the synthesis's estimate (WindowSynthesisBytes) exceed `memory_budget` (0: the default).
 /// `progress` gets the step "nodes": nodes expanded of the nodes found so far.
 WindowAbstraction BuildWindowAbstraction(const Spec& spec, unsigned memory,
                                          std::uint64_t dense_index_budget = kDenseNodeIndexBudget,
-                                         std::uint64_t memory_budget = 0, const StepProgress& progress = {});
+                                         std::uint64_t memory_budget = 0, const StepProgress& progress = {},
+                                         WindowGeometry geometry = WindowGeometry::kFiltered);
 
 }  // namespace qsc::synth

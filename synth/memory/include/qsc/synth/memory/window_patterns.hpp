@@ -4,10 +4,14 @@
 // a class is the offset sequence (δ_1, …, δ_{l−1}) of its windows, and a pattern the successor
 // structure of a (class, residue of A'c modulo the grid) pair, translated to every node by its
 // floor(A'c). Class ids are local to one WindowPatterns; ClassKey names a class across processes.
+// In the plane at memory 2 a pattern is first decided in interval arithmetic (planar_filter.hpp),
+// and computed from exact polyhedra only where that cannot decide; a class keeps one window and
+// computes its exact knowledge only when asked.
 
 #include <cstdint>
 #include <functional>
-#include <map>
+#include <memory>
+#include <optional>
 #include <string>
 #include <unordered_map>
 #include <vector>
@@ -31,15 +35,21 @@ struct WindowPattern {
 // A window extended by (input u, cell) and cut to its last `memory` cells.
 Window ExtendedWindow(const Window& window, std::uint32_t u, const CellIndex& cell, unsigned memory);
 
+class PlanarFilter;
+struct PlanarSuccessors;
+
 class WindowPatterns {
  public:
   // Class 0 is the start class (one-cell windows).
-  WindowPatterns(const Spec& spec, unsigned memory);
+  WindowPatterns(const Spec& spec, unsigned memory, WindowGeometry geometry = WindowGeometry::kFiltered);
+  ~WindowPatterns();
 
   const CellRange& k() const { return k_; }
   const Grid& k_grid() const { return k_grid_; }
   std::size_t class_count() const { return classes_.size(); }
   std::size_t pattern_count() const { return patterns_.size(); }
+  /// Of the patterns, those decided in interval arithmetic without an exact polyhedron.
+  std::size_t filtered_pattern_count() const { return filtered_patterns_; }
   /// About the bytes its classes (knowledge, offsets) and patterns hold: with generic data nearly
   /// every node has a class and a pattern of its own, so this grows with the nodes and counts
   /// against the memory budget beside the nodes and transitions.
@@ -48,7 +58,7 @@ class WindowPatterns {
     return static_cast<std::uint32_t>(classes_[klass].offsets.size() + 1);
   }
   // A node of this class at cell c has its knowledge in the closed H box.
-  bool Safe(std::uint32_t klass, const CellIndex& c) const;
+  bool Safe(std::uint32_t klass, const CellIndex& c);
 
   // The pattern of a node (class, current cell c), with floor(A'c) in `floor_a`; computed when
   // new, from `window_of_node` (one of the node's windows) when it meets a new class cut to L cells.
@@ -79,21 +89,34 @@ class WindowPatterns {
  private:
   struct Class {
     std::vector<std::uint32_t> offsets;  // ids of δ_1 … δ_{l−1}
-    CellIndex cell;                      // the current cell its knowledge is stated at
-    Polyhedron knowledge{0};
-    // A node with current cell c is Safe when safe_lower <= c <= safe_upper on every axis.
+    Window window;                       // one of its windows; its last cell is where knowledge is stated
+    std::optional<Polyhedron> knowledge;  // computed when first needed
+    // A node with current cell c is Safe when safe_lower <= c <= safe_upper on every axis (once
+    // computed: empty before).
     std::vector<std::int64_t> safe_lower, safe_upper;
   };
   struct VectorHash {
-    std::size_t operator()(const std::vector<std::int64_t>& v) const;
+    template <class T>
+    std::size_t operator()(const std::vector<T>& v) const {
+      std::size_t h = 0x9e3779b97f4a7c15ULL;
+      for (T x : v) h = (h ^ static_cast<std::size_t>(x)) * 0x100000001b3ULL;
+      return h ^ (h >> 29);
+    }
   };
 
   std::uint32_t AddClass(Class wc);
-  std::uint32_t OffsetId(const RationalVector& delta);
-  RationalVector Offset(const CellIndex& from, std::uint32_t u, const CellIndex& to) const;
-  std::uint32_t ClassOf(std::vector<std::uint32_t> offsets, const CellIndex& cell, const std::function<Polyhedron()>& knowledge);
+  CellIndex ClassCell(std::uint32_t klass) const;
+  const Polyhedron& ExactKnowledge(std::uint32_t klass);
+  void ComputeSafeBounds(std::uint32_t klass);
+  // The id of δ = to − A'from − β_u, from an exact integer key (see the constructor).
+  std::uint32_t OffsetId(const CellIndex& from, std::uint32_t u, const CellIndex& to);
+  RationalVector OffsetValue(std::uint32_t id) const;
+  // The class of these offsets; a new one gets window() and, when given, this exact knowledge.
+  std::uint32_t ClassOf(std::vector<std::uint32_t> offsets, const std::function<Window()>& window, Polyhedron* knowledge);
   WindowPattern MakePattern(std::uint32_t klass, const CellIndex& c, const std::vector<std::int64_t>& floor_a,
                             const std::function<Window()>& window_of_node);
+  bool MakeFilteredPattern(std::uint32_t klass, const CellIndex& c, const std::vector<std::int64_t>& floor_a,
+                           const std::function<Window(std::uint32_t, const CellIndex&)>& extended, WindowPattern& p);
   Polyhedron Knowledge(const Window& window) const;
 
   const Spec& spec_;
@@ -104,13 +127,20 @@ class WindowPatterns {
   std::vector<RationalVector> input_shift_;  // B·u per input
   std::int64_t denominator_ = 1;
   std::vector<std::int64_t> scaled_a_;  // denominator · A', row-major
+  // β_u = (A·o + B·u − o)/Δ = β_{group[u]} + (shift[u] + denominator·carry[u])/denominator.
+  std::vector<RationalVector> beta_;
+  std::vector<std::uint32_t> beta_group_;
+  std::vector<std::int64_t> beta_shift_, beta_carry_;  // inputs × n
+  std::unique_ptr<PlanarFilter> planar_;
+  std::unique_ptr<PlanarSuccessors> planar_successors_;  // scratch of MakeFilteredPattern
   std::vector<Class> classes_;
-  std::map<std::vector<std::uint32_t>, std::uint32_t> class_of_;
-  std::map<RationalVector, std::uint32_t> offset_id_;
-  std::vector<const RationalVector*> offset_of_id_;
+  std::unordered_map<std::vector<std::uint32_t>, std::uint32_t, VectorHash> class_of_;  // by offset ids
+  std::unordered_map<std::vector<std::int64_t>, std::uint32_t, VectorHash> offset_id_;
+  std::vector<std::vector<std::int64_t>> offset_key_;  // group, then ρ and t per axis
   std::unordered_map<std::vector<std::int64_t>, std::uint32_t, VectorHash> pattern_of_;  // residue, class
   std::vector<WindowPattern> patterns_;
   std::vector<std::vector<std::int64_t>> pattern_residue_;
+  std::size_t filtered_patterns_ = 0;
   std::uint64_t bytes_ = 0;
 };
 

@@ -17,7 +17,10 @@ Rational SquaredCentreDistance(const Spec& spec, const CellIndex& cell);
 void CountStartCells(MemorySummary& m);
 
 // knowledge_nodes from one offer per window class of L cells, (distance, table node) each: the
-// nearest offer of each class, then the first in node order; sorted.
+// nearest offer of each class, then the first in node order; of the kKnowledgeClasses classes with
+// the nearest such offers when there are more (with generic data nearly every node is a class of
+// its own, and the figure computes each candidate's exact knowledge); sorted.
+inline constexpr std::size_t kKnowledgeClasses = 256;
 struct KnowledgeOffer {
   Rational distance;
   std::uint32_t node;

@@ -61,13 +61,15 @@ struct MemorySummary {
   std::uint64_t nodes = 0, safe_nodes = 0, invariant_nodes = 0, basin_nodes = 0;
   std::uint64_t window_classes = 0;  // node = (current cell, window class)
   std::uint64_t patterns = 0;        // (class, residue) successor structures computed
+  std::optional<std::uint64_t> filtered_patterns;  // of them, decided in interval arithmetic (one process)
   std::uint64_t invariant_cells = 0;    // distinct current cells of invariant nodes
   std::uint64_t basin_start_cells = 0;  // K cells whose start node is in the basin
   std::uint64_t memoryless_basin_cells = 0;  // the memory-1 basin, for comparison
   /// Per K cell (grid id): its start node in the basin; in the memory-1 basin.
   CellSet memory_basin, memoryless_basin;
   /// Machine table nodes for the knowledge figure: per window class of L cells with a basin node,
-  /// the one whose current cell's centre is nearest the origin (then the first), in node order.
+  /// the one whose current cell's centre is nearest the origin (then the first), in node order;
+  /// of at most kKnowledgeClasses classes, those with the nearest such nodes.
   std::vector<std::uint32_t> knowledge_nodes;
   /// K cells by basin: at memory L and at memory 1, at memory L only, at memory 1 only.
   std::uint64_t start_cells_memoryless_too = 0, start_cells_only_with_memory = 0, start_cells_only_memoryless = 0;
