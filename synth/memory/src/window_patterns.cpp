@@ -48,6 +48,14 @@ std::uint64_t PolyhedronBytes(const Polyhedron& p) {
 // A std::map node or hash table entry besides its key and value: links, colour or hash, header.
 constexpr std::uint64_t kMapEntryBytes = 48;
 
+std::uint64_t KeyHash(const std::int64_t* key, std::size_t length) {
+  std::uint64_t h = 0x9e3779b97f4a7c15ULL;
+  for (std::size_t k = 0; k < length; ++k) h = (h ^ static_cast<std::uint64_t>(key[k])) * 0xbf58476d1ce4e5b9ULL, h ^= h >> 31;
+  return h;
+}
+
+constexpr std::uint32_t kNoOffset = static_cast<std::uint32_t>(-1), kNoClass = static_cast<std::uint32_t>(-1);
+
 }  // namespace
 
 Window ExtendedWindow(const Window& window, std::uint32_t u, const CellIndex& cell, unsigned memory) {
@@ -201,7 +209,11 @@ bool WindowPatterns::Leaves(const WindowPattern& p, const std::vector<std::int64
 }
 
 std::uint32_t WindowPatterns::AddClass(Class wc) {
-  class_of_.emplace(wc.offsets, static_cast<std::uint32_t>(classes_.size()));
+  if (wc.offsets.size() == 1) {
+    class_of_offset_[wc.offsets[0]] = static_cast<std::uint32_t>(classes_.size());
+  } else {
+    class_of_.emplace(wc.offsets, static_cast<std::uint32_t>(classes_.size()));
+  }
   bytes_ += sizeof(Class) + 2 * VectorBytes(wc.offsets) + sizeof(wc.offsets) + VectorBytes(wc.window) + kMapEntryBytes;
   if (wc.knowledge) bytes_ += PolyhedronBytes(*wc.knowledge);
   classes_.push_back(std::move(wc));
@@ -209,7 +221,8 @@ std::uint32_t WindowPatterns::AddClass(Class wc) {
 }
 
 std::uint32_t WindowPatterns::OffsetId(const CellIndex& from, std::uint32_t u, const CellIndex& to) {
-  std::vector<std::int64_t> key(2 * n_ + 1);
+  const std::size_t length = 2 * n_ + 1;
+  std::int64_t key[2 * kMaxDimension + 1];
   key[0] = beta_group_[u];
   for (std::size_t i = 0; i < n_; ++i) {
     __int128 sum = 0;
@@ -222,26 +235,46 @@ std::uint32_t WindowPatterns::OffsetId(const CellIndex& from, std::uint32_t u, c
     key[1 + i] = static_cast<std::int64_t>(rho);
     key[1 + n_ + i] = static_cast<std::int64_t>(to[i] - f - beta_carry_[u * n_ + i] - carry);
   }
-  const auto [it, fresh] = offset_id_.try_emplace(key, static_cast<std::uint32_t>(offset_key_.size()));
-  if (fresh) {
-    bytes_ += 2 * (VectorBytes(key) + sizeof(key)) + kMapEntryBytes + sizeof(std::uint32_t);
-    offset_key_.push_back(std::move(key));
+  const std::uint32_t ids = static_cast<std::uint32_t>(offset_keys_.size() / length);
+  if (2 * (std::uint64_t{ids} + 1) > offset_slots_.size()) {  // at most half full
+    offset_slots_.assign(std::max<std::size_t>(64, 2 * offset_slots_.size()), kNoOffset);
+    for (std::uint32_t id = 0; id < ids; ++id) {
+      std::size_t slot = KeyHash(&offset_keys_[id * length], length) & (offset_slots_.size() - 1);
+      while (offset_slots_[slot] != kNoOffset) slot = (slot + 1) & (offset_slots_.size() - 1);
+      offset_slots_[slot] = id;
+    }
   }
-  return it->second;
+  std::size_t slot = KeyHash(key, length) & (offset_slots_.size() - 1);
+  for (;; slot = (slot + 1) & (offset_slots_.size() - 1)) {
+    const std::uint32_t id = offset_slots_[slot];
+    if (id == kNoOffset) break;
+    if (std::equal(key, key + length, offset_keys_.begin() + static_cast<std::ptrdiff_t>(id * length))) return id;
+  }
+  offset_slots_[slot] = ids;
+  offset_keys_.insert(offset_keys_.end(), key, key + length);
+  bytes_ += length * sizeof(std::int64_t) + 2 * sizeof(std::uint32_t) + sizeof(std::uint32_t);
+  return ids;
 }
 
 RationalVector WindowPatterns::OffsetValue(std::uint32_t id) const {
-  const std::vector<std::int64_t>& key = offset_key_[id];
+  const std::int64_t* key = &offset_keys_[id * (2 * n_ + 1)];
   RationalVector delta(n_);
   for (std::size_t i = 0; i < n_; ++i)
-    delta[i] = Rational(Integer(static_cast<long>(key[1 + n_ + i]))) - Rational(Integer(static_cast<long>(key[1 + i])), Integer(static_cast<long>(denominator_))) -
+    delta[i] = Rational(Integer(static_cast<long>(key[1 + n_ + i]))) -
+               Rational(Integer(static_cast<long>(key[1 + i])), Integer(static_cast<long>(denominator_))) -
                beta_[static_cast<std::size_t>(key[0])][i];
   return delta;
 }
 
 std::uint32_t WindowPatterns::ClassOf(std::vector<std::uint32_t> offsets, const std::function<Window()>& window,
                                       Polyhedron* knowledge) {
-  if (const auto known = class_of_.find(offsets); known != class_of_.end()) return known->second;
+  const bool single = offsets.size() == 1;
+  if (single) {
+    if (offsets[0] >= class_of_offset_.size()) class_of_offset_.resize(std::max<std::size_t>(offsets[0] + 1, 2 * class_of_offset_.size()), kNoClass);
+    if (class_of_offset_[offsets[0]] != kNoClass) return class_of_offset_[offsets[0]];
+  } else if (const auto known = class_of_.find(offsets); known != class_of_.end()) {
+    return known->second;
+  }
   Class wc;
   wc.offsets = std::move(offsets);
   wc.window = window();

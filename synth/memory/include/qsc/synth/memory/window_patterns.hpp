@@ -134,9 +134,13 @@ class WindowPatterns {
   std::unique_ptr<PlanarFilter> planar_;
   std::unique_ptr<PlanarSuccessors> planar_successors_;  // scratch of MakeFilteredPattern
   std::vector<Class> classes_;
-  std::unordered_map<std::vector<std::uint32_t>, std::uint32_t, VectorHash> class_of_;  // by offset ids
-  std::unordered_map<std::vector<std::int64_t>, std::uint32_t, VectorHash> offset_id_;
-  std::vector<std::vector<std::int64_t>> offset_key_;  // group, then ρ and t per axis
+  // Classes by their offset ids: of one offset (most classes at memory 2) in a row by id.
+  std::unordered_map<std::vector<std::uint32_t>, std::uint32_t, VectorHash> class_of_;
+  std::vector<std::uint32_t> class_of_offset_;
+  // Offset keys (group, then ρ and t per axis) one after another, found by open addressing: with
+  // generic data there is one per node and input and met cell, looked up ever again.
+  std::vector<std::int64_t> offset_keys_;
+  std::vector<std::uint32_t> offset_slots_;
   std::unordered_map<std::vector<std::int64_t>, std::uint32_t, VectorHash> pattern_of_;  // residue, class
   std::vector<WindowPattern> patterns_;
   std::vector<std::vector<std::int64_t>> pattern_residue_;
