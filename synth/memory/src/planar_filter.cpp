@@ -131,9 +131,15 @@ std::optional<IntervalPolygon> PlanarFilter::Knowledge(const Window& window, con
     }
   }
   bool undecided = false;
+  bool axis_clipped[2] = {false, false};  // generators along one axis (A's zeros, W) give one face pair
   for (const IntervalPoint& g : generators) {
     const IntervalPoint normal = {-g[1], g[0]};
     if (normal[0].IsZero() && normal[1].IsZero()) continue;
+    if (normal[0].IsZero() || normal[1].IsZero()) {
+      bool& done = axis_clipped[normal[0].IsZero() ? 1 : 0];
+      if (done) continue;
+      done = true;
+    }
     if (!normal[0].CertainlyNonzero() && !normal[1].CertainlyNonzero()) return std::nullopt;
     Interval support{0, 0};
     for (const IntervalPoint& h : generators) support = support + Abs(Dot(normal, h));
