@@ -21,8 +21,10 @@ struct Interval {
   static double Up(double x) { return x + (std::fabs(x) * 0x1p-51 + 0x1p-1022); }
   /// An exact integer of at most 53 bits.
   static Interval Point(double x) { return {x, x}; }
+  /// A point when x is a double (an exact zero of A stays one), else the double's neighbourhood.
   static Interval Enclose(const Rational& x) {
     const double d = ToDouble(x);
+    if (Rational(d) == x) return {d, d};
     return {Down(d), Up(d)};
   }
   static Interval Hull(double a, double b) { return {std::min(a, b), std::max(a, b)}; }
