@@ -54,6 +54,8 @@ std::uint64_t KeyHash(const std::int64_t* key, std::size_t length) {
   return h;
 }
 
+constexpr std::size_t kPatternsBeforeJudging = 256;
+
 constexpr std::uint32_t kNoOffset = static_cast<std::uint32_t>(-1), kNoClass = static_cast<std::uint32_t>(-1);
 
 }  // namespace
@@ -191,15 +193,29 @@ const WindowPattern& WindowPatterns::PatternOf(std::uint32_t klass, const CellIn
     residue[i] = static_cast<std::int64_t>(sum - f * denominator_);
   }
   auto [it, fresh] = pattern_of_.try_emplace(residue, static_cast<std::uint32_t>(patterns_.size()));
-  if (fresh) {
-    // MakePattern may add classes, which does not touch patterns_.
-    WindowPattern p = MakePattern(klass, c, floor_a, window_of_node);
-    bytes_ += sizeof(WindowPattern) + VectorBytes(p.lower) + VectorBytes(p.upper) + VectorBytes(p.first) + VectorBytes(p.met) +
-              VectorBytes(p.met_class) + 2 * (VectorBytes(residue) + sizeof(residue)) + kMapEntryBytes;
-    patterns_.push_back(std::move(p));
-    pattern_residue_.push_back(std::move(residue));
+  bool filtered = false;
+  if (!fresh) {
+    ++pattern_hits_;
+    if (!patterns_[it->second].first.empty()) return patterns_[it->second];
+    unkept_ = MakePattern(klass, c, floor_a, window_of_node, filtered);  // one not kept: again
+    return unkept_;
   }
-  return patterns_[it->second];
+  // MakePattern may add classes, which does not touch patterns_.
+  WindowPattern p = MakePattern(klass, c, floor_a, window_of_node, filtered);
+  filtered_patterns_ += filtered;
+  bytes_ += 2 * (VectorBytes(residue) + sizeof(residue)) + kMapEntryBytes + sizeof(WindowPattern);
+  pattern_residue_.push_back(std::move(residue));
+  // With generic data every node has a (class, residue) of its own and a pattern is never used
+  // again: once many were made without a single reuse, they are no longer kept.
+  if (patterns_.size() >= kPatternsBeforeJudging && pattern_hits_ == 0) {
+    patterns_.emplace_back();
+    unkept_ = std::move(p);
+    return unkept_;
+  }
+  bytes_ += VectorBytes(p.lower) + VectorBytes(p.upper) + VectorBytes(p.first) + VectorBytes(p.met) + VectorBytes(p.met_class);
+  patterns_.push_back(std::move(p));
+  ++kept_patterns_;
+  return patterns_.back();
 }
 
 bool WindowPatterns::Leaves(const WindowPattern& p, const std::vector<std::int64_t>& floor_a, std::uint32_t u) const {
@@ -313,17 +329,15 @@ std::vector<std::string> WindowPatterns::PatternKeys() const {
 // The successor structure of a node of class `klass` at current cell c (floor(A'c)) under every
 // input, which every node of its class and residue shares translated by its own floor(A'c).
 WindowPattern WindowPatterns::MakePattern(std::uint32_t klass, const CellIndex& c, const std::vector<std::int64_t>& floor_a,
-                                          const std::function<Window()>& window_of_node) {
+                                          const std::function<Window()>& window_of_node, bool& filtered) {
   std::optional<Window> node_window;
   auto extended = [&](std::uint32_t u, const CellIndex& cell) {
     if (!node_window) node_window = window_of_node();
     return ExtendedWindow(*node_window, u, cell, memory_);
   };
   WindowPattern p;
-  if (planar_ && MakeFilteredPattern(klass, c, floor_a, extended, p)) {
-    ++filtered_patterns_;
-    return p;
-  }
+  filtered = planar_ && MakeFilteredPattern(klass, c, floor_a, extended, p);
+  if (filtered) return p;
   const CellIndex class_cell = ClassCell(klass);
   RationalVector shift(n_);
   for (std::size_t i = 0; i < n_; ++i) shift[i] = Rational(Integer(static_cast<long>(c[i] - class_cell[i]))) * spec_.step[i];

@@ -6,6 +6,8 @@
 #include <random>
 #include <set>
 
+#include "qsc/synth/memory/window_patterns.hpp"
+
 #include "memory_reference.hpp"
 #include "test_support.hpp"
 
@@ -162,6 +164,33 @@ TEST(WindowAbstraction, FilteredGeometryAgreesWithTheReferenceOnGenericData) {
     ASSERT_GT(BuildWindowAbstraction(spec, 2).filtered_patterns, 0u);
     ExpectSameAsReference(spec, 2);
   }
+}
+
+// With generic data no pattern is used twice, and after the first few hundred they are no longer
+// kept; one asked for again is computed again, the same as when it was kept.
+TEST(WindowPatterns, APatternNotKeptIsComputedAgainTheSame) {
+  std::mt19937 rng(77);
+  const Spec spec = GenericPlanarSpec(rng, 3, 9);  // 19 × 19 cells: more start patterns than are judged
+  WindowPatterns dropping(spec, 2);
+  const Grid& grid = dropping.k_grid();
+  std::vector<std::int64_t> floor_a;
+  auto start_window = [&](std::uint32_t id) { return [&grid, id] { return Window(grid.Index(id)); }; };
+  for (std::uint32_t id = 0; id < grid.size(); ++id) dropping.PatternOf(0, grid.Index(id), floor_a, start_window(id));
+  ASSERT_EQ(dropping.pattern_count(), grid.size());
+  ASSERT_LT(dropping.kept_pattern_count(), grid.size());
+  for (std::uint32_t id = grid.size(); id-- > grid.size() - 40;) {
+    WindowPatterns fresh(spec, 2);
+    std::vector<std::int64_t> fresh_floor;
+    const WindowPattern& expected = fresh.PatternOf(0, grid.Index(id), fresh_floor, start_window(id));
+    const WindowPattern& again = dropping.PatternOf(0, grid.Index(id), floor_a, start_window(id));
+    EXPECT_EQ(floor_a, fresh_floor);
+    EXPECT_EQ(again.lower, expected.lower) << id;
+    EXPECT_EQ(again.upper, expected.upper) << id;
+    EXPECT_EQ(again.first, expected.first) << id;
+    EXPECT_EQ(again.met, expected.met) << id;
+    EXPECT_EQ(again.met_class.size(), expected.met_class.size()) << id;
+  }
+  EXPECT_EQ(dropping.pattern_count(), grid.size());
 }
 
 // The node index's open-addressing fallback (budgets 0: never dense; 12 entries: dense for the

@@ -48,6 +48,8 @@ class WindowPatterns {
   const Grid& k_grid() const { return k_grid_; }
   std::size_t class_count() const { return classes_.size(); }
   std::size_t pattern_count() const { return patterns_.size(); }
+  /// Of them, those kept for reuse (see PatternOf).
+  std::size_t kept_pattern_count() const { return kept_patterns_; }
   /// Of the patterns, those decided in interval arithmetic without an exact polyhedron.
   std::size_t filtered_pattern_count() const { return filtered_patterns_; }
   /// About the bytes its classes (knowledge, offsets) and patterns hold: with generic data nearly
@@ -62,6 +64,7 @@ class WindowPatterns {
 
   // The pattern of a node (class, current cell c), with floor(A'c) in `floor_a`; computed when
   // new, from `window_of_node` (one of the node's windows) when it meets a new class cut to L cells.
+  // Valid until the next call.
   const WindowPattern& PatternOf(std::uint32_t klass, const CellIndex& c, std::vector<std::int64_t>& floor_a,
                                  const std::function<Window()>& window_of_node);
   // Whether the image under input u leaves K (the pair is out).
@@ -114,7 +117,7 @@ class WindowPatterns {
   // The class of these offsets; a new one gets window() and, when given, this exact knowledge.
   std::uint32_t ClassOf(std::vector<std::uint32_t> offsets, const std::function<Window()>& window, Polyhedron* knowledge);
   WindowPattern MakePattern(std::uint32_t klass, const CellIndex& c, const std::vector<std::int64_t>& floor_a,
-                            const std::function<Window()>& window_of_node);
+                            const std::function<Window()>& window_of_node, bool& filtered);
   bool MakeFilteredPattern(std::uint32_t klass, const CellIndex& c, const std::vector<std::int64_t>& floor_a,
                            const std::function<Window(std::uint32_t, const CellIndex&)>& extended, WindowPattern& p);
   Polyhedron Knowledge(const Window& window) const;
@@ -142,7 +145,10 @@ class WindowPatterns {
   std::vector<std::int64_t> offset_keys_;
   std::vector<std::uint32_t> offset_slots_;
   std::unordered_map<std::vector<std::int64_t>, std::uint32_t, VectorHash> pattern_of_;  // residue, class
-  std::vector<WindowPattern> patterns_;
+  std::vector<WindowPattern> patterns_;  // empty (no `first`) where not kept
+  WindowPattern unkept_;                 // the last pattern returned and not kept
+  std::uint64_t pattern_hits_ = 0;
+  std::size_t kept_patterns_ = 0;
   std::vector<std::vector<std::int64_t>> pattern_residue_;
   std::size_t filtered_patterns_ = 0;
   std::uint64_t bytes_ = 0;
