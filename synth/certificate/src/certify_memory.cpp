@@ -251,7 +251,9 @@ class MemoryCertifier {
   Check Nodes(std::uint32_t checked, std::vector<std::pair<std::uint32_t, std::uint32_t>>& edges) {
     safe_.assign(table_.nodes.size(), 0);
     for (std::uint32_t v = 0; v < checked; ++v) {
-      if (progress_ && v % 4096 == 0) progress_("nodes", "checked", v, checked);
+      // Often: with generic data each node costs exact LPs (about a millisecond each).
+      if (progress_ && v % 64 == 0)
+        progress_("nodes", "checked, " + std::to_string(result_.linear_programs) + " exact LPs", v, checked);
       if (Check failed = CheckNode(v, edges)) return failed;
     }
     return std::nullopt;
