@@ -11,6 +11,13 @@ constexpr double kCellLimit = 0x1p50;  // cell indices below this are exact doub
 
 bool Moderate(Interval x) { return std::isfinite(x.lo) && std::isfinite(x.hi) && std::fabs(x.lo) < kModerate && std::fabs(x.hi) < kModerate; }
 
+// floor(q) when every value of q has the same floor and none is an integer (else none).
+std::optional<std::int64_t> DecidedFloor(Interval q) {
+  const double f = std::floor(q.lo);
+  if (!(q.lo > f && q.hi < f + 1 && std::fabs(f) < kCellLimit)) return std::nullopt;
+  return static_cast<std::int64_t>(f);
+}
+
 Interval Dot(const IntervalPoint& a, const IntervalPoint& b) { return a[0] * b[0] + a[1] * b[1]; }
 
 // The least of ν·y over the box [lower, upper] (closed), per axis at the end ν's sign picks.
@@ -69,10 +76,7 @@ IntervalPoint PlanarFilter::CellLower(std::int64_t c0, std::int64_t c1) const {
 }
 
 std::optional<std::int64_t> PlanarFilter::CellOf(std::size_t axis, Interval value) const {
-  const Interval z = (value - offset_[axis]) / step_[axis] + Interval::Point(0.5);
-  const double f = std::floor(z.lo);
-  if (!(z.lo > f && z.hi < f + 1 && std::fabs(f) < kCellLimit)) return std::nullopt;
-  return static_cast<std::int64_t>(f);
+  return DecidedFloor((value - offset_[axis]) / step_[axis] + Interval::Point(0.5));
 }
 
 void PlanarFilter::Clip(IntervalPolygon& polygon, const IntervalPoint& normal, Interval bound, bool& undecided) {
@@ -162,17 +166,19 @@ bool PlanarFilter::SafeBounds(const IntervalPolygon& x, const CellIndex& cell, s
       on_lower = on_lower || (v.faces >> (2 * i) & 1), on_upper = on_upper || (v.faces >> (2 * i + 1) & 1);
     }
     const Interval here = Interval::Point(static_cast<double>(cell[i]));
-    // ceil((H.lower − least)/Δ + cell) and floor((H.upper − most)/Δ + cell), decided as CellOf does.
-    auto decided_floor = [](Interval q, std::int64_t& floor) {
-      const double f = std::floor(q.lo);
-      if (!(q.lo > f && q.hi < f + 1 && std::fabs(f) < kCellLimit)) return false;
-      floor = static_cast<std::int64_t>(f);
-      return true;
-    };
+    // ceil((H.lower − least)/Δ + cell) and floor((H.upper − most)/Δ + cell); ceil = floor + 1
+    // where the value is not an integer.
     std::int64_t l = face_safe_lower_[i], u = face_safe_upper_[i];
-    if (!on_lower && !decided_floor((h_lower_[i] - least) / step_[i] + here, l)) return false;
-    if (!on_lower) ++l;
-    if (!on_upper && !decided_floor((h_upper_[i] - most) / step_[i] + here, u)) return false;
+    if (!on_lower) {
+      const std::optional<std::int64_t> f = DecidedFloor((h_lower_[i] - least) / step_[i] + here);
+      if (!f) return false;
+      l = *f + 1;
+    }
+    if (!on_upper) {
+      const std::optional<std::int64_t> f = DecidedFloor((h_upper_[i] - most) / step_[i] + here);
+      if (!f) return false;
+      u = *f;
+    }
     lower.push_back(l);
     upper.push_back(u);
   }

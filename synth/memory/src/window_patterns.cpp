@@ -139,10 +139,18 @@ CellIndex WindowPatterns::ClassCell(std::uint32_t klass) const {
   return CellIndex(w.end() - static_cast<std::ptrdiff_t>(n_), w.end());
 }
 
+void WindowPatterns::SplitImage(const CellIndex& c, std::size_t i, __int128& floor, __int128& residue) const {
+  __int128 sum = 0;
+  for (std::size_t j = 0; j < n_; ++j) sum += static_cast<__int128>(scaled_a_[i * n_ + j]) * c[j];
+  floor = sum / denominator_;
+  if (floor * denominator_ > sum) --floor;
+  residue = sum - floor * denominator_;
+}
+
 const Polyhedron& WindowPatterns::ExactKnowledge(std::uint32_t klass) {
   Class& wc = classes_[klass];
   if (!wc.knowledge) {
-    wc.knowledge = Knowledge(wc.window);
+    wc.knowledge = WindowKnowledge(spec_, wc.window);
     bytes_ += PolyhedronBytes(*wc.knowledge);
   }
   return *wc.knowledge;
@@ -185,12 +193,10 @@ const WindowPattern& WindowPatterns::PatternOf(std::uint32_t klass, const CellIn
   floor_a.resize(n_);
   residue[n_] = klass;
   for (std::size_t i = 0; i < n_; ++i) {
-    __int128 sum = 0;
-    for (std::size_t j = 0; j < n_; ++j) sum += static_cast<__int128>(scaled_a_[i * n_ + j]) * c[j];
-    __int128 f = sum / denominator_;
-    if (f * denominator_ > sum) --f;
+    __int128 f, r;
+    SplitImage(c, i, f, r);
     floor_a[i] = static_cast<std::int64_t>(f);
-    residue[i] = static_cast<std::int64_t>(sum - f * denominator_);
+    residue[i] = static_cast<std::int64_t>(r);
   }
   auto [it, fresh] = pattern_of_.try_emplace(residue, static_cast<std::uint32_t>(patterns_.size()));
   bool filtered = false;
@@ -241,11 +247,9 @@ std::uint32_t WindowPatterns::OffsetId(const CellIndex& from, std::uint32_t u, c
   std::int64_t key[2 * kMaxDimension + 1];
   key[0] = beta_group_[u];
   for (std::size_t i = 0; i < n_; ++i) {
-    __int128 sum = 0;
-    for (std::size_t j = 0; j < n_; ++j) sum += static_cast<__int128>(scaled_a_[i * n_ + j]) * from[j];
-    __int128 f = sum / denominator_;
-    if (f * denominator_ > sum) --f;
-    __int128 rho = sum - f * denominator_ + beta_shift_[u * n_ + i];
+    __int128 f, rho;
+    SplitImage(from, i, f, rho);
+    rho += beta_shift_[u * n_ + i];
     const int carry = rho >= denominator_ ? 1 : 0;
     rho -= carry * static_cast<__int128>(denominator_);
     key[1 + i] = static_cast<std::int64_t>(rho);
@@ -416,20 +420,5 @@ bool WindowPatterns::MakeFilteredPattern(std::uint32_t klass, const CellIndex& c
   return true;
 }
 
-// From the oldest cell forward: cell(c_1), then image and next cell for every step.
-Polyhedron WindowPatterns::Knowledge(const Window& window) const {
-  auto cell_at = [&](std::size_t k) {
-    return CellIndex(window.begin() + static_cast<std::ptrdiff_t>(k * (n_ + 1)),
-                     window.begin() + static_cast<std::ptrdiff_t>(k * (n_ + 1) + n_));
-  };
-  Polyhedron p = Polyhedron::Cell(spec_, cell_at(0));
-  for (std::size_t k = 1; k * (n_ + 1) < window.size(); ++k) {
-    const std::size_t u = static_cast<std::size_t>(window[k * (n_ + 1) - 1]);
-    p = p.Image(spec_.A, input_shift_[u], spec_.disturbance);
-    p.Intersect(Polyhedron::Cell(spec_, cell_at(k)));
-    p.RemoveRedundant();
-  }
-  return p;
-}
 
 }  // namespace qsc::synth

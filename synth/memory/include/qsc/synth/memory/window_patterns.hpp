@@ -109,6 +109,8 @@ class WindowPatterns {
 
   std::uint32_t AddClass(Class wc);
   CellIndex ClassCell(std::uint32_t klass) const;
+  // floor and residue (in [0, q)) of q·(A'c)_i / q, the image of cell c on axis i in cell units.
+  void SplitImage(const CellIndex& c, std::size_t i, __int128& floor, __int128& residue) const;
   const Polyhedron& ExactKnowledge(std::uint32_t klass);
   void ComputeSafeBounds(std::uint32_t klass);
   // The id of δ = to − A'from − β_u, from an exact integer key (see the constructor).
@@ -120,7 +122,6 @@ class WindowPatterns {
                             const std::function<Window()>& window_of_node, bool& filtered);
   bool MakeFilteredPattern(std::uint32_t klass, const CellIndex& c, const std::vector<std::int64_t>& floor_a,
                            const std::function<Window(std::uint32_t, const CellIndex&)>& extended, WindowPattern& p);
-  Polyhedron Knowledge(const Window& window) const;
 
   const Spec& spec_;
   unsigned memory_;
