@@ -251,9 +251,9 @@ class MemoryCertifier {
   Check Nodes(std::uint32_t checked, std::vector<std::pair<std::uint32_t, std::uint32_t>>& edges) {
     safe_.assign(table_.nodes.size(), 0);
     for (std::uint32_t v = 0; v < checked; ++v) {
-      // Often: with generic data each node costs exact LPs (about a millisecond each).
+      // Often: with generic data each node costs LPs.
       if (progress_ && v % 64 == 0)
-        progress_("nodes", "checked, " + std::to_string(result_.linear_programs) + " exact LPs", v, checked);
+        progress_("nodes", "checked, " + std::to_string(result_.linear_programs) + " LPs", v, checked);
       if (Check failed = CheckNode(v, edges)) return failed;
     }
     return std::nullopt;
@@ -386,7 +386,7 @@ class MemoryCertifier {
     const auto [it, fresh] = meets_.try_emplace(key, false);
     if (fresh) {
       ++result_.linear_programs;
-      it->second = meeting::LpWindowMeets(spec_, Lp(table_.nodes[v]), input, c);
+      it->second = meeting::LpWindowMeets(spec_, Lp(table_.nodes[v]), input, c, &result_.guided_programs);
     }
     return it->second;
   }
@@ -405,7 +405,7 @@ class MemoryCertifier {
           const Rational& bound = above ? spec_.H.upper[i] : spec_.H.lower[i];
           if (!hull->empty && (above ? hull->hi[i] > bound : hull->lo[i] < bound)) {
             ++result_.linear_programs;
-            it->second = !meeting::LpWindowBeyond(spec_, Lp(node), i, bound, above);
+            it->second = !meeting::LpWindowBeyond(spec_, Lp(node), i, bound, above, &result_.guided_programs);
           }
         }
         if (!it->second) return false;

@@ -271,6 +271,7 @@ Certificate DistributedCertify(const Spec& spec, const runtime::ControllerTable*
   result.transitions = exchange.Sum(result.transitions);
   result.candidates = exchange.Sum(result.candidates);
   result.linear_programs = exchange.Sum(result.linear_programs);
+  result.guided_programs = exchange.Sum(result.guided_programs);
   result.projected_decisions = exchange.Sum(result.projected_decisions);
   result.j_cells = exchange.Sum(result.j_cells);
   result.j_cells_uncovered = exchange.Sum(result.j_cells_uncovered);

@@ -190,6 +190,7 @@ Certificate DistributedCertifyMemory(const Spec& spec, const MemoryTable* table,
   result.transitions = exchange.Sum(result.transitions);
   result.candidates = exchange.Sum(result.candidates);
   result.linear_programs = exchange.Sum(result.linear_programs);
+  result.guided_programs = exchange.Sum(result.guided_programs);
   result.projected_decisions = exchange.Sum(result.projected_decisions);
   result.unbounded_entries = exchange.Sum(result.unbounded_entries);
   std::vector<std::uint64_t> figures = GatherOnRankZero({most.has_value(), most.value_or(0)}, exchange);

@@ -47,6 +47,7 @@ Check DecideSuccessors(const Spec& spec, const runtime::ControllerTable& table, 
       }
       result.projected_decisions += counts.projected;
       result.linear_programs += counts.programs;
+      result.guided_programs += counts.guided;
       out.decided.push_back(std::move(answer));
     }
     out.decision[e] = id;

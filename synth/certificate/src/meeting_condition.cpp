@@ -6,7 +6,11 @@
 #include <CGAL/QP_models.h>
 
 #include <algorithm>
+#include <cmath>
 #include <map>
+#include <optional>
+
+#include "margin_program.hpp"
 
 namespace qsc::synth::meeting {
 namespace {
@@ -14,7 +18,34 @@ namespace {
 using Program = CGAL::Quadratic_program<CGAL::Gmpz>;
 using Solution = CGAL::Quadratic_program_solution<CGAL::Gmpz>;
 
-// Rows a·v <= b over the variables v = (x, w, s), scaled to integers one row at a time.
+// A double as m·2^e with m an integer.
+struct Dyadic {
+  Integer mantissa;
+  long exponent = 0;
+};
+Dyadic ToDyadic(double x) {
+  int e = 0;
+  const double f = std::frexp(x, &e);
+  return {Integer(static_cast<long>(std::ldexp(f, 53))), e - 53L};
+}
+// Exact integers N_j and one exponent F with x_j = N_j·2^F.
+long CommonScale(const std::vector<double>& x, std::vector<Integer>& scaled) {
+  std::vector<Dyadic> d;
+  long f = 0;
+  for (double v : x) {
+    d.push_back(v == 0 ? Dyadic{} : ToDyadic(v));
+    if (v != 0) f = std::min(f, d.back().exponent);
+  }
+  scaled.clear();
+  for (const Dyadic& v : d) {
+    Integer n = v.mantissa;
+    if (v.exponent > f) n <<= static_cast<mp_bitcnt_t>(v.exponent - f);
+    scaled.push_back(std::move(n));
+  }
+  return f;
+}
+
+// Rows a·v <= b over the variables v = (x, w, s), s last, scaled to integers one row at a time.
 class LinearSystem {
  public:
   explicit LinearSystem(std::size_t variables) : variables_(variables) {}
@@ -22,18 +53,23 @@ class LinearSystem {
   void Add(std::vector<Rational> a, Rational b) {
     a.push_back(b);
     const Integer scale = CommonDenominator(a);
-    std::vector<CGAL::Gmpz> row;
-    for (const Rational& x : a) row.emplace_back(Integer(x * scale).get_mpz_t());
+    IntegerVector row;
+    for (const Rational& x : a) row.emplace_back(x * scale);
     rows_.push_back(std::move(row));
   }
 
-  // max s subject to the rows; true when the optimum is positive.
-  bool PositiveSlackFeasible() const {
+  // max s subject to the rows; true when the optimum is positive. Decided by a floating-point
+  // guide whose answer is checked exactly (GuidedAnswer), else by CGAL's exact solver.
+  bool PositiveSlackFeasible(std::uint64_t* guided) const {
+    if (const std::optional<bool> answer = GuidedAnswer()) {
+      if (guided) ++*guided;
+      return *answer;
+    }
     Program lp(CGAL::SMALLER, false, 0, false, 0);
     for (std::size_t i = 0; i < rows_.size(); ++i) {
       for (std::size_t j = 0; j < variables_; ++j)
-        if (rows_[i][j] != 0) lp.set_a(static_cast<int>(j), static_cast<int>(i), rows_[i][j]);
-      lp.set_b(static_cast<int>(i), rows_[i][variables_]);
+        if (rows_[i][j] != 0) lp.set_a(static_cast<int>(j), static_cast<int>(i), CGAL::Gmpz(rows_[i][j].get_mpz_t()));
+      lp.set_b(static_cast<int>(i), CGAL::Gmpz(rows_[i][variables_].get_mpz_t()));
     }
     lp.set_c(static_cast<int>(variables_ - 1), -1);
     const Solution solution = CGAL::solve_linear_program(lp, CGAL::Gmpz());
@@ -42,8 +78,101 @@ class LinearSystem {
   }
 
  private:
+  // Write a row as a·x + c·s <= b (x the variables before s). With c >= 0 wherever a != 0, some
+  // point with s > 0 satisfies every row only if the closed rows a·x <= b have a point, and
+  // every x satisfying them with a·x < b where c > 0 extends to one with a small s > 0 (when the
+  // rows without x allow a small s > 0). So a point x checked exactly proves "true", and
+  // multipliers y >= 0 with y·b < min over the box of (y·A)·x prove "false" (the box from the
+  // rows of one x each). The guide only proposes x or y; nullopt where its proposal fails.
+  std::optional<bool> GuidedAnswer() const {
+    const std::size_t k = variables_ - 1;
+    std::vector<std::optional<Rational>> lo(k), hi(k);
+    std::vector<std::size_t> general;
+    for (std::size_t i = 0; i < rows_.size(); ++i) {
+      const IntegerVector& r = rows_[i];
+      std::size_t nonzero = 0, last = 0;
+      for (std::size_t j = 0; j < k; ++j)
+        if (r[j] != 0) ++nonzero, last = j;
+      const int c = sgn(r[k]), b = sgn(r[k + 1]);
+      if (nonzero == 0) {
+        if ((c > 0 && b <= 0) || (c == 0 && b < 0)) return false;  // no s > 0
+        if (c < 0 && b < 0) return std::nullopt;  // s bounded away from 0
+        continue;
+      }
+      if (c < 0) return std::nullopt;
+      general.push_back(i);
+      if (nonzero == 1) {
+        const Rational bound = Rational(r[k + 1]) / Rational(r[last]);
+        std::optional<Rational>& side = r[last] > 0 ? hi[last] : lo[last];
+        if (!side || (r[last] > 0 ? bound < *side : bound > *side)) side = bound;
+      }
+    }
+    std::vector<double> centre(k);
+    for (std::size_t j = 0; j < k; ++j) {
+      if (!lo[j] || !hi[j]) return std::nullopt;
+      if (*lo[j] > *hi[j]) return false;
+      if (*lo[j] == *hi[j]) return std::nullopt;  // a fixed variable leaves no margin
+      centre[j] = Rational((*lo[j] + *hi[j]) / 2).get_d();
+    }
+    std::vector<double> rows, bounds, norms;
+    for (std::size_t i : general) {
+      double norm = 0;
+      for (std::size_t j = 0; j < k; ++j) norm = std::max(norm, std::abs(rows_[i][j].get_d()));
+      if (!(norm > 0) || !std::isfinite(norm)) return std::nullopt;
+      for (std::size_t j = 0; j < k; ++j) rows.push_back(rows_[i][j].get_d() / norm);
+      bounds.push_back(rows_[i][k + 1].get_d() / norm);
+      if (!std::isfinite(bounds.back())) return std::nullopt;
+      norms.push_back(norm);
+    }
+    const std::optional<MarginSolution> guide = SolveMarginProgram(k, rows, bounds, centre);
+    if (!guide) return std::nullopt;
+    if (guide->margin > 0 && SatisfiesEveryRow(guide->point, general)) return true;
+    if (guide->margin < 0) {
+      std::vector<double> y(rows_.size(), 0.0);
+      const double largest = *std::max_element(guide->multipliers.begin(), guide->multipliers.end());
+      for (std::size_t g = 0; g < general.size(); ++g)
+        if (guide->multipliers[g] > 1e-15 * largest) y[general[g]] = guide->multipliers[g] / norms[g];
+      if (ExcludesTheBox(y, lo, hi)) return false;
+    }
+    return std::nullopt;
+  }
+
+  // Every general row at x exactly: a·x < b where c > 0, else a·x <= b.
+  bool SatisfiesEveryRow(const std::vector<double>& x, const std::vector<std::size_t>& general) const {
+    const std::size_t k = variables_ - 1;
+    IntegerVector scaled;
+    const long f = CommonScale(x, scaled);  // x = scaled·2^f, f <= 0
+    for (std::size_t i : general) {
+      const IntegerVector& r = rows_[i];
+      Integer lhs = 0;
+      for (std::size_t j = 0; j < k; ++j) lhs += r[j] * scaled[j];
+      const Integer rhs = Integer(r[k + 1]) << static_cast<mp_bitcnt_t>(-f);
+      if (r[k] > 0 ? !(lhs < rhs) : !(lhs <= rhs)) return false;
+    }
+    return true;
+  }
+
+  // Whether y·b < min over the box of (y·A)·x, exactly (y >= 0 is taken exactly as given).
+  bool ExcludesTheBox(const std::vector<double>& y, const std::vector<std::optional<Rational>>& lo,
+                      const std::vector<std::optional<Rational>>& hi) const {
+    const std::size_t k = variables_ - 1;
+    IntegerVector scaled;
+    CommonScale(y, scaled);  // the common power of two scales both sides alike
+    IntegerVector combined(k, Integer(0));
+    Integer rhs = 0;
+    for (std::size_t i = 0; i < rows_.size(); ++i) {
+      if (scaled[i] == 0) continue;
+      for (std::size_t j = 0; j < k; ++j) combined[j] += scaled[i] * rows_[i][j];
+      rhs += scaled[i] * rows_[i][k + 1];
+    }
+    Rational least = 0;
+    for (std::size_t j = 0; j < k; ++j)
+      if (combined[j] != 0) least += Rational(combined[j]) * (combined[j] > 0 ? *lo[j] : *hi[j]);
+    return Rational(rhs) < least;
+  }
+
   std::size_t variables_;
-  std::vector<std::vector<CGAL::Gmpz>> rows_;
+  std::vector<IntegerVector> rows_;  // a then b
 };
 
 }  // namespace
@@ -51,7 +180,7 @@ class LinearSystem {
 // The meeting test depends on cell, input and target only through the offset
 // d = A·centre(cell) + B·u − centre(target): with ξ = x − centre(cell) in [−Δ/2, Δ/2),
 // y − centre(target) = A·ξ + d + w must lie in [−Δ/2, Δ/2). One LP over (ξ, w, s).
-bool LpMeetsAtOffset(const Spec& spec, const RationalVector& d) {
+bool LpMeetsAtOffset(const Spec& spec, const RationalVector& d, std::uint64_t* guided) {
   const std::size_t n = spec.n();
   const bool has_w = spec.disturbance.has_value();
   const std::size_t x0 = 0, w0 = n, s = has_w ? 2 * n : n, vars = s + 1;
@@ -82,7 +211,7 @@ bool LpMeetsAtOffset(const Spec& spec, const RationalVector& d) {
     system.Add(eta, half - d[i]);
   }
   system.Add(unit(s, 1), 1);  // bounded objective
-  return system.PositiveSlackFeasible();
+  return system.PositiveSlackFeasible(guided);
 }
 
 Rational Centre(const Spec& spec, std::size_t axis, std::int64_t k) {
@@ -179,7 +308,8 @@ void AddKnowledge(const Spec& spec, const LiftedWindow& v, LinearSystem& system)
 
 }  // namespace
 
-bool LpWindowMeets(const Spec& spec, const WindowLp& window, std::size_t input, std::span<const std::int64_t> target) {
+bool LpWindowMeets(const Spec& spec, const WindowLp& window, std::size_t input, std::span<const std::int64_t> target,
+                   std::uint64_t* guided) {
   const LiftedWindow v(spec, window, true);
   const std::size_t n = v.n;
   LinearSystem system(v.vars);
@@ -199,17 +329,18 @@ bool LpWindowMeets(const Spec& spec, const WindowLp& window, std::size_t input, 
     AddBound(v, eta, -1, false, half, system);
     AddBound(v, eta, 1, true, half, system);
   }
-  return system.PositiveSlackFeasible();
+  return system.PositiveSlackFeasible(guided);
 }
 
-bool LpWindowBeyond(const Spec& spec, const WindowLp& window, std::size_t axis, const Rational& bound, bool above) {
+bool LpWindowBeyond(const Spec& spec, const WindowLp& window, std::size_t axis, const Rational& bound, bool above,
+                    std::uint64_t* guided) {
   const LiftedWindow v(spec, window, false);
   LinearSystem system(v.vars);
   AddKnowledge(spec, v, system);
   // x = centre + ξ: above, ξ > bound − centre as −ξ + s <= centre − bound; below, ξ + s <= bound − centre.
   const Rational relative = bound - Centre(spec, axis, window.cells[(v.l - 1) * v.n + axis]);
   AddBound(v, v.xi[v.l - 1][axis], above ? -1 : 1, true, above ? -relative : relative, system);
-  return system.PositiveSlackFeasible();
+  return system.PositiveSlackFeasible(guided);
 }
 
 ProjectedCondition::ProjectedCondition(const Spec& spec, const RationalMatrix& grid_a, const Integer& denominator)
@@ -443,7 +574,7 @@ void Translation::Decide(const IntegerVector& rho, std::vector<std::int64_t>& me
     } else {
       for (std::size_t i = 0; i < n_; ++i)
         offset[i] = spec_.step[i] * (Rational(rho[i], denominator_) - Rational(Integer(static_cast<long>(delta[i]))));
-      meets = LpMeetsAtOffset(spec_, offset);
+      meets = LpMeetsAtOffset(spec_, offset, &counts.guided);
       ++counts.programs;
     }
     if (meets) met.insert(met.end(), delta.begin(), delta.end());

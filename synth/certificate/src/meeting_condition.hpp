@@ -21,8 +21,11 @@
 namespace qsc::synth::meeting {
 
 /// Whether the half-open target cell at offset d = A·centre(cell) + B·u − centre(target) meets the
-/// image of the half-open source cell (and W): one exact LP (CGAL, strict faces by a slack).
-bool LpMeetsAtOffset(const Spec& spec, const RationalVector& d);
+/// image of the half-open source cell (and W): one exact LP (strict faces by a slack). Every LP
+/// here is first answered in floating point and the answer checked exactly (a point satisfying
+/// every row, or a combination of rows excluding the variables' box); CGAL's exact solver decides
+/// where that check fails. `guided` (if given) counts the LPs the check decided.
+bool LpMeetsAtOffset(const Spec& spec, const RationalVector& d, std::uint64_t* guided = nullptr);
 
 /// A window of the memory-L semantics: l cells (n indices each, flattened, oldest first) and the
 /// l − 1 alphabet indices between them. Its knowledge is the set of x_l with x_1..x_{l−1} and
@@ -41,12 +44,14 @@ struct WindowLp {
 /// half-open target cell: one exact LP over (ξ_1, w_1..w_l, s), ξ_t the state relative to its
 /// cell's centre (the later ones substituted through the dynamics), strict faces through the
 /// slack s (0 <= s <= 1, maximised).
-bool LpWindowMeets(const Spec& spec, const WindowLp& window, std::size_t input, std::span<const std::int64_t> target);
+bool LpWindowMeets(const Spec& spec, const WindowLp& window, std::size_t input, std::span<const std::int64_t> target,
+                   std::uint64_t* guided = nullptr);
 
 /// Whether some state of the window's knowledge has x_l,axis > bound (`above`) or < bound: one
 /// exact LP as above. The knowledge's closure lies in the closed box [lower, upper] iff neither
 /// x_l,i > upper_i nor x_l,i < lower_i is feasible on any axis.
-bool LpWindowBeyond(const Spec& spec, const WindowLp& window, std::size_t axis, const Rational& bound, bool above);
+bool LpWindowBeyond(const Spec& spec, const WindowLp& window, std::size_t axis, const Rational& bound, bool above,
+                    std::uint64_t* guided = nullptr);
 
 /// The meeting condition projected onto the offset g (grid units: the image centre minus the
 /// target centre) as integer rows c·g ≤ b (or <) over g = numerator / D.
@@ -93,6 +98,7 @@ class ProjectedCondition {
 /// How many target candidates were decided, and how.
 struct DecisionCounts {
   std::size_t projected = 0, programs = 0;
+  std::uint64_t guided = 0;  // of the programs, those decided by the exact check of a floating-point answer
 };
 
 /// The translation structure of a spec (Ã, b_u, D) and the per-residue decisions.

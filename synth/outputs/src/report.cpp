@@ -259,15 +259,18 @@ std::string ReportJson(const Spec& spec, const SynthesisResult& result) {
                               {"j_covered", cert.j_covered},
                               {"arithmetic", cert.arithmetic},
                               {"method", result.memory > 1
-                                             ? "exact LPs over the lifted window variables (CGAL QP solver, Gmpz) per "
-                                               "node, input and candidate cell; Boost.Graph strong_components"
+                                             ? "LPs over the lifted window variables per node, input and candidate cell: "
+                                               "a floating-point answer checked exactly, else CGAL's QP solver (Gmpz); "
+                                               "Boost.Graph strong_components"
                                              : "meeting condition per distinct translation offset: Fourier-Motzkin "
-                                               "projection (exact rationals; 128-bit or GMP integers), else exact LP "
-                                               "(CGAL QP solver, Gmpz); Boost.Graph strong_components"},
+                                               "projection (exact rationals; 128-bit or GMP integers), else an LP "
+                                               "(a floating-point answer checked exactly, else CGAL's QP solver, Gmpz); "
+                                               "Boost.Graph strong_components"},
                               {"entries", cert.entries},
                               {"transitions", cert.transitions},
                               {"candidates", cert.candidates},
                               {"linear_programs", cert.linear_programs},
+                              {"guided_programs", cert.guided_programs},
                               {"projected_decisions", cert.projected_decisions},
                               {"projection_rows", cert.projection_rows},
                               {"unbounded_entries", cert.unbounded_entries},
@@ -593,7 +596,7 @@ std::string ReportHtml(const Spec& spec, const SynthesisResult& result) {
     body += "<p>Certificate: the table was re-checked independently (" +
             (result.memory > 1 ? std::string()
                                : std::to_string(c.projected_decisions) + " offsets decided by the projected condition, ") +
-            std::to_string(c.linear_programs) + " by exact LPs, over " + std::to_string(c.candidates) +
+            std::to_string(c.linear_programs) + " by LPs decided exactly, over " + std::to_string(c.candidates) +
             " candidate cells) and holds.</p>\n";
   if (const auto note = JOutsideKNote(spec)) body += "<p class=\"bad\">Note: " + runtime::XmlEscape(*note) + ".</p>\n";
   auto text = [](const ordered_json& j) { return j.is_string() ? j.get<std::string>() : j.dump(); };

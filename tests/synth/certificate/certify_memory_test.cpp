@@ -40,6 +40,18 @@ Spec MemoryScalarReach() {
 /// The reference test's double integrator (τ = 1/2, 7 × 3 cells): memory 2 covers J.
 Spec DoubleIntegrator() { return ReadSpec(QSC_SOURCE_DIR "/specs/memory_coarse_velocity.json"); }
 
+/// specs/sampled/dc_motor.json (full-precision doubles, as scipy samples them) on a coarse grid of
+/// 11 × 7 cells with 7 inputs: no two faces of its knowledge and cells meet exactly.
+Spec SmallSampledMotor() {
+  return ParseSpec(R"({"qsc": 1, "name": "dc_motor_small",
+    "system": {"A": [[1.0, 0.04758129098202021], [0.0, 0.9048374180359595]],
+               "B": [[0.004837418035959574], [0.19032516392808085]],
+               "disturbance": {"lower": [-0.0005, -0.01], "upper": [0.0005, 0.01]}},
+    "input": {"uniform": {"step": [4], "lower": [-12], "upper": [12]}}, "output": {"step": [0.04, 0.4]},
+    "sets": {"K": {"lower": [-0.22, -1.4], "upper": [0.22, 1.4]}, "H": {"lower": [-0.14, -1.0], "upper": [0.14, 1.0]},
+             "J": {"lower": [-0.06, -0.2], "upper": [0.06, 0.2]}}, "synthesis": {"memory": 2}})");
+}
+
 // ---------------------------------------------------------------- tables from the reference
 
 std::string CellString(const std::vector<std::int64_t>& c) {
@@ -403,6 +415,22 @@ TEST(CertifyMemory, OffsetsBeyondSixtyFourBitsStayExact) {
   ExpectCertified(spec, ref, b, 2);
   ExpectTamperedRefused(spec, ref, b, 2);
   ExpectTranslatesAccepted(spec, ref, b, 2);
+}
+
+// A sampled plant (every window nearly a class of its own, no exact contact of faces): its LPs are
+// decided from floating-point answers checked exactly, and the certificate still accepts exactly
+// the reference's table and refuses every tampering of it.
+TEST(CertifyMemory, SampledPlantIsDecidedFromCheckedFloatingPointAnswers) {
+  {
+    const Spec spec = SmallSampledMotor();
+    const MemoryReference ref = ReferenceMemory(spec, 2);
+    ASSERT_TRUE(ref.j_covered);
+    const Built b = TableFromReference(spec, ref, 2);
+    ExpectCertified(spec, ref, b, 2);
+    const Certificate c = CertifyMemory(spec, b.table, 2);
+    EXPECT_GT(c.guided_programs, c.linear_programs * 9 / 10);
+    ExpectTamperedRefused(spec, ref, b, 2);
+  }
 }
 
 TEST(CertifyMemory, NegativeADisturbed) {

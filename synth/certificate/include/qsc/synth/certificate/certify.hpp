@@ -2,9 +2,10 @@
 /// The independent checker of a controller table. It shares no geometry with the abstraction:
 /// which cells an image meets is decided per distinct translation offset by the meeting condition
 /// projected with Fourier–Motzkin (exact rationals, evaluated in 128-bit or GMP integers, at any
-/// size of denominator), or by exact linear programs (CGAL's QP solver, strict upper faces
-/// through a slack variable) where the projection grows too large; the closed loop is analysed
-/// with Boost.Graph.
+/// size of denominator), or by linear programs (strict upper faces through a slack variable)
+/// where the projection grows too large: each answered in floating point and the answer checked
+/// exactly, CGAL's exact QP solver where that check fails; the closed loop is analysed with
+/// Boost.Graph.
 
 #include <cstdint>
 #include <optional>
@@ -30,7 +31,10 @@ struct Certificate {
   std::uint64_t entries = 0;
   std::uint64_t transitions = 0;             // closed-loop successor cells found
   std::uint64_t candidates = 0;       // (entry, cell) pairs decided
-  std::uint64_t linear_programs = 0;  // distinct LPs solved (answers are shared by translates)
+  std::uint64_t linear_programs = 0;  // distinct LPs decided (answers are shared by translates)
+  /// Of those, the LPs decided by checking a floating-point answer in exact arithmetic (a point
+  /// satisfying every row, or a Farkas combination of rows); the others went to CGAL's exact solver.
+  std::uint64_t guided_programs = 0;
   /// Distinct offsets decided by the projected meeting condition instead of an LP, and its rows
   /// (0 when the projection was not available and every offset went to an LP).
   std::uint64_t projected_decisions = 0, projection_rows = 0;
