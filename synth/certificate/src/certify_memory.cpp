@@ -18,6 +18,7 @@
 #include "memory_node_checks.hpp"
 #include "qsc/synth/model/seconds_since.hpp"
 #include "table_checks.hpp"
+#include "window_program.hpp"
 
 namespace qsc::synth {
 namespace {
@@ -206,7 +207,7 @@ class MemoryCertifier {
   MemoryCertifier(const Spec& spec, const MemoryTable& table, unsigned memory, const StepProgress& progress,
                   Certificate& result)
       : spec_(spec), table_(table), memory_(memory), progress_(progress), result_(result), ranges_(spec), n_(spec.n()),
-        reach_(spec.objective == Objective::kReach), units_(spec, ranges_) {}
+        reach_(spec.objective == Objective::kReach), units_(spec, ranges_), interval_spec_(spec) {}
 
   Check Run() {
     if (Check failed = Shape()) return failed;
@@ -328,6 +329,11 @@ class MemoryCertifier {
   }
 
   meeting::WindowLp Lp(const MemoryNode& node) const { return {node.cells, node.inputs}; }
+  // Node v's LPs in interval arithmetic, set up once for the node.
+  const meeting::WindowProgram& Program(std::uint32_t v) {
+    if (!program_ || program_node_ != v) program_.emplace(interval_spec_, Lp(table_.nodes[v])), program_node_ = v;
+    return *program_;
+  }
 
   // Translates. Write x_t = centre(c_t) + ξ_t: x_t = A x_{t−1} + B u + w gives
   // ξ_t = A ξ_{t−1} + w − d_t with d_t = centre(c_t) − A centre(c_{t−1}) − B u, so the knowledge
@@ -386,7 +392,9 @@ class MemoryCertifier {
     const auto [it, fresh] = meets_.try_emplace(key, false);
     if (fresh) {
       ++result_.linear_programs;
-      it->second = meeting::LpWindowMeets(spec_, Lp(table_.nodes[v]), input, c, &result_.guided_programs);
+      const std::optional<bool> guided = Program(v).Meets(input, c);
+      if (guided) ++result_.guided_programs;
+      it->second = guided ? *guided : meeting::LpWindowMeets(spec_, Lp(table_.nodes[v]), input, c, &result_.guided_programs);
     }
     return it->second;
   }
@@ -405,7 +413,10 @@ class MemoryCertifier {
           const Rational& bound = above ? spec_.H.upper[i] : spec_.H.lower[i];
           if (!hull->empty && (above ? hull->hi[i] > bound : hull->lo[i] < bound)) {
             ++result_.linear_programs;
-            it->second = !meeting::LpWindowBeyond(spec_, Lp(node), i, bound, above, &result_.guided_programs);
+            std::optional<bool> beyond = Program(v).Beyond(i, bound, above);
+            if (beyond) ++result_.guided_programs;
+            else beyond = meeting::LpWindowBeyond(spec_, Lp(node), i, bound, above, &result_.guided_programs);
+            it->second = !*beyond;
           }
         }
         if (!it->second) return false;
@@ -537,6 +548,9 @@ class MemoryCertifier {
   bool reach_;
   std::unordered_map<WindowKey, std::uint32_t, KeyHash> window_;
   CellUnits units_;
+  meeting::IntervalSpec interval_spec_;
+  std::optional<meeting::WindowProgram> program_;
+  std::uint32_t program_node_ = 0;
   std::unordered_map<std::vector<std::int64_t>, std::uint32_t, KeyHash> step_of_, phase_of_;  // exact in 64 bits
   std::map<std::vector<Rational>, std::uint32_t> rational_step_of_, rational_phase_of_;      // otherwise
   std::unordered_map<std::vector<std::uint32_t>, std::uint32_t, KeyHash> class_of_;  // the step ids of a class

@@ -6,44 +6,16 @@
 #include <CGAL/QP_models.h>
 
 #include <algorithm>
-#include <cmath>
 #include <map>
 #include <optional>
 
-#include "margin_program.hpp"
+#include "guided_lp.hpp"
 
 namespace qsc::synth::meeting {
 namespace {
 
 using Program = CGAL::Quadratic_program<CGAL::Gmpz>;
 using Solution = CGAL::Quadratic_program_solution<CGAL::Gmpz>;
-
-// A double as m·2^e with m an integer.
-struct Dyadic {
-  Integer mantissa;
-  long exponent = 0;
-};
-Dyadic ToDyadic(double x) {
-  int e = 0;
-  const double f = std::frexp(x, &e);
-  return {Integer(static_cast<long>(std::ldexp(f, 53))), e - 53L};
-}
-// Exact integers N_j and one exponent F with x_j = N_j·2^F.
-long CommonScale(const std::vector<double>& x, std::vector<Integer>& scaled) {
-  std::vector<Dyadic> d;
-  long f = 0;
-  for (double v : x) {
-    d.push_back(v == 0 ? Dyadic{} : ToDyadic(v));
-    if (v != 0) f = std::min(f, d.back().exponent);
-  }
-  scaled.clear();
-  for (const Dyadic& v : d) {
-    Integer n = v.mantissa;
-    if (v.exponent > f) n <<= static_cast<mp_bitcnt_t>(v.exponent - f);
-    scaled.push_back(std::move(n));
-  }
-  return f;
-}
 
 // Rows a·v <= b over the variables v = (x, w, s), s last, scaled to integers one row at a time.
 class LinearSystem {
@@ -79,17 +51,14 @@ class LinearSystem {
 
  private:
   // Write a row as a·x + c·s <= b (x the variables before s). With c >= 0 wherever a != 0, some
-  // point with s > 0 satisfies every row only if the closed rows a·x <= b have a point, and
-  // every x satisfying them with a·x < b where c > 0 extends to one with a small s > 0 (when the
-  // rows without x allow a small s > 0). So a point x checked exactly proves "true", and
-  // multipliers y >= 0 with y·b < min over the box of (y·A)·x prove "false" (the box from the
-  // rows of one x each). The guide only proposes x or y; nullopt where its proposal fails.
+  // point with s > 0 satisfies every row exactly when some x satisfies a·x <= b, strictly where
+  // c > 0 (then a small s > 0 completes it), provided the rows without x allow a small s > 0.
+  // That question goes to GuidedFeasible, with the box from the rows of one x each.
   std::optional<bool> GuidedAnswer() const {
     const std::size_t k = variables_ - 1;
     std::vector<std::optional<Rational>> lo(k), hi(k);
-    std::vector<std::size_t> general;
-    for (std::size_t i = 0; i < rows_.size(); ++i) {
-      const IntegerVector& r = rows_[i];
+    std::vector<IntervalRow> rows;
+    for (const IntegerVector& r : rows_) {
       std::size_t nonzero = 0, last = 0;
       for (std::size_t j = 0; j < k; ++j)
         if (r[j] != 0) ++nonzero, last = j;
@@ -100,75 +69,25 @@ class LinearSystem {
         continue;
       }
       if (c < 0) return std::nullopt;
-      general.push_back(i);
+      IntervalRow row;
+      for (std::size_t j = 0; j < k; ++j) row.a.push_back(Interval::Enclose(Rational(r[j])));
+      row.b = Interval::Enclose(Rational(r[k + 1]));
+      row.strict = c > 0;
+      rows.push_back(std::move(row));
       if (nonzero == 1) {
         const Rational bound = Rational(r[k + 1]) / Rational(r[last]);
         std::optional<Rational>& side = r[last] > 0 ? hi[last] : lo[last];
         if (!side || (r[last] > 0 ? bound < *side : bound > *side)) side = bound;
       }
     }
-    std::vector<double> centre(k);
+    std::vector<Interval> lower, upper;
     for (std::size_t j = 0; j < k; ++j) {
       if (!lo[j] || !hi[j]) return std::nullopt;
       if (*lo[j] > *hi[j]) return false;
-      if (*lo[j] == *hi[j]) return std::nullopt;  // a fixed variable leaves no margin
-      centre[j] = Rational((*lo[j] + *hi[j]) / 2).get_d();
+      lower.push_back(Interval::Enclose(*lo[j]));
+      upper.push_back(Interval::Enclose(*hi[j]));
     }
-    std::vector<double> rows, bounds, norms;
-    for (std::size_t i : general) {
-      double norm = 0;
-      for (std::size_t j = 0; j < k; ++j) norm = std::max(norm, std::abs(rows_[i][j].get_d()));
-      if (!(norm > 0) || !std::isfinite(norm)) return std::nullopt;
-      for (std::size_t j = 0; j < k; ++j) rows.push_back(rows_[i][j].get_d() / norm);
-      bounds.push_back(rows_[i][k + 1].get_d() / norm);
-      if (!std::isfinite(bounds.back())) return std::nullopt;
-      norms.push_back(norm);
-    }
-    const std::optional<MarginSolution> guide = SolveMarginProgram(k, rows, bounds, centre);
-    if (!guide) return std::nullopt;
-    if (guide->margin > 0 && SatisfiesEveryRow(guide->point, general)) return true;
-    if (guide->margin < 0) {
-      std::vector<double> y(rows_.size(), 0.0);
-      const double largest = *std::max_element(guide->multipliers.begin(), guide->multipliers.end());
-      for (std::size_t g = 0; g < general.size(); ++g)
-        if (guide->multipliers[g] > 1e-15 * largest) y[general[g]] = guide->multipliers[g] / norms[g];
-      if (ExcludesTheBox(y, lo, hi)) return false;
-    }
-    return std::nullopt;
-  }
-
-  // Every general row at x exactly: a·x < b where c > 0, else a·x <= b.
-  bool SatisfiesEveryRow(const std::vector<double>& x, const std::vector<std::size_t>& general) const {
-    const std::size_t k = variables_ - 1;
-    IntegerVector scaled;
-    const long f = CommonScale(x, scaled);  // x = scaled·2^f, f <= 0
-    for (std::size_t i : general) {
-      const IntegerVector& r = rows_[i];
-      Integer lhs = 0;
-      for (std::size_t j = 0; j < k; ++j) lhs += r[j] * scaled[j];
-      const Integer rhs = Integer(r[k + 1]) << static_cast<mp_bitcnt_t>(-f);
-      if (r[k] > 0 ? !(lhs < rhs) : !(lhs <= rhs)) return false;
-    }
-    return true;
-  }
-
-  // Whether y·b < min over the box of (y·A)·x, exactly (y >= 0 is taken exactly as given).
-  bool ExcludesTheBox(const std::vector<double>& y, const std::vector<std::optional<Rational>>& lo,
-                      const std::vector<std::optional<Rational>>& hi) const {
-    const std::size_t k = variables_ - 1;
-    IntegerVector scaled;
-    CommonScale(y, scaled);  // the common power of two scales both sides alike
-    IntegerVector combined(k, Integer(0));
-    Integer rhs = 0;
-    for (std::size_t i = 0; i < rows_.size(); ++i) {
-      if (scaled[i] == 0) continue;
-      for (std::size_t j = 0; j < k; ++j) combined[j] += scaled[i] * rows_[i][j];
-      rhs += scaled[i] * rows_[i][k + 1];
-    }
-    Rational least = 0;
-    for (std::size_t j = 0; j < k; ++j)
-      if (combined[j] != 0) least += Rational(combined[j]) * (combined[j] > 0 ? *lo[j] : *hi[j]);
-    return Rational(rhs) < least;
+    return GuidedFeasible(rows, lower, upper);
   }
 
   std::size_t variables_;

@@ -15,7 +15,7 @@
 #include <optional>
 #include <vector>
 
-#include "interval.hpp"
+#include "qsc/synth/model/interval.hpp"
 #include "qsc/synth/memory/window_abstraction.hpp"
 #include "qsc/synth/model/grid.hpp"
 #include "qsc/synth/model/spec.hpp"

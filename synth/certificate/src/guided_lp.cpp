@@ -1,4 +1,4 @@
-#include "margin_program.hpp"
+#include "guided_lp.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -73,8 +73,14 @@ class Tableau {
   double value_ = 0;
 };
 
-}  // namespace
+struct MarginSolution {
+  double margin = 0;                // the optimal t
+  std::vector<double> point;        // an optimal x
+  std::vector<double> multipliers;  // one per row, >= 0, summing to 1: the optimal dual
+};
 
+// max t subject to a_i·x + t <= b_i (rows row-major, `variables` coefficients each, scaled to
+// comparable sizes, bounding x); the simplex starts at `centre`. Nullopt when it stalls.
 // Columns: v⁺ (k), v⁻ (k), t' (1), then one slack per row, with v = centre + v⁺ − v⁻ and
 // t = t' − M, M chosen so that the start (v = centre, t = −M) satisfies every row.
 std::optional<MarginSolution> SolveMarginProgram(std::size_t variables, const std::vector<double>& rows,
@@ -116,6 +122,50 @@ std::optional<MarginSolution> SolveMarginProgram(std::size_t variables, const st
   if (!(total > 0) || !std::isfinite(solution.margin)) return std::nullopt;
   for (double& y : solution.multipliers) y /= total;
   return solution;
+}
+
+}  // namespace
+
+std::optional<bool> GuidedFeasible(const std::vector<IntervalRow>& rows, const std::vector<Interval>& lower,
+                                   const std::vector<Interval>& upper) {
+  const std::size_t k = lower.size();
+  std::vector<double> a, b, norms, centre(k);
+  for (const IntervalRow& row : rows) {
+    double norm = 0;
+    for (const Interval& x : row.a) norm = std::max(norm, std::fabs(0.5 * x.lo + 0.5 * x.hi));
+    const double bound = 0.5 * row.b.lo + 0.5 * row.b.hi;
+    if (!std::isfinite(norm) || !std::isfinite(bound) || !(norm > 0)) return std::nullopt;
+    for (const Interval& x : row.a) a.push_back((0.5 * x.lo + 0.5 * x.hi) / norm);
+    b.push_back(bound / norm);
+    norms.push_back(norm);
+  }
+  for (std::size_t j = 0; j < k; ++j) centre[j] = 0.5 * lower[j].lo + 0.5 * upper[j].hi;
+  const std::optional<MarginSolution> guide = SolveMarginProgram(k, a, b, centre);
+  if (!guide) return std::nullopt;
+  if (guide->margin > 0) {
+    bool every = true;
+    for (std::size_t i = 0; i < rows.size() && every; ++i) {
+      Interval value = -rows[i].b;
+      for (std::size_t j = 0; j < k; ++j) value = value + rows[i].a[j] * Interval::Point(guide->point[j]);
+      every = rows[i].strict ? value.CertainlyNegative() : value.hi <= 0;
+    }
+    if (every) return true;
+  }
+  if (guide->margin < 0) {
+    const double largest = *std::max_element(guide->multipliers.begin(), guide->multipliers.end());
+    std::vector<Interval> combined(k, Interval::Point(0));
+    Interval bound = Interval::Point(0);
+    for (std::size_t i = 0; i < rows.size(); ++i) {
+      if (!(guide->multipliers[i] > 1e-15 * largest)) continue;
+      const Interval y = Interval::Point(guide->multipliers[i] / norms[i]);
+      for (std::size_t j = 0; j < k; ++j) combined[j] = combined[j] + y * rows[i].a[j];
+      bound = bound + y * rows[i].b;
+    }
+    Interval least = Interval::Point(0);
+    for (std::size_t j = 0; j < k; ++j) least = least + Interval::Point((combined[j] * Interval{lower[j].lo, upper[j].hi}).lo);
+    if (least.lo > bound.hi) return false;
+  }
+  return std::nullopt;
 }
 
 }  // namespace qsc::synth::meeting

@@ -1,6 +1,7 @@
 #pragma once
-// Closed intervals of doubles that enclose exact values, for the filter in front of the exact
-// geometry (planar_filter.hpp). Every operation rounds to nearest and then widens each end by
+/// Closed intervals of doubles that enclose exact values, for the filters in front of exact
+/// geometry (the node search's planar filter, the certificate's checked LP answers).
+// Every operation rounds to nearest and then widens each end by
 // |x|·2^-51 + 2^-1022, more than the half unit in the last place that rounding to nearest can
 // lose (also for subnormal results, and whether or not the compiler fuses a product into the
 // widening), so an interval computed from enclosures encloses the exact result. A decision is
