@@ -11,7 +11,7 @@ set(QSC_TESTS
     runtime/reports:svg,report_page
     runtime/friction:friction
     runtime/cascade:symbol_reference,cascade,cascade_report
-    synth/model:exact,spec,grid,memory_budget
+    synth/model:exact,spec,grid,memory_budget,interval
     synth/ranks:slab_partition,rank_exchange
     synth/abstraction:image_shape,successor_patterns,abstraction
     synth/games:fixpoint,controller
