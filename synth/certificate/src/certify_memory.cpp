@@ -330,7 +330,7 @@ class MemoryCertifier {
 
   meeting::WindowLp Lp(const MemoryNode& node) const { return {node.cells, node.inputs}; }
   // Node v's LPs in interval arithmetic, set up once for the node.
-  const meeting::WindowProgram& Program(std::uint32_t v) {
+  meeting::WindowProgram& Program(std::uint32_t v) {
     if (!program_ || program_node_ != v) program_.emplace(interval_spec_, Lp(table_.nodes[v])), program_node_ = v;
     return *program_;
   }
@@ -392,7 +392,7 @@ class MemoryCertifier {
     const auto [it, fresh] = meets_.try_emplace(key, false);
     if (fresh) {
       ++result_.linear_programs;
-      const std::optional<bool> guided = Program(v).Meets(input, c);
+      const std::optional<bool> guided = Program(v).Meets(input, c, guided_lp_);
       if (guided) ++result_.guided_programs;
       it->second = guided ? *guided : meeting::LpWindowMeets(spec_, Lp(table_.nodes[v]), input, c, &result_.guided_programs);
     }
@@ -413,7 +413,7 @@ class MemoryCertifier {
           const Rational& bound = above ? spec_.H.upper[i] : spec_.H.lower[i];
           if (!hull->empty && (above ? hull->hi[i] > bound : hull->lo[i] < bound)) {
             ++result_.linear_programs;
-            std::optional<bool> beyond = Program(v).Beyond(i, bound, above);
+            std::optional<bool> beyond = Program(v).Beyond(i, bound, above, guided_lp_);
             if (beyond) ++result_.guided_programs;
             else beyond = meeting::LpWindowBeyond(spec_, Lp(node), i, bound, above, &result_.guided_programs);
             it->second = !*beyond;
@@ -551,6 +551,7 @@ class MemoryCertifier {
   meeting::IntervalSpec interval_spec_;
   std::optional<meeting::WindowProgram> program_;
   std::uint32_t program_node_ = 0;
+  meeting::GuidedLp guided_lp_;
   std::unordered_map<std::vector<std::int64_t>, std::uint32_t, KeyHash> step_of_, phase_of_;  // exact in 64 bits
   std::map<std::vector<Rational>, std::uint32_t> rational_step_of_, rational_phase_of_;      // otherwise
   std::unordered_map<std::vector<std::uint32_t>, std::uint32_t, KeyHash> class_of_;  // the step ids of a class

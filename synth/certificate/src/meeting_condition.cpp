@@ -53,11 +53,11 @@ class LinearSystem {
   // Write a row as a·x + c·s <= b (x the variables before s). With c >= 0 wherever a != 0, some
   // point with s > 0 satisfies every row exactly when some x satisfies a·x <= b, strictly where
   // c > 0 (then a small s > 0 completes it), provided the rows without x allow a small s > 0.
-  // That question goes to GuidedFeasible, with the box from the rows of one x each.
+  // That question goes to GuidedLp, with the box from the rows of one x each.
   std::optional<bool> GuidedAnswer() const {
     const std::size_t k = variables_ - 1;
     std::vector<std::optional<Rational>> lo(k), hi(k);
-    std::vector<IntervalRow> rows;
+    IntervalRows rows(k);
     for (const IntegerVector& r : rows_) {
       std::size_t nonzero = 0, last = 0;
       for (std::size_t j = 0; j < k; ++j)
@@ -69,11 +69,8 @@ class LinearSystem {
         continue;
       }
       if (c < 0) return std::nullopt;
-      IntervalRow row;
-      for (std::size_t j = 0; j < k; ++j) row.a.push_back(Interval::Enclose(Rational(r[j])));
-      row.b = Interval::Enclose(Rational(r[k + 1]));
-      row.strict = c > 0;
-      rows.push_back(std::move(row));
+      Interval* a = rows.Add(Interval::Enclose(Rational(r[k + 1])), c > 0);
+      for (std::size_t j = 0; j < k; ++j) a[j] = Interval::Enclose(Rational(r[j]));
       if (nonzero == 1) {
         const Rational bound = Rational(r[k + 1]) / Rational(r[last]);
         std::optional<Rational>& side = r[last] > 0 ? hi[last] : lo[last];
@@ -87,7 +84,7 @@ class LinearSystem {
       lower.push_back(Interval::Enclose(*lo[j]));
       upper.push_back(Interval::Enclose(*hi[j]));
     }
-    return GuidedFeasible(rows, lower, upper);
+    return GuidedLp().Feasible(rows, lower, upper);
   }
 
   std::size_t variables_;

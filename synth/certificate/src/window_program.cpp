@@ -37,6 +37,7 @@ WindowProgram::WindowProgram(const IntervalSpec& spec, const WindowLp& window)
   for (std::size_t t = 0; t < l_ && spec.has_w; ++t)
     for (std::size_t i = 0; i < n; ++i)
       if (spec.w_free[i]) w_var_[t][i] = static_cast<std::int64_t>(vars_++);
+  rows_ = IntervalRows(vars_);
   last_.assign(window.cells.end() - static_cast<std::ptrdiff_t>(n), window.cells.end());
   std::vector<Form> xi(n, Form{std::vector<Interval>(vars_, Interval::Point(0)), Interval::Point(0)});
   for (std::size_t i = 0; i < n; ++i) xi[i].a[i] = Interval::Point(1);
@@ -45,8 +46,8 @@ WindowProgram::WindowProgram(const IntervalSpec& spec, const WindowLp& window)
   for (std::size_t i = 0; i < n; ++i) lower_[i] = -spec.half_step[i], upper_[i] = spec.half_step[i];
   for (std::size_t t = 0;; ++t) {
     for (std::size_t i = 0; i < n; ++i) {
-      AddRow(xi[i], -1, spec.half_step[i], false, knowledge_);  // ξ_t,i >= −Δ_i/2
-      AddRow(xi[i], 1, spec.half_step[i], true, knowledge_);    // ξ_t,i < Δ_i/2
+      AddRow(xi[i], -1, spec.half_step[i], false);  // ξ_t,i >= −Δ_i/2
+      AddRow(xi[i], 1, spec.half_step[i], true);    // ξ_t,i < Δ_i/2
     }
     if (t + 1 == l_) break;
     // ξ_{t+1} = A ξ_t + w_t + (A·centre(c_t) + B·u_t − centre(c_{t+1})).
@@ -69,19 +70,16 @@ WindowProgram::WindowProgram(const IntervalSpec& spec, const WindowLp& window)
       const auto v = static_cast<std::size_t>(w_var_[t][i]);
       Form w{std::vector<Interval>(vars_, Interval::Point(0)), Interval::Point(0)};
       w.a[v] = Interval::Point(1);
-      AddRow(w, -1, -spec.w_lower[i], false, knowledge_);  // w >= lower
-      AddRow(w, 1, spec.w_upper[i], false, knowledge_);    // w <= upper
+      AddRow(w, -1, -spec.w_lower[i], false);  // w >= lower
+      AddRow(w, 1, spec.w_upper[i], false);    // w <= upper
       lower_[v] = spec.w_lower[i], upper_[v] = spec.w_upper[i];
     }
+  knowledge_rows_ = rows_.size();
 }
 
-void WindowProgram::AddRow(const Form& f, double sign, const Interval& bound, bool strict,
-                           std::vector<IntervalRow>& rows) const {
-  IntervalRow row;
-  for (const Interval& x : f.a) row.a.push_back(sign > 0 ? x : -x);
-  row.b = bound - (sign > 0 ? f.c : -f.c);
-  row.strict = strict;
-  rows.push_back(std::move(row));
+void WindowProgram::AddRow(const Form& f, double sign, const Interval& bound, bool strict) {
+  Interval* a = rows_.Add(bound - (sign > 0 ? f.c : -f.c), strict);
+  for (std::size_t k = 0; k < vars_; ++k) a[k] = sign > 0 ? f.a[k] : -f.a[k];
 }
 
 WindowProgram::Form WindowProgram::Step(const std::vector<Form>& f, std::size_t i, std::size_t step) const {
@@ -101,28 +99,28 @@ WindowProgram::Form WindowProgram::Step(const std::vector<Form>& f, std::size_t 
   return g;
 }
 
-std::optional<bool> WindowProgram::Meets(std::size_t input, std::span<const std::int64_t> target) const {
+std::optional<bool> WindowProgram::Meets(std::size_t input, std::span<const std::int64_t> target, GuidedLp& lp) {
   const std::size_t n = spec_.n;
-  std::vector<IntervalRow> rows = knowledge_;
+  rows_.Truncate(knowledge_rows_);
   // η = A ξ_l + w_l + (A·centre(c_l) + B·u − centre(target)) in [−Δ/2, Δ/2).
   for (std::size_t i = 0; i < n; ++i) {
     Form eta = Step(current_, i, l_ - 1);
     Interval d = spec_.input_shift[input][i] - spec_.Centre(i, target[i]);
     for (std::size_t j = 0; j < n; ++j) d = d + spec_.a[i * n + j] * spec_.Centre(j, last_[j]);
     eta.c = eta.c + d;
-    AddRow(eta, -1, spec_.half_step[i], false, rows);
-    AddRow(eta, 1, spec_.half_step[i], true, rows);
+    AddRow(eta, -1, spec_.half_step[i], false);
+    AddRow(eta, 1, spec_.half_step[i], true);
   }
-  return GuidedFeasible(rows, lower_, upper_);
+  return lp.Feasible(rows_, lower_, upper_);
 }
 
-std::optional<bool> WindowProgram::Beyond(std::size_t axis, const Rational& bound, bool above) const {
-  std::vector<IntervalRow> rows = knowledge_;
+std::optional<bool> WindowProgram::Beyond(std::size_t axis, const Rational& bound, bool above, GuidedLp& lp) {
+  rows_.Truncate(knowledge_rows_);
   const Interval centre = spec_.Centre(axis, last_[axis]), limit = Interval::Enclose(bound);
   // x = centre + ξ_l: above, −ξ < centre − bound; below, ξ < bound − centre.
-  if (above) AddRow(current_[axis], -1, centre - limit, true, rows);
-  else AddRow(current_[axis], 1, limit - centre, true, rows);
-  return GuidedFeasible(rows, lower_, upper_);
+  if (above) AddRow(current_[axis], -1, centre - limit, true);
+  else AddRow(current_[axis], 1, limit - centre, true);
+  return lp.Feasible(rows_, lower_, upper_);
 }
 
 }  // namespace qsc::synth::meeting

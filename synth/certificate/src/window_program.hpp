@@ -1,6 +1,6 @@
 #pragma once
 // A window's LPs (meeting_condition.hpp: LpWindowMeets, LpWindowBeyond) set up once per window in
-// interval arithmetic that encloses their exact rows, and answered by GuidedFeasible: a few
+// interval arithmetic that encloses their exact rows, and answered by GuidedLp: a few
 // microseconds each instead of an exact LP. Nullopt where the checked answer is not confirmed;
 // then the exact LP decides.
 
@@ -33,8 +33,8 @@ class WindowProgram {
  public:
   WindowProgram(const IntervalSpec& spec, const WindowLp& window);
 
-  std::optional<bool> Meets(std::size_t input, std::span<const std::int64_t> target) const;
-  std::optional<bool> Beyond(std::size_t axis, const Rational& bound, bool above) const;
+  std::optional<bool> Meets(std::size_t input, std::span<const std::int64_t> target, GuidedLp& lp);
+  std::optional<bool> Beyond(std::size_t axis, const Rational& bound, bool above, GuidedLp& lp);
 
  private:
   // value = a·v + c over the variables v = (ξ_1, then one w per step and free axis).
@@ -42,7 +42,8 @@ class WindowProgram {
     std::vector<Interval> a;
     Interval c;
   };
-  void AddRow(const Form& f, double sign, const Interval& bound, bool strict, std::vector<IntervalRow>& rows) const;
+  // sign·f <= bound (< where strict) as a row of rows_.
+  void AddRow(const Form& f, double sign, const Interval& bound, bool strict);
   // Σ_j A_ij f_j + W's step `step` on axis i.
   Form Step(const std::vector<Form>& f, std::size_t i, std::size_t step) const;
 
@@ -51,7 +52,8 @@ class WindowProgram {
   std::vector<std::int64_t> last_;  // the current cell
   std::vector<std::vector<std::int64_t>> w_var_;  // [step][axis]: variable index, or −1
   std::vector<Form> current_;       // ξ_l
-  std::vector<IntervalRow> knowledge_;
+  IntervalRows rows_;  // the knowledge's rows, then those of the question asked
+  std::size_t knowledge_rows_ = 0;
   std::vector<Interval> lower_, upper_;
 };
 
