@@ -57,6 +57,32 @@ std::string StepsColour(std::uint32_t steps, std::uint32_t max_steps) {
   return c.str();
 }
 
+// A vertical bar of the steps' colours, top to bottom: unbounded, max_steps .. 1, 0 (in H),
+// outside the basin; one swatch per value up to 12 values, else 12 evenly spaced ones, each labelled.
+template <class ColourOf>
+std::string StepsColourBar(double x, double y, std::uint32_t max_steps, const ColourOf& colour_of) {
+  constexpr double kSwatch = 12;
+  std::ostringstream bar;
+  bar << "<text x=\"" << x << "\" y=\"" << y - 8 << "\">worst-case steps</text>\n";
+  auto swatch = [&](const std::string& fill, const std::string& label) {
+    bar << "<rect x=\"" << x << "\" y=\"" << y << "\" width=\"16\" height=\"" << kSwatch << "\" fill=\"" << fill
+        << "\" stroke=\"#666666\" stroke-width=\"0.5\"/>\n<text x=\"" << x + 22 << "\" y=\"" << y + kSwatch - 2
+        << "\" font-size=\"11\">" << label << "</text>\n";
+    y += kSwatch;
+  };
+  swatch(colour_of(std::nullopt), "unbounded");
+  y += 4;
+  const std::uint32_t shown = std::min<std::uint32_t>(max_steps, 12);
+  for (std::uint32_t k = shown; k >= 1; --k) {
+    const std::uint32_t steps = shown == max_steps ? k : (max_steps * k + shown - 1) / shown;  // ceil, top = max
+    swatch(colour_of(steps), std::to_string(steps));
+  }
+  swatch(colour_of(0u), "0 (in H)");
+  y += 4;
+  swatch("#eeeeee", "outside the basin");
+  return bar.str();
+}
+
 }  // namespace
 
 std::string CellMapSvg(const LinearSystem& system, const ControllerTable& table, const CellMapOptions& options,
@@ -69,12 +95,16 @@ std::string CellMapSvg(const LinearSystem& system, const ControllerTable& table,
   // The plane shows the K box; one row when n = 1.
   const double x0 = system.K.lower[xa], x1 = system.K.upper[xa];
   const double y0 = n > 1 ? system.K.lower[ya] : -table.step[xa] / 2, y1 = n > 1 ? system.K.upper[ya] : table.step[xa] / 2;
-  // Room on the left and below for the axes' values and labels.
-  const double size = options.size, margin = 50, left = 80, below = 40;
-  const double scale = (size - 2 * margin) / std::max(x1 - x0, y1 - y0);
-  const double width = std::max((x1 - x0) * scale + left + margin, 620.0),
-               height = (y1 - y0) * scale + 2 * margin + below + 50;
-  const PlotFrame frame{x0, x1, y0, y1, left, margin, (x1 - x0) * scale, (y1 - y0) * scale};
+  // Room on the left and below for the axes' values and labels, on the right for the colour bar.
+  // One row (n = 1) is drawn a quarter of the plot high rather than one cell high.
+  const double size = options.size, margin = 50, left = 80, below = 40, bar = 150;
+  const double scale = (size - 2 * margin) / std::max(x1 - x0, n > 1 ? y1 - y0 : 0.0);
+  const double y_scale = n > 1 ? scale : (size - 2 * margin) / 4 / (y1 - y0);
+  const double plot_height = std::max((y1 - y0) * y_scale, 220.0 - margin);  // the colour bar fits beside it
+  const double width = std::max((x1 - x0) * scale + left + margin + bar, 620.0),
+               height = plot_height + 2 * margin + below + 50;
+  const PlotFrame frame{x0, x1, y0, y1, left, margin + plot_height - (y1 - y0) * y_scale, (x1 - x0) * scale,
+                        (y1 - y0) * y_scale};
   auto px = [&](double x) { return frame.X(x); };
   auto py = [&](double y) { return frame.Y(y); };
 
@@ -86,7 +116,7 @@ std::string CellMapSvg(const LinearSystem& system, const ControllerTable& table,
       << "\" height=\"" << height << "\" fill=\"white\"/>\n<text x=\"" << width / 2
       << "\" y=\"20\" text-anchor=\"middle\" font-size=\"14\">" << XmlEscape(options.title) << "</text>\n"
       << "<rect x=\"" << px(x0) << "\" y=\"" << py(y1) << "\" width=\"" << (x1 - x0) * scale << "\" height=\""
-      << (y1 - y0) * scale << "\" fill=\"#eeeeee\"/>\n";
+      << (y1 - y0) * y_scale << "\" fill=\"#eeeeee\"/>\n";
   std::vector<std::size_t> plane;
   for (std::size_t entry = 0; entry < table.size(); ++entry) {
     bool on_plane = true;
@@ -109,7 +139,7 @@ std::string CellMapSvg(const LinearSystem& system, const ControllerTable& table,
       const double cx = table.offset[xa] + cell[xa] * table.step[xa];
       const double cy = n > 1 ? table.offset[ya] + cell[ya] * table.step[ya] : 0.0;
       svg << "<rect x=\"" << px(cx - hx) << "\" y=\"" << py(cy + hy) << "\" width=\"" << 2 * hx * scale << "\" height=\""
-          << 2 * hy * scale << "\" fill=\"" << colour_of(steps) << "\" stroke=\"white\" stroke-width=\"0.3\"><title>cell ["
+          << 2 * hy * y_scale << "\" fill=\"" << colour_of(steps) << "\" stroke=\"white\" stroke-width=\"0.3\"><title>cell ["
           << cell[0];
       for (std::size_t i = 1; i < n; ++i) svg << ", " << cell[i];
       svg << "]: input " << table.input(entry) << ", steps " << (steps ? std::to_string(*steps) : "unbounded")
@@ -148,13 +178,13 @@ std::string CellMapSvg(const LinearSystem& system, const ControllerTable& table,
         std::optional<std::uint32_t> steps;
         if (w != kUnbounded) steps = static_cast<std::uint32_t>(w);
         svg << "<rect x=\"" << px(cx) << "\" y=\"" << py(cy + wy) << "\" width=\"" << block * table.step[xa] * scale
-            << "\" height=\"" << wy * scale << "\" fill=\"" << colour_of(steps) << "\"/>\n";
+            << "\" height=\"" << wy * y_scale << "\" fill=\"" << colour_of(steps) << "\"/>\n";
       }
   }
   auto outline = [&](const BoxD& box, const char* colour, const char* label) {
     const double by0 = n > 1 ? box.lower[ya] : y0, by1 = n > 1 ? box.upper[ya] : y1;
     svg << "<rect x=\"" << px(box.lower[xa]) << "\" y=\"" << py(by1) << "\" width=\"" << (box.upper[xa] - box.lower[xa]) * scale
-        << "\" height=\"" << (by1 - by0) * scale << "\" fill=\"none\" stroke=\"" << colour
+        << "\" height=\"" << (by1 - by0) * y_scale << "\" fill=\"none\" stroke=\"" << colour
         << "\" stroke-width=\"2\"/>\n<text x=\"" << px(box.upper[xa]) - 4 << "\" y=\"" << py(by1) + 14
         << "\" text-anchor=\"end\" fill=\"" << colour << "\">" << label << "</text>\n";
   };
@@ -173,6 +203,7 @@ std::string CellMapSvg(const LinearSystem& system, const ControllerTable& table,
     svg << "\"/>\n<circle cx=\"" << px(t.states.front()[xa]) << "\" cy=\"" << py(n > 1 ? t.states.front()[ya] : 0.0)
         << "\" r=\"3\" fill=\"#000000\"/>\n";
   }
+  svg << StepsColourBar(px(x1) + 40, margin, max_steps, colour_of);
   const double legend = py(y0) + below + 22;
   // For n >= 3 the plane is a slice: the cells of the other axes it shows, and their states.
   std::string fixed;
@@ -184,11 +215,12 @@ std::string CellMapSvg(const LinearSystem& system, const ControllerTable& table,
         << table.offset[i] + (static_cast<double>(slice[i]) + 0.5) * table.step[i] << ")";
     fixed += one.str();
   }
+  const bool runs = std::any_of(trajectories.begin(), trajectories.end(), [](const Trajectory& t) { return !t.states.empty(); });
   svg << "<text x=\"" << left << "\" y=\"" << legend << "\">x" << xa + 1 << " horizontal"
       << (n > 1 ? ", x" + std::to_string(ya + 1) + " vertical" : std::string()) << XmlEscape(fixed)
-      << "; dots: initial states of closed-loop runs.</text>\n<text x=\"" << left << "\" y=\"" << legend + 16
-      << "\">Green: steps 0 (stays in H); yellow to red: steps 1.." << max_steps
-      << "; purple: unbounded; grey: outside the basin.</text>\n</svg>\n";
+      << (runs ? "; black: closed-loop runs from their initial states (dots)" : "") << ".</text>\n<text x=\"" << left
+      << "\" y=\"" << legend + 16 << "\">Colour: each cell's worst-case steps into H (bar on the right)"
+      << "; grey: outside the basin.</text>\n</svg>\n";
   return svg.str();
 }
 

@@ -61,6 +61,47 @@ TEST(CellMapSvg, AggregatesLargeTablesIntoBlocks) {
   EXPECT_TRUE(WellFormed(svg));
 }
 
+// The worst steps of Table(10) are 10/3 = 3: one swatch per value, labelled, plus unbounded and
+// the cells outside the basin; with 40 values, 12 swatches from the largest down.
+TEST(CellMapSvg, HasAColourBarForSteps) {
+  const std::string small = CellMapSvg(Square(10.5), Table(10), {}, {});
+  for (const char* label : {">unbounded</text>", ">3</text>", ">2</text>", ">1</text>", ">0 (in H)</text>",
+                            ">outside the basin</text>"})
+    EXPECT_EQ(Count(small, label), 1u) << label;
+  EXPECT_EQ(Count(small, ">4</text>"), 0u);
+  const std::string large = CellMapSvg(Square(120.5), Table(120), {}, {});
+  EXPECT_EQ(Count(large, ">40</text>"), 1u);
+  EXPECT_EQ(Count(large, "stroke=\"#666666\" stroke-width=\"0.5\""), 12u + 3u);
+  EXPECT_TRUE(WellFormed(large));
+}
+
+// One row (n = 1) is drawn as tall as a quarter of the plot, not one cell high; the caption speaks
+// of runs only when runs are drawn.
+TEST(CellMapSvg, DrawsOneDimensionAsABandAndCaptionsWhatIsDrawn) {
+  LinearSystem line;
+  line.A = {{2}};
+  line.B = {{1}};
+  line.step = {1};
+  line.offset = {0};
+  line.K = {{-20.5}, {20.5}};
+  line.H = {{-2.5}, {2.5}};
+  line.J = {{-1.5}, {1.5}};
+  ControllerTable table;
+  table.step = {1};
+  table.offset = {0};
+  table.inputs = {{0}};
+  for (int i = -20; i <= 20; ++i) table.Add(std::vector<std::int64_t>{i}, 0, static_cast<std::uint32_t>(std::abs(i) / 4));
+  const std::string svg = CellMapSvg(line, table, {}, {});
+  const std::size_t at = svg.find("<title>cell [0]");
+  ASSERT_NE(at, std::string::npos);
+  const std::size_t height = svg.rfind("height=\"", at);
+  EXPECT_GE(std::stod(svg.substr(height + 8)), 100.0);  // (520 − 100)/4 px
+  EXPECT_EQ(svg.find("dots"), std::string::npos);
+  const std::string with_runs = CellMapSvg(line, table, {}, {Trajectory{{0}, {{0.0}, {1.0}}}});
+  EXPECT_NE(with_runs.find("closed-loop runs from their initial states (dots)"), std::string::npos);
+  EXPECT_TRUE(WellFormed(svg));
+}
+
 TEST(HtmlPage, IsWellFormedAndEscapes) {
   const std::string page = HtmlPage("a <b> & c", HtmlTable({{"k<", "v&"}}) + CellMapSvg(Square(5.5), Table(5), {}, {}));
   EXPECT_NE(page.find("a &lt;b&gt; &amp; c"), std::string::npos);
