@@ -134,10 +134,10 @@ if(QSC_WITH_MPI AND MPI_C_FOUND)
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/commands/mpi_different_specs_test.sh ${MPIEXEC_EXECUTABLE} $<TARGET_FILE:qsc-synth>)
   set_tests_properties(Mpi.RanksReadingDifferentSpecsStopAtOnce PROPERTIES
     ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1" TIMEOUT 120)
-  # mpi_long_first_axis: about 57 MiB estimated in one process, under 40 MiB per rank on four.
+  # mpi_long_first_axis: about 38 MiB estimated in one process, 19 to 21 MiB per rank on four.
   add_test(NAME Mpi.MaxMemoryIsPerRank
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/commands/mpi_budget_test.sh ${MPIEXEC_EXECUTABLE} $<TARGET_FILE:qsc-synth>
-                   ${CMAKE_CURRENT_SOURCE_DIR}/data/mpi_long_first_axis.json 50M 35M)
+                   ${CMAKE_CURRENT_SOURCE_DIR}/data/mpi_long_first_axis.json 30M 15M)
   set_tests_properties(Mpi.MaxMemoryIsPerRank PROPERTIES
     ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1" TIMEOUT 300)
 elseif(QSC_WITH_MPI)

@@ -992,7 +992,10 @@ TEST(EndToEnd, MaxMemoryRefusesBeyondTheBudget) {
   EXPECT_EQ(run.status, 65) << run.output;
   EXPECT_NE(run.output.find("$.synthesis.memory: memory 2: the synthesis over the "), std::string::npos) << run.output;
   EXPECT_FALSE(fs::exists(out));
-  run = Execute("synth " + (kSpecs / "memory_scalar.json").string() + " -o " + out.string() + " --max-memory 64M");
+  // A small spec within a small budget: the estimate's fixed part is the program's own size.
+  run = Execute("synth " + (kSpecs / "scalar_unstable.json").string() + " -o " + out.string() + " --max-memory 14M");
+  EXPECT_EQ(run.status, 0) << run.output;
+  run = Execute("synth " + (kSpecs / "memory_scalar.json").string() + " -o " + out.string() + " --max-memory 14M");
   EXPECT_EQ(run.status, 0) << run.output;
   run = Execute("synth " + (kSpecs / "memory_scalar.json").string() + " -o " + out.string() + " --max-memory lots");
   EXPECT_EQ(run.status, 64) << run.output;

@@ -8,6 +8,8 @@
 #include <chrono>
 #include <cmath>
 #include <ctime>
+#include <future>
+#include <memory>
 #include <mutex>
 #include <thread>
 #include <vector>
@@ -50,7 +52,11 @@ void Say(const std::string& text) {
   ::_exit(deadline ? exit_code::kTimedOut : signal == SIGINT ? exit_code::kInterrupted : exit_code::kTerminated);
 }
 
-void Watch(std::string program, std::optional<double> timeout_seconds) {
+// `started` is set once the thread has done all its setting up (the allocations of a new thread
+// among it): from then on it only waits, so that a fork() (bench forks a child per spec) never
+// catches it holding the allocator's lock, which the child would then wait on forever.
+// The thread holds `started` for its life, so the shared state outlives its set_value().
+void Watch(std::string program, std::optional<double> timeout_seconds, std::shared_ptr<std::promise<void>> started) {
   sigset_t set;
   sigemptyset(&set);
   sigaddset(&set, SIGINT);
@@ -58,6 +64,7 @@ void Watch(std::string program, std::optional<double> timeout_seconds) {
   const auto deadline = timeout_seconds ? std::optional(std::chrono::steady_clock::now() +
                                                         std::chrono::duration<double>(*timeout_seconds))
                                         : std::nullopt;
+  started->set_value();
   for (;;) {
     int signal = -1;
     if (!deadline) {
@@ -89,7 +96,10 @@ void StopCleanlyOnSignals(const std::string& program, std::optional<double> time
     registry.paths.clear();  // a forked child stops only for its own files
     registry.children.clear();
   }
-  std::thread(Watch, program, timeout_seconds).detach();
+  auto started = std::make_shared<std::promise<void>>();
+  std::future<void> ready = started->get_future();
+  std::thread(Watch, program, timeout_seconds, std::move(started)).detach();
+  ready.wait();
 }
 
 StopDeferred::StopDeferred() { TheRegistry().mutex.lock(); }

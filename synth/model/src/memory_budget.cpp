@@ -6,6 +6,12 @@
 
 
 namespace qsc::synth {
+namespace {
+
+// The program itself, its libraries and buffers: 8 to 9 MiB resident on the smallest specs.
+const Integer kFixedBytes = Integer(12) << 20;
+
+}  // namespace
 
 std::uint64_t DefaultMemoryBudget() { return PhysicalMemoryBytes() / 4 * 3; }
 
@@ -32,7 +38,7 @@ std::uint64_t ParseByteCount(std::string_view text) {
 
 Integer PatternedSynthesisBytes(std::uint64_t cells, std::uint64_t inputs) {
   const Integer c(std::to_string(cells));
-  return c * Integer(std::to_string(inputs)) + c * 24 + (Integer(32) << 20);
+  return c * Integer(std::to_string(inputs)) + c * 24 + kFixedBytes;
 }
 
 Integer ExplicitSynthesisBytes(std::uint64_t cells, std::uint64_t inputs, const Integer& transitions) {
@@ -41,7 +47,7 @@ Integer ExplicitSynthesisBytes(std::uint64_t cells, std::uint64_t inputs, const 
 }
 
 Integer WindowSynthesisBytes(std::uint64_t nodes, std::uint64_t transitions) {
-  return Integer(std::to_string(nodes)) * 200 + Integer(std::to_string(transitions)) * 40 + (Integer(32) << 20);
+  return Integer(std::to_string(nodes)) * 200 + Integer(std::to_string(transitions)) * 40 + kFixedBytes;
 }
 
 void CheckMemoryBudget(const std::string& path, const Integer& estimate, std::uint64_t budget, const std::string& what) {

@@ -138,12 +138,11 @@ std::vector<std::string> RefusalsOnRanks(const Spec& spec, const SynthesisOption
 TEST(DistributedSynthesis, ARankBeyondItsBudgetStopsEveryRank) {
   const Spec spec = Load("tests/data/mpi_long_first_axis.json");
   SynthesisOptions options;
-  options.abstraction.memory_budget = ParseByteCount("35M");  // every slab needs more (over 36 MiB)
+  options.abstraction.memory_budget = ParseByteCount("19M");  // every slab of four needs more (over 19 MiB)
   const std::vector<std::string> errors = RefusalsOnRanks(spec, options, 4);
   for (unsigned r = 0; r < 4; ++r) EXPECT_NE(errors[r].find("$.sets.K: rank "), std::string::npos) << errors[r];
   EXPECT_NE(errors[0].find("of 4 (its slab of K and the halo): the synthesis over K's"), std::string::npos) << errors[0];
-  // The same budget is enough for each slab of eight.
-  options.abstraction.memory_budget = ParseByteCount("40M");
+  // The same budget is enough for each slab of eight (at most 18.3 MiB), not for one process (38 MiB).
   EXPECT_THROW(Synthesize(spec, options), BudgetExceeded);
   EXPECT_FALSE(OnRanks(spec, 8, options).table.empty());
 }

@@ -27,7 +27,8 @@ std::uint64_t ParseByteCount(std::string_view text);
 
 /// The peak of a memoryless synthesis with translated successor patterns (nothing stored per
 /// transition): about a byte per (cell, input) pair and 24 bytes per cell for the sets, ranks,
-/// controller and certificate, plus 32 MiB of fixed cost (fitted to P1-P4, within 30 %).
+/// controller and certificate (fitted to P1-P4, within 30 %), plus 12 MiB for the program itself
+/// (8 to 9 MiB resident on the smallest specs).
 Integer PatternedSynthesisBytes(std::uint64_t cells, std::uint64_t inputs);
 
 /// With explicit successor lists: 4 bytes per transition and 9 per pair more.
