@@ -407,7 +407,8 @@ class MemoryCertifier {
     for (std::size_t i = 0; i < n_; ++i)
       for (const bool above : {true, false}) {
         const std::int64_t index = node.cells[node.cells.size() - n_ + i];
-        const auto [it, fresh] = safe_side_.try_emplace({class_id_[v], static_cast<std::int64_t>(i), above, index}, true);
+        const auto [it, fresh] =
+            safe_side_.try_emplace(SafeSideKey{class_id_[v], static_cast<std::int64_t>(i), above, index}, true);
         if (fresh) {
           if (!hull) hull = KnowledgeHull(spec_, node);
           const Rational& bound = above ? spec_.H.upper[i] : spec_.H.lower[i];
@@ -428,7 +429,7 @@ class MemoryCertifier {
   // window of its class and phase: lo − base, hi − base per axis; empty when the knowledge is.
   Check Candidates(std::uint32_t v, std::size_t input, std::uint32_t phase, const std::vector<std::int64_t>& base,
                    const std::vector<std::int64_t>*& range) {
-    const auto [it, fresh] = candidates_.try_emplace({class_id_[v], static_cast<std::int64_t>(input), phase});
+    const auto [it, fresh] = candidates_.try_emplace(CandidatesKey{class_id_[v], static_cast<std::int64_t>(input), phase});
     range = &it->second;
     if (!fresh) return std::nullopt;
     const Hull hull = KnowledgeHull(spec_, table_.nodes[v]);
@@ -559,8 +560,10 @@ class MemoryCertifier {
   std::vector<std::uint32_t> class_id_;                           // per node
   using MeetsKey = std::array<std::int64_t, 2 + kMaxDimension>;
   std::unordered_map<MeetsKey, bool, KeyHash> meets_;  // class, phase, c − base
-  std::unordered_map<std::vector<std::int64_t>, bool, KeyHash> safe_side_;  // class, axis, side, c_axis
-  std::unordered_map<std::vector<std::int64_t>, std::vector<std::int64_t>, KeyHash> candidates_;  // class, input, phase
+  using SafeSideKey = std::array<std::int64_t, 4>;  // class, axis, side, c_axis
+  using CandidatesKey = std::array<std::int64_t, 3>;  // class, input, phase
+  std::unordered_map<SafeSideKey, bool, KeyHash> safe_side_;
+  std::unordered_map<CandidatesKey, std::vector<std::int64_t>, KeyHash> candidates_;
   std::vector<std::uint8_t> safe_;
   std::vector<std::vector<std::int64_t>> met_;
   std::optional<std::vector<std::int64_t>> first_uncovered_;
