@@ -587,8 +587,11 @@ int RunCertify(const std::string& spec_path, const std::string& controller_path,
             << certificate.transitions << " closed-loop transitions, "
             << (memory ? std::string() : std::to_string(certificate.projected_decisions) +
                                              " offsets decided by the projected condition and ")
-            << certificate.linear_programs << " decided by LPs (" << certificate.guided_programs
-            << " from a floating-point answer checked exactly, the rest by an exact solver), max steps "
+            << certificate.linear_programs << " decided by LPs"
+            << (certificate.linear_programs == 0
+                    ? std::string()
+                    : " (" + std::to_string(certificate.guided_programs) + " of them from a floating-point answer checked exactly)")
+            << ", max steps "
             << (certificate.max_steps ? std::to_string(*certificate.max_steps) : std::string("-")) << ", "
             << certificate.unbounded_entries << unit << " without a step bound); ";
   if (!certificate.j_covered) {

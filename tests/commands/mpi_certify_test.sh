@@ -34,7 +34,7 @@ PY
 
 verdict() {  # the first line, without the counts that depend on the ranks
   head -1 "$1" | sed -e 's/[0-9]* offsets decided by the projected condition and //' \
-                     -e 's/[0-9]* decided by LPs ([0-9]* from a floating-point answer checked exactly, the rest by an exact solver)/…/' \
+                     -e 's/[0-9]* decided by LPs\( ([0-9]* of them from a floating-point answer checked exactly)\)\{0,1\}/…/' \
                      -e 's/^certificate FAILED: .*/certificate FAILED/'
 }
 
