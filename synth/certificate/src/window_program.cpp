@@ -29,6 +29,12 @@ Interval IntervalSpec::Centre(std::size_t axis, std::int64_t k) const {
   return offset[axis] + Interval::Point(static_cast<double>(k)) * step[axis];
 }
 
+Interval IntervalSpec::ImageCentre(std::span<const std::int64_t> cell, std::size_t i) const {
+  Interval sum = Interval::Point(0);
+  for (std::size_t j = 0; j < n; ++j) sum = sum + a[i * n + j] * Centre(j, cell[j]);
+  return sum;
+}
+
 WindowProgram::WindowProgram(const IntervalSpec& spec, const WindowLp& window)
     : spec_(spec), l_(window.cells.size() / spec.n) {
   const std::size_t n = spec.n;
@@ -56,14 +62,16 @@ WindowProgram::WindowProgram(const IntervalSpec& spec, const WindowLp& window)
     std::vector<Form> following;
     for (std::size_t i = 0; i < n; ++i) {
       Form f = Step(xi, i, t);
-      Interval d = shift[i] - spec.Centre(i, next[i]);
-      for (std::size_t j = 0; j < n; ++j) d = d + spec.a[i * n + j] * spec.Centre(j, cell[j]);
-      f.c = f.c + d;
+      f.c = f.c + (shift[i] + spec.ImageCentre(cell, i) - spec.Centre(i, next[i]));
       following.push_back(std::move(f));
     }
     xi = std::move(following);
   }
   current_ = std::move(xi);
+  for (std::size_t i = 0; i < n; ++i) {
+    next_.push_back(Step(current_, i, l_ - 1));
+    last_image_.push_back(spec.ImageCentre(last_, i));
+  }
   for (std::size_t t = 0; t < l_; ++t)
     for (std::size_t i = 0; i < n; ++i) {
       if (w_var_[t][i] < 0) continue;
@@ -102,14 +110,12 @@ WindowProgram::Form WindowProgram::Step(const std::vector<Form>& f, std::size_t 
 std::optional<bool> WindowProgram::Meets(std::size_t input, std::span<const std::int64_t> target, GuidedLp& lp) {
   const std::size_t n = spec_.n;
   rows_.Truncate(knowledge_rows_);
-  // η = A ξ_l + w_l + (A·centre(c_l) + B·u − centre(target)) in [−Δ/2, Δ/2).
+  // η = A ξ_l + w_l + d in [−Δ/2, Δ/2), d = A·centre(c_l) + B·u − centre(target): the rows of
+  // A ξ_l + w_l with the bounds moved by d.
   for (std::size_t i = 0; i < n; ++i) {
-    Form eta = Step(current_, i, l_ - 1);
-    Interval d = spec_.input_shift[input][i] - spec_.Centre(i, target[i]);
-    for (std::size_t j = 0; j < n; ++j) d = d + spec_.a[i * n + j] * spec_.Centre(j, last_[j]);
-    eta.c = eta.c + d;
-    AddRow(eta, -1, spec_.half_step[i], false);
-    AddRow(eta, 1, spec_.half_step[i], true);
+    const Interval d = spec_.input_shift[input][i] + last_image_[i] - spec_.Centre(i, target[i]);
+    AddRow(next_[i], -1, spec_.half_step[i] + d, false);
+    AddRow(next_[i], 1, spec_.half_step[i] - d, true);
   }
   return lp.Feasible(rows_, lower_, upper_);
 }

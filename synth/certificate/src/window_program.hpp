@@ -27,6 +27,8 @@ struct IntervalSpec {
   std::vector<bool> w_free;  // W wider than a point on the axis (else a constant, W's lower end)
 
   Interval Centre(std::size_t axis, std::int64_t k) const;
+  /// (A·centre(cell))_i.
+  Interval ImageCentre(std::span<const std::int64_t> cell, std::size_t i) const;
 };
 
 class WindowProgram {
@@ -52,6 +54,8 @@ class WindowProgram {
   std::vector<std::int64_t> last_;  // the current cell
   std::vector<std::vector<std::int64_t>> w_var_;  // [step][axis]: variable index, or −1
   std::vector<Form> current_;       // ξ_l
+  std::vector<Form> next_;          // A ξ_l + w_l, per axis: η less its constant
+  std::vector<Interval> last_image_;  // A·centre(c_l)
   IntervalRows rows_;  // the knowledge's rows, then those of the question asked
   std::size_t knowledge_rows_ = 0;
   std::vector<Interval> lower_, upper_;
