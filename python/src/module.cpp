@@ -22,6 +22,7 @@
 #include "qsc/synth/outputs/outputs.hpp"
 #include "qsc/synth/outputs/report.hpp"
 #include "qsc/synth/pipeline/synthesis.hpp"
+#include "stoppable.hpp"
 
 namespace py = pybind11;
 
@@ -513,13 +514,12 @@ PYBIND11_MODULE(qsc, m) {
                              "-2 where no input is required (reach, inside H)")
       .def_property_readonly("steps", [](const Result& r) { return PerCell<std::int64_t>(r, [](auto e) { return e.second; }); },
                              "the certified worst-case steps into H per cell, -1 without entry or bound")
-      .def("certify", [](Result& r) {
-        {
-          py::gil_scoped_release release;
-          synth::CertifyTable(r.spec, r.result);
-        }
+      .def("certify", [](Result& r, const std::optional<double>& timeout) {
+        RunStoppably("certify", timeout, [&](const StopCheck& check) { synth::CertifyTable(r.spec, r.result, check.Progress()); });
         return CertificateDict(r.result.certificate);
-      }, "Runs the independent certificate on the table; returns its findings (and sets `certified`).")
+      }, py::arg("timeout") = py::none(),
+           "Runs the independent certificate on the table; returns its findings (and sets `certified`). "
+           "Ctrl-C raises KeyboardInterrupt, `timeout` seconds TimeoutError (the result is then left uncertified).")
       .def("write", [](const Result& r, const std::filesystem::path& dir) {
         py::gil_scoped_release release;
         return synth::WriteOutputs(r.spec, r.result, dir);
@@ -529,7 +529,7 @@ PYBIND11_MODULE(qsc, m) {
       .def("controller", [](const Result& r) { return ControllerOf(r); }, "The emitted table as a Controller.");
 
   m.def("synthesize", [](const py::object& source, std::optional<unsigned> memory, unsigned threads,
-                         const py::object& max_memory) {
+                         const py::object& max_memory, const std::optional<double>& timeout) {
     auto r = std::make_shared<Result>();
     r->spec = ReadSpec(source, memory);
     synth::SynthesisOptions options;
@@ -544,15 +544,19 @@ PYBIND11_MODULE(qsc, m) {
         throw py::value_error("max_memory " + text + ": expected a size such as \"512M\", \"8G\" or a byte count");
       }
     }
-    {
-      py::gil_scoped_release release;
-      r->result = synth::Synthesize(r->spec, options);
-    }
+    r->result = RunStoppably("synthesize", timeout, [&](const StopCheck& check) {
+      options.step_progress = check.Progress();
+      options.abstraction.progress = [&check](std::uint64_t, std::uint64_t) { check.Check(); };
+      options.phase = [&check](const std::string&) { check.Check(); };
+      return synth::Synthesize(r->spec, options);
+    });
     r->grid = synth::Grid(synth::InnerCells(r->spec.K, r->spec.step, r->spec.offset));
     return r;
   }, py::arg("spec"), py::arg("memory") = py::none(), py::arg("threads") = 2, py::arg("max_memory") = py::none(),
+        py::arg("timeout") = py::none(),
         "Synthesizes the maximal controller (memory: output words of this many cells, default the spec's). "
         "max_memory as qsc-synth --max-memory (\"512M\"; None: 75 % of physical memory): beyond it BudgetExceeded. "
+        "Ctrl-C raises KeyboardInterrupt, and after `timeout` seconds (None: no limit) TimeoutError. "
         "The certificate is not run: call certify().");
 
   controller_class

@@ -6,8 +6,10 @@ import math
 import os
 import pathlib
 import random
+import signal
 import subprocess
 import sys
+import time
 from fractions import Fraction
 
 import numpy as np
@@ -482,3 +484,49 @@ def test_max_memory_bounds_a_synthesis_as_the_command_does():
     assert qsc.synthesize(SPECS / "memory_scalar.json", max_memory=64 * 2**20).realizable  # within it
     with pytest.raises(ValueError, match="max_memory lots"):
         qsc.synthesize(SPECS / "memory_scalar.json", max_memory="lots")
+
+
+# pendulum at memory 2 runs for seconds (12 s here) in its node search, fixed points and certificate
+LONG_SYNTHESIS = SPECS / "sampled" / "pendulum.json"
+
+
+def test_a_timeout_stops_a_synthesis_and_its_certificate_with_timeout_error():
+    started = time.monotonic()
+    with pytest.raises(TimeoutError, match=r"synthesize: stopped: the time limit \(timeout=0.3 s\) was reached"):
+        qsc.synthesize(LONG_SYNTHESIS, memory=2, timeout=0.3)
+    assert time.monotonic() - started < 5  # stopped, not run to its end
+    r = qsc.synthesize(SPECS / "memory_scalar.json", timeout=120)  # within it: as without one
+    assert r.realizable
+    with pytest.raises(ValueError, match="timeout 0: expected a positive number of seconds"):
+        qsc.synthesize(SPECS / "memory_scalar.json", timeout=0)
+    with pytest.raises(ValueError, match="timeout -1: expected a positive number of seconds"):
+        r.certify(timeout=-1)
+    assert r.certify(timeout=120)["ok"] and r.certified
+
+
+def test_a_certificate_stopped_by_its_timeout_leaves_the_result_uncertified():
+    r = qsc.synthesize(LONG_SYNTHESIS, memory=2)
+    with pytest.raises(TimeoutError, match=r"certify: stopped: the time limit \(timeout=0.2 s\)"):
+        r.certify(timeout=0.2)
+    assert r.certified is None
+
+
+def test_ctrl_c_interrupts_a_synthesis_with_keyboard_interrupt():
+    # In a child, so that the signal meets the synthesis and nothing else of this session.
+    script = (
+        "import sys, time, qsc\n"
+        "print('started', flush=True)\n"
+        "t = time.monotonic()\n"
+        "try:\n"
+        f"    qsc.synthesize({str(LONG_SYNTHESIS)!r}, memory=2)\n"
+        "    print('finished')\n"
+        "except KeyboardInterrupt:\n"
+        "    print('interrupted after', time.monotonic() - t)\n")
+    child = subprocess.Popen([sys.executable, "-c", script], stdout=subprocess.PIPE, text=True)
+    assert child.stdout.readline() == "started\n"
+    time.sleep(0.5)
+    child.send_signal(signal.SIGINT)
+    out, _ = child.communicate(timeout=60)
+    assert child.returncode == 0
+    assert out.startswith("interrupted after ")
+    assert float(out.split()[-1]) < 5  # at once, not after the 12 s the synthesis takes

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <exception>
 #include <limits>
 #include <stdexcept>
 #include <string>
@@ -20,14 +21,21 @@ Abstraction& Abstraction::operator=(Abstraction&&) noexcept = default;
 void ParallelBlocks(std::uint32_t count, unsigned threads,
                     const std::function<void(unsigned, std::uint32_t, std::uint32_t)>& body) {
   threads = std::max(1u, threads);
+  std::vector<std::exception_ptr> failed(threads);
   auto block = [&](unsigned t) {
-    body(t, static_cast<std::uint32_t>(std::uint64_t{count} * t / threads),
-         static_cast<std::uint32_t>(std::uint64_t{count} * (t + 1) / threads));
+    try {
+      body(t, static_cast<std::uint32_t>(std::uint64_t{count} * t / threads),
+           static_cast<std::uint32_t>(std::uint64_t{count} * (t + 1) / threads));
+    } catch (...) {
+      failed[t] = std::current_exception();
+    }
   };
   std::vector<std::thread> pool;
   for (unsigned t = 1; t < threads; ++t) pool.emplace_back(block, t);
   block(0);
   for (std::thread& t : pool) t.join();
+  for (const std::exception_ptr& e : failed)
+    if (e) std::rethrow_exception(e);
 }
 
 AbstractionSummary Abstraction::summary() const {
@@ -102,28 +110,45 @@ struct Chunk {
   std::uint32_t max_successors = 0;
 };
 
-// Runs work(t, begin, end) over blocks of cells, reporting progress from a helper thread.
+// Runs work(t, begin, end) over blocks of cells, reporting progress from a helper thread. A
+// progress callback that throws stops the work after the blocks being worked on; the exception
+// leaves OverCells.
 template <class Work>
 void OverCells(std::uint32_t cells, unsigned threads, const AbstractionOptions& options, Work&& work) {
   std::atomic<std::uint64_t> done{0};
-  std::atomic<bool> finished{false};
+  std::atomic<bool> finished{false}, stopping{false};
+  std::exception_ptr stopped;
   std::thread reporter;
   if (options.progress)
     reporter = std::thread([&] {
-      while (!finished) {
-        std::this_thread::sleep_for(std::chrono::milliseconds(200));
-        if (!finished) options.progress(done.load(), cells);
+      try {
+        while (!finished) {
+          std::this_thread::sleep_for(std::chrono::milliseconds(200));
+          if (!finished) options.progress(done.load(), cells);
+        }
+      } catch (...) {
+        stopped = std::current_exception();
+        stopping = true;
       }
     });
-  ParallelBlocks(cells, threads, [&](unsigned t, std::uint32_t begin, std::uint32_t end) {
-    for (std::uint32_t block = begin; block < end; block += 4096) {
-      const std::uint32_t block_end = std::min(end, block + 4096);
-      work(t, block, block_end);
-      done += block_end - block;
-    }
-  });
-  finished = true;
-  if (reporter.joinable()) reporter.join();
+  auto finish = [&] {
+    finished = true;
+    if (reporter.joinable()) reporter.join();
+  };
+  try {
+    ParallelBlocks(cells, threads, [&](unsigned t, std::uint32_t begin, std::uint32_t end) {
+      for (std::uint32_t block = begin; block < end && !stopping; block += 4096) {
+        const std::uint32_t block_end = std::min(end, block + 4096);
+        work(t, block, block_end);
+        done += block_end - block;
+      }
+    });
+  } catch (...) {
+    finish();
+    throw;
+  }
+  finish();
+  if (stopped) std::rethrow_exception(stopped);
 }
 
 }  // namespace

@@ -4,6 +4,8 @@
 
 #include <algorithm>
 #include <limits>
+#include <stdexcept>
+#include <vector>
 
 #include "qsc/synth/certificate/certify.hpp"
 #include "test_support.hpp"
@@ -40,6 +42,20 @@ TEST(Abstraction, ThreadCountDoesNotChangeTheResult) {
   }
 }
 
+
+// A block that throws (a progress callback stopping the work) neither ends the process nor cuts
+// the other blocks short; ParallelBlocks rethrows once they are done.
+TEST(Abstraction, ParallelBlocksRethrowsWhatABlockThrewOnceAllHaveEnded) {
+  std::vector<std::uint8_t> visited(1000, 0);
+  EXPECT_THROW(ParallelBlocks(1000, 2,
+                              [&](unsigned t, std::uint32_t begin, std::uint32_t end) {
+                                if (t == 1) throw std::runtime_error("stop");
+                                for (std::uint32_t i = begin; i < end; ++i) visited[i] = 1;
+                              }),
+               std::runtime_error);
+  EXPECT_EQ(std::count(visited.begin(), visited.end(), 1), 500);
+  EXPECT_EQ(std::count(visited.begin(), visited.begin() + 500, 1), 500);
+}
 
 class RandomSystems : public ::testing::TestWithParam<int> {};
 

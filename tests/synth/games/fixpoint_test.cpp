@@ -4,9 +4,11 @@
 
 #include <algorithm>
 #include <array>
+#include <atomic>
 #include <map>
 #include <mutex>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "qsc/synth/pipeline/synthesis.hpp"
@@ -221,6 +223,37 @@ TEST(Fixpoint, ProgressCountsEachPassToItsEnd) {
     EXPECT_EQ(done.front(), 0u) << pass;
     EXPECT_EQ(done.back(), pass == "attractor" ? ranked : unit_and_total[pass].second) << pass;
   }
+}
+
+// A callback may stop Solve by throwing (Python's timeout and Ctrl-C do): from a worker thread too,
+// where an exception that escaped would end the process.
+TEST(Fixpoint, AProgressCallbackThatThrowsStopsSolveWithItsException) {
+  Spec spec = ReadSpec(QSC_SOURCE_DIR "/specs/bench/P1.json");
+  spec.step = {Rational(1, 50), Rational(1, 50)};
+  spec.K = Box{{Rational(-213, 100), Rational(-213, 100)}, {Rational(213, 100), Rational(213, 100)}};
+  spec.H = Box{{Rational(-89, 100), Rational(-89, 100)}, {Rational(89, 100), Rational(89, 100)}};
+  AbstractionOptions two;
+  two.threads = 2;
+  const Abstraction a = BuildAbstraction(spec, two);
+  ASSERT_EQ(a.threads(), 2u);
+  const CellSet h = CellsOf(a.grid(), InnerCells(spec.H, spec.step, spec.offset));
+  struct Stop {};
+  const std::thread::id caller = std::this_thread::get_id();
+  std::atomic<int> from_workers{0};
+  EXPECT_THROW(Solve(a, h, spec.objective,
+                     [&](std::string_view, std::string_view, std::uint64_t, std::uint64_t) {
+                       if (std::this_thread::get_id() == caller) return;
+                       ++from_workers;
+                       throw Stop{};
+                     }),
+               Stop);
+  EXPECT_GE(from_workers.load(), 1);
+  int calls = 0;
+  EXPECT_THROW(Solve(a, h, spec.objective,
+                     [&](std::string_view pass, std::string_view, std::uint64_t, std::uint64_t) {
+                       if (pass == "attractor" && ++calls == 3) throw Stop{};
+                     }),
+               Stop);
 }
 
 TEST(Fixpoint, PredecessorsInvertSuccessors) {

@@ -30,7 +30,8 @@ struct AbstractionOptions {
   std::optional<Arithmetic> arithmetic;  // force wider exact arithmetic (tests)
   /// Bytes the synthesis may use (0: 75 % of physical memory); beyond it BudgetExceeded.
   std::uint64_t memory_budget = 0;
-  /// Called about five times a second with (cells done, cells total), from a helper thread.
+  /// Called about five times a second with (cells done, cells total), from a helper thread; it may
+  /// throw to stop the abstraction, and BuildAbstraction then throws it.
   std::function<void(std::uint64_t, std::uint64_t)> progress;
 };
 
@@ -199,7 +200,8 @@ class Abstraction {
 /// Builds the exact abstraction of a validated spec.
 Abstraction BuildAbstraction(const Spec& spec, const AbstractionOptions& options = {});
 
-/// Runs body(thread, begin, end) on `threads` contiguous blocks of [0, count), block 0 on this thread.
+/// Runs body(thread, begin, end) on `threads` contiguous blocks of [0, count), block 0 on this thread;
+/// once all have ended, rethrows the exception of the first block that threw.
 void ParallelBlocks(std::uint32_t count, unsigned threads,
                     const std::function<void(unsigned, std::uint32_t, std::uint32_t)>& body);
 
