@@ -669,10 +669,11 @@ void PreferHugePages(char** argv) {
 int main(int argc, char** argv) {
   PreferHugePages(argv);
   // Memory freed by one phase is reused by the next instead of being returned and faulted in
-  // again (zeroed by the kernel: a tenth of the run on P2): one malloc arena for every thread
-  // (they allocate little, so they hardly contend), and arrays up to glibc's largest threshold,
-  // 32 MiB, from the heap rather than from mmap.
-  ::mallopt(M_ARENA_MAX, 1);
+  // again (zeroed by the kernel: a tenth of the run on P2): arrays up to glibc's largest
+  // threshold, 32 MiB, from the heap rather than from mmap. One arena per core and for the stop
+  // watcher and the progress line: the memory certificate's threads allocate all the time (GMP
+  // numbers), and on one shared arena two of them took three times as long as one.
+  ::mallopt(M_ARENA_MAX, static_cast<int>(std::max(1u, std::thread::hardware_concurrency()) + 2));
   ::mallopt(M_MMAP_THRESHOLD, 32 << 20);
 #ifdef QSC_HAVE_MPI
   // Under an MPI launcher `synth` runs on every rank; the other commands on rank 0 alone.

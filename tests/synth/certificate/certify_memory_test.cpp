@@ -11,6 +11,7 @@
 #include <functional>
 #include <map>
 #include <optional>
+#include <random>
 #include <set>
 #include <string>
 
@@ -400,6 +401,49 @@ TEST(CertifyMemory, MemoryScalarAtMemoryTwoAndThree) {
     ExpectCertified(spec, ref, b, memory);
     if (memory == 2) ExpectTamperedRefused(spec, ref, b, memory);
     EXPECT_GT(ExpectTranslatesAccepted(spec, ref, b, memory), 0u);
+  }
+}
+
+// The nodes are checked on several threads, each over a range of its own: the verdict, the
+// counts that do not depend on what a thread has cached, and the failure named are one thread's,
+// the first failing node's wherever the failures lie.
+TEST(CertifyMemory, ThreadsChangeNeitherTheVerdictNorTheFailureNamed) {
+  const Spec spec = MemoryScalar();
+  const std::size_t n = spec.n();
+  const MemoryReference ref = ReferenceMemory(spec, 3);
+  const Built b = TableFromReference(spec, ref, 3);
+  const auto count = static_cast<std::uint32_t>(b.table.nodes.size());
+  ASSERT_GE(count, 3 * 256u);  // enough nodes for three threads
+  const Certificate one = CertifyMemory(spec, b.table, 3, {}, 1);
+  ASSERT_TRUE(one.ok) << one.failure;
+  for (const unsigned threads : {2u, 3u}) {
+    const Certificate c = CertifyMemory(spec, b.table, 3, {}, threads);
+    EXPECT_TRUE(c.ok) << c.failure;
+    EXPECT_EQ(c.transitions, one.transitions);
+    EXPECT_EQ(c.candidates, one.candidates);
+    EXPECT_EQ(c.max_steps, one.max_steps);
+  }
+  std::vector<std::uint32_t> with_next;
+  for (std::uint32_t v = 0; v < count; ++v)
+    if (b.table.nodes[v].input >= 0 && !b.table.nodes[v].next.empty()) with_next.push_back(v);
+  std::mt19937 rng(11);
+  for (int trial = 0; trial < 12; ++trial) {
+    Built t = b;
+    std::uint32_t first = count;
+    for (int broken = 0; broken < 2; ++broken) {  // each loses a next entry
+      const std::uint32_t v = with_next[std::uniform_int_distribution<std::size_t>(0, with_next.size() - 1)(rng)];
+      t.table.nodes[v].next.pop_back();
+      first = std::min(first, v);
+    }
+    SCOPED_TRACE("first broken node #" + std::to_string(first));
+    const std::string expected = "node " + WindowString(b.table.nodes[first], n) + " with input " +
+                                 std::to_string(b.table.nodes[first].input) + " reaches cell ";
+    for (const unsigned threads : {1u, 2u, 3u}) {
+      const Certificate c = CertifyMemory(spec, t.table, 3, {}, threads);
+      EXPECT_FALSE(c.ok);
+      EXPECT_EQ(c.failure.rfind(expected, 0), 0u) << threads << " threads: " << c.failure;
+      EXPECT_EQ(c.failing_cell, Current(b.table.nodes[first], n)) << threads << " threads";
+    }
   }
 }
 

@@ -164,14 +164,15 @@ TEST(DistributedCertify, RefusesATableOfAnotherSpecOnEveryRank) {
   EXPECT_EQ(ranked.failure, Certify(spec, other).failure);
 }
 
-// CertifyMemory (the strong components of the whole closed loop over the nodes) is the reference.
+// CertifyMemory (the strong components of the whole closed loop over the nodes) is the reference,
+// on one thread, so that every node shares its answers (the LP count is a lower bound).
 void ExpectSameMemoryVerdict(const Spec& spec, const runtime::MemoryTable& table, unsigned memory, unsigned ranks,
                              bool counts) {
   SCOPED_TRACE(spec.name + " at memory " + std::to_string(memory) + " on " + std::to_string(ranks) + " ranks");
   const Certificate ranked = RunOnRanks(ranks, [&](bool root, RankExchange& exchange) {
     return DistributedCertifyMemory(spec, root ? &table : nullptr, memory, exchange);
   });
-  ExpectSameVerdictAndCounts(CertifyMemory(spec, table, memory), ranked, counts);
+  ExpectSameVerdictAndCounts(CertifyMemory(spec, table, memory, {}, 1), ranked, counts);
 }
 
 struct MemoryCase {

@@ -28,8 +28,10 @@ namespace qsc::synth {
 /// its window (e.g. `node [0], 3, [1] with input 5 can leave K (reaches cell [3])`) and
 /// `failing_cell` is that node's current (last) cell. `progress` gets the steps "nodes" (nodes
 /// checked of all nodes), then "closed loop" (its checks done of 3: J coverage, the components,
-/// cycles and steps).
+/// cycles and steps). The nodes are checked on `threads` threads (0: all hardware threads); the
+/// verdict and the failure named do not depend on them, the count of LPs does (each thread keeps
+/// its own answers).
 Certificate CertifyMemory(const Spec& spec, const runtime::MemoryTable& table, unsigned memory,
-                          const StepProgress& progress = {});
+                          const StepProgress& progress = {}, unsigned threads = 0);
 
 }  // namespace qsc::synth
