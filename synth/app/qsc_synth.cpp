@@ -654,26 +654,35 @@ int RunCertifyOnRanks(const std::string& spec_path, const std::string& controlle
 }
 #endif
 
-// The engine's arrays (hundreds of MB) fault in page by page, and on virtual machines every fault
-// is costly. glibc backs its large chunks with transparent huge pages when its tunable asks for it,
-// and reads tunables only at start-up: re-execute once with it set (on failure, carry on).
-void PreferHugePages(char** argv) {
+// glibc reads its tunables only at start-up: re-execute once with them set (on failure, carry on).
+// - The engine's arrays (hundreds of MB) fault in page by page, and on virtual machines every
+//   fault is costly: glibc backs its large chunks with transparent huge pages when asked to.
+// - Every thread shares one malloc arena (see main), and the memory certificate's threads
+//   allocate GMP numbers all the time: a per-thread cache of 1000 freed chunks per size (7 by
+//   default) serves them without the arena's lock (dc_motor at memory 2: 12.9 s on two threads
+//   with the default, 6.0 s with it, 8.5 s on one thread).
+void TuneMalloc(char** argv) {
   const char* tunables = std::getenv("GLIBC_TUNABLES");
-  if (tunables != nullptr && std::strstr(tunables, "glibc.malloc.hugetlb") != nullptr) return;
-  const std::string value = std::string(tunables ? tunables : "") + (tunables ? ":" : "") + "glibc.malloc.hugetlb=1";
-  if (::setenv("GLIBC_TUNABLES", value.c_str(), 1) == 0) ::execv("/proc/self/exe", argv);
+  std::string value = tunables ? tunables : "";
+  bool added = false;
+  for (const char* wanted : {"glibc.malloc.hugetlb=1", "glibc.malloc.tcache_count=1000"}) {
+    const std::string name = std::string(wanted).substr(0, std::string(wanted).find('='));
+    if (value.find(name) != std::string::npos) continue;
+    value += (value.empty() ? "" : ":") + std::string(wanted);
+    added = true;
+  }
+  if (added && ::setenv("GLIBC_TUNABLES", value.c_str(), 1) == 0) ::execv("/proc/self/exe", argv);
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
-  PreferHugePages(argv);
+  TuneMalloc(argv);
   // Memory freed by one phase is reused by the next instead of being returned and faulted in
-  // again (zeroed by the kernel: a tenth of the run on P2): arrays up to glibc's largest
-  // threshold, 32 MiB, from the heap rather than from mmap. One arena per core and for the stop
-  // watcher and the progress line: the memory certificate's threads allocate all the time (GMP
-  // numbers), and on one shared arena two of them took three times as long as one.
-  ::mallopt(M_ARENA_MAX, static_cast<int>(std::max(1u, std::thread::hardware_concurrency()) + 2));
+  // again (zeroed by the kernel: a tenth of the run on P2): one malloc arena for every thread
+  // (with the per-thread caches of TuneMalloc they hardly contend), and arrays up to glibc's
+  // largest threshold, 32 MiB, from the heap rather than from mmap.
+  ::mallopt(M_ARENA_MAX, 1);
   ::mallopt(M_MMAP_THRESHOLD, 32 << 20);
 #ifdef QSC_HAVE_MPI
   // Under an MPI launcher `synth` runs on every rank; the other commands on rank 0 alone.
