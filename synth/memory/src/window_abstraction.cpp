@@ -1,6 +1,7 @@
 #include "qsc/synth/memory/window_abstraction.hpp"
 
 #include <algorithm>
+#include <future>
 #include <limits>
 #include <stdexcept>
 
@@ -25,6 +26,8 @@ Window WindowAbstraction::WindowOf(std::uint32_t node) const {
 namespace {
 
 constexpr std::uint32_t kExpansionsPerCheck = 64;
+// Nodes whose planar geometry is computed ahead at a time.
+constexpr std::uint32_t kAheadBatch = 256;
 
 class Builder {
  public:
@@ -58,13 +61,22 @@ class Builder {
         check_budget();
         if (progress) progress("nodes", "expanded", v, r.node_count());
       }
+      if (v % kAheadBatch == 0) TurnBatch(v);
       const CellIndex c = r.k_grid.Index(r.cell[v]);
       const std::uint32_t klass = r.window_class[v];
       r.safe.push_back(patterns_.Safe(klass, c));
-      const WindowPattern& p = patterns_.PatternOf(klass, c, floor_a, [&] {
-        ListClassLengths();
-        return r.WindowOf(v);
-      });
+      const WindowPattern& p = patterns_.PatternOf(
+          klass, c, floor_a,
+          [&] {
+            ListClassLengths();
+            return r.WindowOf(v);
+          },
+          AheadOf(v));
+      for (std::uint32_t u = 0; u < inputs; ++u)
+        if (!patterns_.Leaves(p, floor_a, u))
+          patterns_.ForEachSuccessor(p, floor_a, u, [&](std::uint32_t cell, std::uint32_t next_class) {
+            index_.Prefetch(cell, next_class);
+          });
       for (std::uint32_t u = 0; u < inputs; ++u) {
         const bool leaves = patterns_.Leaves(p, floor_a, u);
         out.push_back(leaves);
@@ -89,6 +101,31 @@ class Builder {
   }
 
  private:
+  // At the first node of a batch: takes the geometry computed ahead for it, and starts the next
+  // batch's (the nodes found so far) on another thread, where that pays (generic data in the
+  // plane: the planar filter is a third of the work, the rest must be done in order).
+  // The batches' storage is passed round and reused: both threads share one malloc arena (see
+  // qsc_synth.cpp), and fresh lists of met cells for every node made them wait on its lock.
+  void TurnBatch(std::uint32_t v) {
+    std::vector<AheadGeometry> batch = std::move(ahead_);
+    ahead_ = next_ahead_.valid() ? next_ahead_.get() : std::vector<AheadGeometry>{};
+    ahead_begin_ = v;
+    if (!patterns_.WorthComputingAhead()) return;
+    const WindowAbstraction& r = result_;
+    const std::uint32_t begin = v + kAheadBatch, end = std::min(v + 2 * kAheadBatch, r.node_count());
+    if (begin >= end) return;
+    batch.resize(end - begin);
+    for (std::uint32_t w = begin; w < end; ++w)
+      patterns_.Ahead(r.window_class[w], r.k_grid.Index(r.cell[w]), batch[w - begin]);
+    next_ahead_ = std::async(std::launch::async, [this, batch = std::move(batch)]() mutable {
+      for (AheadGeometry& node : batch) patterns_.ComputeAhead(node);
+      return std::move(batch);
+    });
+  }
+  const AheadGeometry* AheadOf(std::uint32_t v) const {
+    return v - ahead_begin_ < ahead_.size() ? &ahead_[v - ahead_begin_] : nullptr;
+  }
+
   void ListClassLengths() {
     for (auto k = static_cast<std::uint32_t>(result_.class_length.size()); k < patterns_.class_count(); ++k)
       result_.class_length.push_back(patterns_.class_length(k));
@@ -114,6 +151,9 @@ class Builder {
   WindowPatterns patterns_;
   NodeIndex index_;
   WindowAbstraction result_;
+  std::vector<AheadGeometry> ahead_;  // of the nodes from ahead_begin_ on
+  std::uint32_t ahead_begin_ = 0;
+  std::future<std::vector<AheadGeometry>> next_ahead_;  // declared last: waited for first
 };
 
 }  // namespace

@@ -186,8 +186,29 @@ bool WindowPatterns::Safe(std::uint32_t klass, const CellIndex& c) {
   return true;
 }
 
+AheadGeometry::AheadGeometry() = default;
+AheadGeometry::~AheadGeometry() = default;
+AheadGeometry::AheadGeometry(AheadGeometry&&) noexcept = default;
+AheadGeometry& AheadGeometry::operator=(AheadGeometry&&) noexcept = default;
+
+bool WindowPatterns::WorthComputingAhead() const {
+  return planar_ && patterns_.size() >= kPatternsBeforeJudging && pattern_hits_ == 0;
+}
+
+void WindowPatterns::Ahead(std::uint32_t klass, const CellIndex& c, AheadGeometry& node) const {
+  const Window& window = classes_[klass].window;
+  node.window.assign(window.begin(), window.end());
+  node.shift = {c[0] - window[window.size() - 2], c[1] - window[window.size() - 1]};
+}
+
+void WindowPatterns::ComputeAhead(AheadGeometry& node) const {
+  if (!node.successors) node.successors = std::make_unique<PlanarSuccessors>();
+  const std::optional<IntervalPolygon> x = planar_->Knowledge(node.window, node.shift);
+  node.decided = x && planar_->Successors(*x, *node.successors);
+}
+
 const WindowPattern& WindowPatterns::PatternOf(std::uint32_t klass, const CellIndex& c, std::vector<std::int64_t>& floor_a,
-                                               const std::function<Window()>& window_of_node) {
+                                               const std::function<Window()>& window_of_node, const AheadGeometry* ahead) {
   // floor(A'c) and the residue of A'c modulo the grid, which with the class fix the pattern.
   std::vector<std::int64_t> residue(n_ + 1);
   floor_a.resize(n_);
@@ -203,19 +224,22 @@ const WindowPattern& WindowPatterns::PatternOf(std::uint32_t klass, const CellIn
   if (!fresh) {
     ++pattern_hits_;
     if (!patterns_[it->second].first.empty()) return patterns_[it->second];
-    unkept_ = MakePattern(klass, c, floor_a, window_of_node, filtered);  // one not kept: again
+    MakePattern(klass, c, floor_a, window_of_node, ahead, filtered, unkept_);  // one not kept: again
     return unkept_;
   }
+  // With generic data every node has a (class, residue) of its own and a pattern is never used
+  // again: once many were made without a single reuse, they are no longer kept, and each is made
+  // in the storage of the one before.
+  const bool keep = patterns_.size() < kPatternsBeforeJudging || pattern_hits_ > 0;
+  WindowPattern kept;
+  WindowPattern& p = keep ? kept : unkept_;
   // MakePattern may add classes, which does not touch patterns_.
-  WindowPattern p = MakePattern(klass, c, floor_a, window_of_node, filtered);
+  MakePattern(klass, c, floor_a, window_of_node, ahead, filtered, p);
   filtered_patterns_ += filtered;
   bytes_ += 2 * (VectorBytes(residue) + sizeof(residue)) + kMapEntryBytes + sizeof(WindowPattern);
   pattern_residue_.push_back(std::move(residue));
-  // With generic data every node has a (class, residue) of its own and a pattern is never used
-  // again: once many were made without a single reuse, they are no longer kept.
-  if (patterns_.size() >= kPatternsBeforeJudging && pattern_hits_ == 0) {
+  if (!keep) {
     patterns_.emplace_back();
-    unkept_ = std::move(p);
     return unkept_;
   }
   bytes_ += VectorBytes(p.lower) + VectorBytes(p.upper) + VectorBytes(p.first) + VectorBytes(p.met) + VectorBytes(p.met_class);
@@ -242,18 +266,26 @@ std::uint32_t WindowPatterns::AddClass(Class wc) {
   return static_cast<std::uint32_t>(classes_.size() - 1);
 }
 
+WindowPatterns::ImageSplit WindowPatterns::SplitOf(const CellIndex& c) const {
+  ImageSplit split;
+  for (std::size_t i = 0; i < n_; ++i) SplitImage(c, i, split.floor[i], split.residue[i]);
+  return split;
+}
+
 std::uint32_t WindowPatterns::OffsetId(const CellIndex& from, std::uint32_t u, const CellIndex& to) {
+  return OffsetId(SplitOf(from), u, to);
+}
+
+std::uint32_t WindowPatterns::OffsetId(const ImageSplit& from, std::uint32_t u, const CellIndex& to) {
   const std::size_t length = 2 * n_ + 1;
   std::int64_t key[2 * kMaxDimension + 1];
   key[0] = beta_group_[u];
   for (std::size_t i = 0; i < n_; ++i) {
-    __int128 f, rho;
-    SplitImage(from, i, f, rho);
-    rho += beta_shift_[u * n_ + i];
+    __int128 rho = from.residue[i] + beta_shift_[u * n_ + i];
     const int carry = rho >= denominator_ ? 1 : 0;
     rho -= carry * static_cast<__int128>(denominator_);
     key[1 + i] = static_cast<std::int64_t>(rho);
-    key[1 + n_ + i] = static_cast<std::int64_t>(to[i] - f - beta_carry_[u * n_ + i] - carry);
+    key[1 + n_ + i] = static_cast<std::int64_t>(to[i] - from.floor[i] - beta_carry_[u * n_ + i] - carry);
   }
   const std::uint32_t ids = static_cast<std::uint32_t>(offset_keys_.size() / length);
   if (2 * (std::uint64_t{ids} + 1) > offset_slots_.size()) {  // at most half full
@@ -268,7 +300,10 @@ std::uint32_t WindowPatterns::OffsetId(const CellIndex& from, std::uint32_t u, c
   for (;; slot = (slot + 1) & (offset_slots_.size() - 1)) {
     const std::uint32_t id = offset_slots_[slot];
     if (id == kNoOffset) break;
-    if (std::equal(key, key + length, offset_keys_.begin() + static_cast<std::ptrdiff_t>(id * length))) return id;
+    const std::int64_t* stored = &offset_keys_[id * length];
+    std::size_t k = 0;
+    while (k < length && stored[k] == key[k]) ++k;  // a few words: no call to memcmp
+    if (k == length) return id;
   }
   offset_slots_[slot] = ids;
   offset_keys_.insert(offset_keys_.end(), key, key + length);
@@ -286,7 +321,7 @@ RationalVector WindowPatterns::OffsetValue(std::uint32_t id) const {
   return delta;
 }
 
-std::uint32_t WindowPatterns::ClassOf(std::vector<std::uint32_t> offsets, const std::function<Window()>& window,
+std::uint32_t WindowPatterns::ClassOf(const std::vector<std::uint32_t>& offsets, const std::function<Window()>& window,
                                       Polyhedron* knowledge) {
   const bool single = offsets.size() == 1;
   if (single) {
@@ -296,7 +331,7 @@ std::uint32_t WindowPatterns::ClassOf(std::vector<std::uint32_t> offsets, const 
     return known->second;
   }
   Class wc;
-  wc.offsets = std::move(offsets);
+  wc.offsets = offsets;  // copied only here: nearly every call finds its class
   wc.window = window();
   if (knowledge) wc.knowledge = std::move(*knowledge);
   return AddClass(std::move(wc));
@@ -308,7 +343,7 @@ std::uint32_t WindowPatterns::ClassOfWindow(const Window& window) {
   for (std::size_t k = 1; k < cells; ++k)
     offsets.push_back(OffsetId(WindowCell(window, n_, k - 1), static_cast<std::uint32_t>(window[k * (n_ + 1) - 1]),
                                WindowCell(window, n_, k)));
-  return ClassOf(std::move(offsets), [&] { return window; }, nullptr);
+  return ClassOf(offsets, [&] { return window; }, nullptr);
 }
 
 std::string WindowPatterns::ClassKey(std::uint32_t klass) const {
@@ -332,20 +367,23 @@ std::vector<std::string> WindowPatterns::PatternKeys() const {
 
 // The successor structure of a node of class `klass` at current cell c (floor(A'c)) under every
 // input, which every node of its class and residue shares translated by its own floor(A'c).
-WindowPattern WindowPatterns::MakePattern(std::uint32_t klass, const CellIndex& c, const std::vector<std::int64_t>& floor_a,
-                                          const std::function<Window()>& window_of_node, bool& filtered) {
+void WindowPatterns::MakePattern(std::uint32_t klass, const CellIndex& c, const std::vector<std::int64_t>& floor_a,
+                                 const std::function<Window()>& window_of_node, const AheadGeometry* ahead,
+                                 bool& filtered, WindowPattern& p) {
   std::optional<Window> node_window;
   auto extended = [&](std::uint32_t u, const CellIndex& cell) {
     if (!node_window) node_window = window_of_node();
     return ExtendedWindow(*node_window, u, cell, memory_);
   };
-  WindowPattern p;
-  filtered = planar_ && MakeFilteredPattern(klass, c, floor_a, extended, p);
-  if (filtered) return p;
+  p.clear();
+  filtered = planar_ && MakeFilteredPattern(klass, c, floor_a, extended, ahead, p);
+  if (filtered) return;
+  p.clear();
   const CellIndex class_cell = ClassCell(klass);
   RationalVector shift(n_);
   for (std::size_t i = 0; i < n_; ++i) shift[i] = Rational(Integer(static_cast<long>(c[i] - class_cell[i]))) * spec_.step[i];
   const std::vector<std::uint32_t> class_offsets = classes_[klass].offsets;  // classes_ may grow below
+  const ImageSplit from = SplitOf(c);
   const Polyhedron knowledge = ExactKnowledge(klass).Translated(shift);
   const Polyhedron unforced = knowledge.Image(spec_.A, RationalVector(n_, Rational(0)), spec_.disturbance);
   std::vector<CoordinateRange> unforced_ranges;
@@ -373,12 +411,13 @@ WindowPattern WindowPatterns::MakePattern(std::uint32_t klass, const CellIndex& 
       Polyhedron met = image;
       met.Intersect(Polyhedron::Cell(spec_, cell));
       if (!met.Empty()) {
-        std::vector<std::uint32_t> offsets = class_offsets;
-        offsets.push_back(OffsetId(c, u, cell));
+        std::vector<std::uint32_t>& offsets = offsets_scratch_;
+        offsets.assign(class_offsets.begin(), class_offsets.end());
+        offsets.push_back(OffsetId(from, u, cell));
         const bool cut = offsets.size() + 1 > memory_;
         if (cut) offsets.erase(offsets.begin());
         if (!cut) met.RemoveRedundant();
-        const std::uint32_t next_class = ClassOf(std::move(offsets), [&] { return extended(u, cell); }, cut ? nullptr : &met);
+        const std::uint32_t next_class = ClassOf(offsets, [&] { return extended(u, cell); }, cut ? nullptr : &met);
         for (std::size_t i = 0; i < n_; ++i) p.met.push_back(cell[i] - floor_a[i]);
         p.met_class.push_back(next_class);
       }
@@ -389,18 +428,21 @@ WindowPattern WindowPatterns::MakePattern(std::uint32_t klass, const CellIndex& 
     }
     p.first.push_back(static_cast<std::uint32_t>(p.met_class.size()));
   }
-  return p;
 }
 
 // The same pattern from the planar filter, when it decides every predicate.
 bool WindowPatterns::MakeFilteredPattern(std::uint32_t klass, const CellIndex& c, const std::vector<std::int64_t>& floor_a,
                                          const std::function<Window(std::uint32_t, const CellIndex&)>& extended,
-                                         WindowPattern& p) {
-  const CellIndex class_cell = ClassCell(klass);
-  const std::optional<IntervalPolygon> x = planar_->Knowledge(classes_[klass].window, {c[0] - class_cell[0], c[1] - class_cell[1]});
-  if (!x || !planar_->Successors(*x, *planar_successors_)) return false;
-  const PlanarSuccessors& s = *planar_successors_;
+                                         const AheadGeometry* ahead, WindowPattern& p) {
+  if (ahead && !ahead->decided) return false;
+  if (!ahead) {
+    const CellIndex class_cell = ClassCell(klass);
+    const std::optional<IntervalPolygon> x = planar_->Knowledge(classes_[klass].window, {c[0] - class_cell[0], c[1] - class_cell[1]});
+    if (!x || !planar_->Successors(*x, *planar_successors_)) return false;
+  }
+  const PlanarSuccessors& s = ahead ? *ahead->successors : *planar_successors_;
   const std::vector<std::uint32_t> class_offsets = classes_[klass].offsets;  // classes_ may grow below
+  const ImageSplit from = SplitOf(c);
   p.first.push_back(0);
   for (std::uint32_t u = 0; u < input_shift_.size(); ++u) {
     for (std::size_t i = 0; i < n_; ++i) {
@@ -409,10 +451,11 @@ bool WindowPatterns::MakeFilteredPattern(std::uint32_t klass, const CellIndex& c
     }
     for (std::uint32_t e = s.first[u]; e < s.first[u + 1]; ++e) {
       const CellIndex cell(s.met.begin() + static_cast<std::ptrdiff_t>(e * n_), s.met.begin() + static_cast<std::ptrdiff_t>((e + 1) * n_));
-      std::vector<std::uint32_t> offsets = class_offsets;
-      offsets.push_back(OffsetId(c, u, cell));
+      std::vector<std::uint32_t>& offsets = offsets_scratch_;
+      offsets.assign(class_offsets.begin(), class_offsets.end());
+      offsets.push_back(OffsetId(from, u, cell));
       if (offsets.size() + 1 > memory_) offsets.erase(offsets.begin());
-      p.met_class.push_back(ClassOf(std::move(offsets), [&] { return extended(u, cell); }, nullptr));
+      p.met_class.push_back(ClassOf(offsets, [&] { return extended(u, cell); }, nullptr));
       for (std::size_t i = 0; i < n_; ++i) p.met.push_back(cell[i] - floor_a[i]);
     }
     p.first.push_back(static_cast<std::uint32_t>(p.met_class.size()));

@@ -8,6 +8,7 @@
 // and computed from exact polyhedra only where that cannot decide; a class keeps one window and
 // computes its exact knowledge only when asked.
 
+#include <array>
 #include <cstdint>
 #include <functional>
 #include <memory>
@@ -30,6 +31,7 @@ struct WindowPattern {
   std::vector<std::uint32_t> first;        // inputs + 1 offsets into the met entries
   std::vector<std::int64_t> met;           // n per entry
   std::vector<std::uint32_t> met_class;
+  void clear() { lower.clear(), upper.clear(), first.clear(), met.clear(), met_class.clear(); }
 };
 
 // A window extended by (input u, cell) and cut to its last `memory` cells.
@@ -37,6 +39,19 @@ Window ExtendedWindow(const Window& window, std::uint32_t u, const CellIndex& ce
 
 class PlanarFilter;
 struct PlanarSuccessors;
+
+// A node's successors as the planar filter decides them, worked out ahead of its expansion (on
+// another thread) from a copy of what they depend on: its class's window and its current cell.
+struct AheadGeometry {
+  Window window;
+  std::array<std::int64_t, 2> shift{};  // current cell − the window's last cell
+  bool decided = false;                 // else the exact path makes the pattern
+  std::unique_ptr<PlanarSuccessors> successors;
+  AheadGeometry();
+  ~AheadGeometry();
+  AheadGeometry(AheadGeometry&&) noexcept;
+  AheadGeometry& operator=(AheadGeometry&&) noexcept;
+};
 
 class WindowPatterns {
  public:
@@ -63,10 +78,18 @@ class WindowPatterns {
   bool Safe(std::uint32_t klass, const CellIndex& c);
 
   // The pattern of a node (class, current cell c), with floor(A'c) in `floor_a`; computed when
-  // new, from `window_of_node` (one of the node's windows) when it meets a new class cut to L cells.
-  // Valid until the next call.
+  // new, from `window_of_node` (one of the node's windows) when it meets a new class cut to L cells,
+  // and from `ahead` (Ahead's and ComputeAhead's of this node) when given. Valid until the next call.
   const WindowPattern& PatternOf(std::uint32_t klass, const CellIndex& c, std::vector<std::int64_t>& floor_a,
-                                 const std::function<Window()>& window_of_node);
+                                 const std::function<Window()>& window_of_node, const AheadGeometry* ahead = nullptr);
+  // Whether nearly every node makes a pattern of its own (generic data, in the plane at memory
+  // 2): then their planar geometry is worth computing ahead, on another thread.
+  bool WorthComputingAhead() const;
+  // What a node's geometry depends on, copied into `node` (the patterns may grow while it is
+  // computed).
+  void Ahead(std::uint32_t klass, const CellIndex& c, AheadGeometry& node) const;
+  // The planar filter's answer for it; on any thread, beside any other call.
+  void ComputeAhead(AheadGeometry& node) const;
   // Whether the image under input u leaves K (the pair is out).
   bool Leaves(const WindowPattern& p, const std::vector<std::int64_t>& floor_a, std::uint32_t u) const;
   // f(K grid id of the successor's current cell, its class) for every met cell under input u, in
@@ -113,15 +136,24 @@ class WindowPatterns {
   void SplitImage(const CellIndex& c, std::size_t i, __int128& floor, __int128& residue) const;
   const Polyhedron& ExactKnowledge(std::uint32_t klass);
   void ComputeSafeBounds(std::uint32_t klass);
+  // floor and residue of A'c per axis (SplitImage), worked out once for a node's transitions.
+  struct ImageSplit {
+    __int128 floor[kMaxDimension], residue[kMaxDimension];
+  };
+  ImageSplit SplitOf(const CellIndex& c) const;
   // The id of δ = to − A'from − β_u, from an exact integer key (see the constructor).
   std::uint32_t OffsetId(const CellIndex& from, std::uint32_t u, const CellIndex& to);
+  std::uint32_t OffsetId(const ImageSplit& from, std::uint32_t u, const CellIndex& to);
   RationalVector OffsetValue(std::uint32_t id) const;
   // The class of these offsets; a new one gets window() and, when given, this exact knowledge.
-  std::uint32_t ClassOf(std::vector<std::uint32_t> offsets, const std::function<Window()>& window, Polyhedron* knowledge);
-  WindowPattern MakePattern(std::uint32_t klass, const CellIndex& c, const std::vector<std::int64_t>& floor_a,
-                            const std::function<Window()>& window_of_node, bool& filtered);
+  std::uint32_t ClassOf(const std::vector<std::uint32_t>& offsets, const std::function<Window()>& window, Polyhedron* knowledge);
+  // Into `p` (its storage reused).
+  void MakePattern(std::uint32_t klass, const CellIndex& c, const std::vector<std::int64_t>& floor_a,
+                   const std::function<Window()>& window_of_node, const AheadGeometry* ahead, bool& filtered,
+                   WindowPattern& p);
   bool MakeFilteredPattern(std::uint32_t klass, const CellIndex& c, const std::vector<std::int64_t>& floor_a,
-                           const std::function<Window(std::uint32_t, const CellIndex&)>& extended, WindowPattern& p);
+                           const std::function<Window(std::uint32_t, const CellIndex&)>& extended,
+                           const AheadGeometry* ahead, WindowPattern& p);
 
   const Spec& spec_;
   unsigned memory_;
@@ -148,6 +180,7 @@ class WindowPatterns {
   std::unordered_map<std::vector<std::int64_t>, std::uint32_t, VectorHash> pattern_of_;  // residue, class
   std::vector<WindowPattern> patterns_;  // empty (no `first`) where not kept
   WindowPattern unkept_;                 // the last pattern returned and not kept
+  std::vector<std::uint32_t> offsets_scratch_;  // an extended window's offsets, before its class is known
   std::uint64_t pattern_hits_ = 0;
   std::size_t kept_patterns_ = 0;
   std::vector<std::vector<std::int64_t>> pattern_residue_;
