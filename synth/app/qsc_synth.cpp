@@ -1,5 +1,6 @@
 // qsc-synth: argument parsing and exit codes only; the work is in qsc::synth.
 
+#include <gmp.h>
 #include <malloc.h>
 #include <pthread.h>
 #include <sched.h>
@@ -674,6 +675,19 @@ void TuneMalloc(char** argv) {
   if (added && ::setenv("GLIBC_TUNABLES", value.c_str(), 1) == 0) ::execv("/proc/self/exe", argv);
 }
 
+// GMP grows its numbers with realloc, which glibc serves under the arena's lock and never from
+// the per-thread caches: a fresh chunk and a copy are served from them.
+void* ReallocateFromCache(void* old, std::size_t old_size, std::size_t new_size) {
+  void* fresh = std::malloc(new_size);
+  if (fresh == nullptr) {  // as GMP's own allocator does
+    std::fputs("GNU MP: Cannot reallocate memory\n", stderr);
+    std::abort();
+  }
+  std::memcpy(fresh, old, std::min(old_size, new_size));
+  std::free(old);
+  return fresh;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -683,6 +697,7 @@ int main(int argc, char** argv) {
   // (with the per-thread caches of TuneMalloc they hardly contend), and arrays up to glibc's
   // largest threshold, 32 MiB, from the heap rather than from mmap.
   ::mallopt(M_ARENA_MAX, 1);
+  ::mp_set_memory_functions(nullptr, ReallocateFromCache, nullptr);
   ::mallopt(M_MMAP_THRESHOLD, 32 << 20);
 #ifdef QSC_HAVE_MPI
   // Under an MPI launcher `synth` runs on every rank; the other commands on rank 0 alone.
