@@ -94,6 +94,7 @@ class Builder {
     check_budget();
     r.patterns = patterns_.pattern_count();
     r.filtered_patterns = patterns_.filtered_pattern_count();
+    r.ahead_patterns = patterns_.ahead_pattern_count();
     ListClassLengths();
     r.graph = Abstraction::FromCsr(Grid(CellRange{{0}, {std::int64_t{r.node_count()} - 1}}), inputs, std::move(offsets),
                                    std::move(targets), std::move(out));

@@ -236,6 +236,7 @@ const WindowPattern& WindowPatterns::PatternOf(std::uint32_t klass, const CellIn
   // MakePattern may add classes, which does not touch patterns_.
   MakePattern(klass, c, floor_a, window_of_node, ahead, filtered, p);
   filtered_patterns_ += filtered;
+  ahead_patterns_ += filtered && ahead != nullptr;
   bytes_ += 2 * (VectorBytes(residue) + sizeof(residue)) + kMapEntryBytes + sizeof(WindowPattern);
   pattern_residue_.push_back(std::move(residue));
   if (!keep) {

@@ -135,7 +135,8 @@ void ExpectSameAbstraction(const WindowAbstraction& a, const WindowAbstraction& 
 
 // The interval filter decides most patterns of generic planar data, and the abstraction is the
 // exact path's to the last node and successor, at memory 2 and 3 (where windows of 2 cells are
-// filtered and longer ones exact), with and without disturbance.
+// filtered and longer ones exact), with and without disturbance. On the larger planes, past the
+// first few hundred patterns, they are made from geometry computed ahead on a second thread.
 TEST(WindowAbstraction, FilteredGeometryGivesTheExactAbstractionOnGenericData) {
   std::mt19937 rng(2612);
   for (int trial = 0; trial < 4; ++trial) {
@@ -149,6 +150,7 @@ TEST(WindowAbstraction, FilteredGeometryGivesTheExactAbstractionOnGenericData) {
           BuildWindowAbstraction(spec, memory, kDenseNodeIndexBudget, 0, {}, WindowGeometry::kExact);
       EXPECT_EQ(exact.filtered_patterns, 0u);
       if (memory == 2) EXPECT_GT(filtered.filtered_patterns, filtered.patterns * 9 / 10);
+      if (memory == 2 && !long_windows) EXPECT_GT(filtered.ahead_patterns, 0u);
       if (memory == 3) EXPECT_GT(filtered.filtered_patterns, 0u);
       ExpectSameAbstraction(filtered, exact);
     }

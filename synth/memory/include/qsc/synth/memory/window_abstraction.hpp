@@ -44,6 +44,7 @@ struct WindowAbstraction {
   std::uint64_t patterns = 0;
   /// Of them, those decided in interval arithmetic, without exact polyhedra (the plane, memory <= 2).
   std::uint64_t filtered_patterns = 0;
+  std::uint64_t ahead_patterns = 0;  // of them, from geometry computed ahead on a second thread
   /// The node graph as an explicit abstraction over node ids (the fixed points run on it).
   Abstraction graph;
   CellSet safe;  // per node: its knowledge lies in the closed H box

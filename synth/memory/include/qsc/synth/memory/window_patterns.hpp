@@ -67,6 +67,8 @@ class WindowPatterns {
   std::size_t kept_pattern_count() const { return kept_patterns_; }
   /// Of the patterns, those decided in interval arithmetic without an exact polyhedron.
   std::size_t filtered_pattern_count() const { return filtered_patterns_; }
+  /// Of them, those made from geometry computed ahead (ComputeAhead).
+  std::size_t ahead_pattern_count() const { return ahead_patterns_; }
   /// About the bytes its classes (knowledge, offsets) and patterns hold: with generic data nearly
   /// every node has a class and a pattern of its own, so this grows with the nodes and counts
   /// against the memory budget beside the nodes and transitions.
@@ -184,7 +186,7 @@ class WindowPatterns {
   std::uint64_t pattern_hits_ = 0;
   std::size_t kept_patterns_ = 0;
   std::vector<std::vector<std::int64_t>> pattern_residue_;
-  std::size_t filtered_patterns_ = 0;
+  std::size_t filtered_patterns_ = 0, ahead_patterns_ = 0;
   std::uint64_t bytes_ = 0;
 };
 
