@@ -335,14 +335,14 @@ class MemoryCertifier::NodeChecker {
   // current index on that axis); an LP only where the interval hull does not decide it.
   bool Safe(std::uint32_t v) {
     const MemoryNode& node = c_.table_.nodes[v];
-    std::optional<Hull> hull;
+    const Hull* hull = nullptr;
     for (std::size_t i = 0; i < c_.n_; ++i)
       for (const bool above : {true, false}) {
         const std::int64_t index = node.cells[node.cells.size() - c_.n_ + i];
         const auto [it, fresh] =
             safe_side_.try_emplace(SafeSideKey{c_.class_id_[v], static_cast<std::int64_t>(i), above, index}, true);
         if (fresh) {
-          if (!hull) hull = KnowledgeHull(c_.spec_, node);
+          if (!hull) hull = &HullOf(v);
           const Rational& bound = above ? c_.spec_.H.upper[i] : c_.spec_.H.lower[i];
           if (!hull->empty && (above ? hull->hi[i] > bound : hull->lo[i] < bound)) {
             ++counts_.linear_programs;
@@ -364,7 +364,7 @@ class MemoryCertifier::NodeChecker {
     const auto [it, fresh] = candidates_.try_emplace(CandidatesKey{c_.class_id_[v], static_cast<std::int64_t>(input), phase});
     range = &it->second;
     if (!fresh) return std::nullopt;
-    const Hull hull = KnowledgeHull(c_.spec_, c_.table_.nodes[v]);
+    const Hull& hull = HullOf(v);
     if (hull.empty) return std::nullopt;
     const Hull image = Image(c_.spec_, hull, input);
     std::uint64_t candidates = 1;
@@ -430,6 +430,11 @@ class MemoryCertifier::NodeChecker {
   }
 
 
+  // Node v's knowledge hull, worked out once for Safe and Candidates (exact, so not cheap).
+  const Hull& HullOf(std::uint32_t v) {
+    if (!hull_ || hull_node_ != v) hull_ = KnowledgeHull(c_.spec_, c_.table_.nodes[v]), hull_node_ = v;
+    return *hull_;
+  }
   // Node v's LPs in interval arithmetic, set up once for the node.
   meeting::WindowProgram& Program(std::uint32_t v) {
     if (!program_ || program_node_ != v) program_.emplace(c_.interval_spec_, c_.Lp(c_.table_.nodes[v])), program_node_ = v;
@@ -438,6 +443,8 @@ class MemoryCertifier::NodeChecker {
 
   const MemoryCertifier& c_;
   NodeCounts counts_;
+  std::optional<Hull> hull_;
+  std::uint32_t hull_node_ = 0;
   std::optional<meeting::WindowProgram> program_;
   std::uint32_t program_node_ = 0;
   meeting::GuidedLp guided_lp_;
