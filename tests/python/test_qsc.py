@@ -486,14 +486,16 @@ def test_max_memory_bounds_a_synthesis_as_the_command_does():
         qsc.synthesize(SPECS / "memory_scalar.json", max_memory="lots")
 
 
-# pendulum at memory 2 runs for seconds (12 s here) in its node search, fixed points and certificate
+# At memory 2 these run for seconds: pendulum 6 s to its table and 4 s more to certify it, two_input
+# 22 s to its table (on 2 cores).
 LONG_SYNTHESIS = SPECS / "sampled" / "pendulum.json"
+LONGER_SYNTHESIS = SPECS / "sampled" / "two_input.json"
 
 
 def test_a_timeout_stops_a_synthesis_and_its_certificate_with_timeout_error():
     started = time.monotonic()
     with pytest.raises(TimeoutError, match=r"synthesize: stopped: the time limit \(timeout=0.3 s\) was reached"):
-        qsc.synthesize(LONG_SYNTHESIS, memory=2, timeout=0.3)
+        qsc.synthesize(LONGER_SYNTHESIS, memory=2, timeout=0.3)
     assert time.monotonic() - started < 5  # stopped, not run to its end
     r = qsc.synthesize(SPECS / "memory_scalar.json", timeout=120)  # within it: as without one
     assert r.realizable
@@ -518,7 +520,7 @@ def test_ctrl_c_interrupts_a_synthesis_with_keyboard_interrupt():
         "print('started', flush=True)\n"
         "t = time.monotonic()\n"
         "try:\n"
-        f"    qsc.synthesize({str(LONG_SYNTHESIS)!r}, memory=2)\n"
+        f"    qsc.synthesize({str(LONGER_SYNTHESIS)!r}, memory=2)\n"
         "    print('finished')\n"
         "except KeyboardInterrupt:\n"
         "    print('interrupted after', time.monotonic() - t)\n")
@@ -529,4 +531,4 @@ def test_ctrl_c_interrupts_a_synthesis_with_keyboard_interrupt():
     out, _ = child.communicate(timeout=60)
     assert child.returncode == 0
     assert out.startswith("interrupted after ")
-    assert float(out.split()[-1]) < 5  # at once, not after the 12 s the synthesis takes
+    assert float(out.split()[-1]) < 5  # at once, not after the 22 s the synthesis takes
