@@ -282,8 +282,6 @@ class MemoryCertifier::NodeChecker {
     if (k < node.next.size())
       return c_.NodeFailure(v, with + " has a next entry for cell " + CellText(node.next[k].first) +
                                 ", which it cannot reach");
-    if (edges.size() >= std::numeric_limits<std::uint32_t>::max())
-      return Undecided("the closed loop has more than 2^32 - 1 transitions");
     return std::nullopt;
   }
 
@@ -416,11 +414,13 @@ class MemoryCertifier::NodeChecker {
   // The class of the node's window extended by (its input, c) and cut to the memory; an id no
   // node has when the table has no window of that class.
   std::uint32_t ExtensionClass(std::uint32_t v, const std::vector<std::int64_t>& c) {
-    const std::optional<std::uint32_t> step = c_.KnownStepId(c_.Current(v), c_.table_.nodes[v].input, c);
-    if (!step) return MemoryTable::kNone;
     std::vector<std::uint32_t> steps = c_.class_steps_[c_.class_id_[v]];
-    steps.push_back(*step);
-    if (steps.size() + 1 > c_.memory_) steps.erase(steps.begin());
+    if (c_.memory_ > 1) {  // at memory 1 the new step is cut again at once
+      const std::optional<std::uint32_t> step = c_.KnownStepId(c_.Current(v), c_.table_.nodes[v].input, c);
+      if (!step) return MemoryTable::kNone;
+      steps.push_back(*step);
+      if (steps.size() + 1 > c_.memory_) steps.erase(steps.begin());
+    }
     const auto it = c_.class_of_.find(steps);
     return it == c_.class_of_.end() ? MemoryTable::kNone : it->second;
   }
@@ -513,6 +513,9 @@ Check MemoryCertifier::Nodes(std::uint32_t checked, Edges& edges) {
   }
   for (Check& failure : failed)
     if (failure) return failure;
+  std::uint64_t total = edges.size();
+  for (const Edges& part : found) total += part.size();
+  if (total >= std::numeric_limits<std::uint32_t>::max()) return Undecided("the closed loop has more than 2^32 - 1 transitions");
   for (Edges& part : found) edges.insert(edges.end(), part.begin(), part.end());
   return std::nullopt;
 }

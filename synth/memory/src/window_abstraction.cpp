@@ -4,6 +4,7 @@
 #include <future>
 #include <limits>
 #include <stdexcept>
+#include <thread>
 
 #include "qsc/synth/memory/node_index.hpp"
 #include "qsc/synth/memory/window_patterns.hpp"
@@ -31,8 +32,9 @@ constexpr std::uint32_t kAheadBatch = 256;
 
 class Builder {
  public:
-  Builder(const Spec& spec, unsigned memory, std::uint64_t dense_index_budget, WindowGeometry geometry)
-      : memory_(memory), n_(spec.n()), patterns_(spec, memory, geometry), index_(patterns_.k_grid().size(), dense_index_budget) {}
+  Builder(const Spec& spec, unsigned memory, std::uint64_t dense_index_budget, WindowGeometry geometry, bool ahead)
+      : memory_(memory), n_(spec.n()), ahead_thread_(ahead), patterns_(spec, memory, geometry),
+        index_(patterns_.k_grid().size(), dense_index_budget) {}
 
   WindowAbstraction Build(const Spec& spec, std::uint64_t memory_budget, const StepProgress& progress) {
     WindowAbstraction& r = result_;
@@ -111,7 +113,7 @@ class Builder {
     std::vector<AheadGeometry> batch = std::move(ahead_);
     ahead_ = next_ahead_.valid() ? next_ahead_.get() : std::vector<AheadGeometry>{};
     ahead_begin_ = v;
-    if (!patterns_.WorthComputingAhead()) return;
+    if (!ahead_thread_ || !patterns_.WorthComputingAhead()) return;
     const WindowAbstraction& r = result_;
     const std::uint32_t begin = v + kAheadBatch, end = std::min(v + 2 * kAheadBatch, r.node_count());
     if (begin >= end) return;
@@ -149,6 +151,7 @@ class Builder {
 
   unsigned memory_;
   std::size_t n_;
+  bool ahead_thread_;
   WindowPatterns patterns_;
   NodeIndex index_;
   WindowAbstraction result_;
@@ -160,9 +163,11 @@ class Builder {
 }  // namespace
 
 WindowAbstraction BuildWindowAbstraction(const Spec& spec, unsigned memory, std::uint64_t dense_index_budget,
-                                         std::uint64_t memory_budget, const StepProgress& progress, WindowGeometry geometry) {
+                                         std::uint64_t memory_budget, const StepProgress& progress, WindowGeometry geometry,
+                                         unsigned threads) {
   if (memory < 1) throw std::invalid_argument("BuildWindowAbstraction: memory must be at least 1");
-  return Builder(spec, memory, dense_index_budget, geometry).Build(spec, memory_budget, progress);
+  const bool ahead = threads == 0 ? std::thread::hardware_concurrency() > 1 : threads > 1;
+  return Builder(spec, memory, dense_index_budget, geometry, ahead).Build(spec, memory_budget, progress);
 }
 
 }  // namespace qsc::synth

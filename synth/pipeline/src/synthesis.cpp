@@ -81,11 +81,13 @@ SynthesisResult SynthesizeWithMemory(const Spec& spec, const SynthesisOptions& o
   if (options.method == Method::kRounding)
     throw std::invalid_argument("the rounding controller is memoryless (memory 1 only)");
   SynthesisResult result;
+  result.threads = options.abstraction.threads;
   result.memory = memory;
   auto start = std::chrono::steady_clock::now();
   phase("abstraction");
   result.windows =
-      BuildWindowAbstraction(spec, memory, kDenseNodeIndexBudget, options.abstraction.memory_budget, options.step_progress);
+      BuildWindowAbstraction(spec, memory, kDenseNodeIndexBudget, options.abstraction.memory_budget, options.step_progress,
+                             WindowGeometry::kFiltered, options.abstraction.threads);
   result.abstraction = std::move(result.windows.graph);
   result.abstraction_seconds = SecondsSince(start);
   result.abstraction_summary = result.abstraction.summary();
@@ -164,6 +166,7 @@ SynthesisResult Synthesize(const Spec& spec, const SynthesisOptions& options) {
     if (options.phase) options.phase(name);
   };
   SynthesisResult result;
+  result.threads = options.abstraction.threads;
   auto start = std::chrono::steady_clock::now();
   phase("abstraction");
   result.abstraction = BuildAbstraction(spec, options.abstraction);
@@ -228,7 +231,7 @@ void CertifyTable(const Spec& spec, SynthesisResult& result, const StepProgress&
   const auto start = std::chrono::steady_clock::now();
   if (result.memory > 1)
     result.certificate = ranks ? DistributedCertifyMemory(spec, &result.memory_table, result.memory, *ranks, progress)
-                               : CertifyMemory(spec, result.memory_table, result.memory, progress);
+                               : CertifyMemory(spec, result.memory_table, result.memory, progress, result.threads);
   else
     result.certificate = ranks ? DistributedCertify(spec, &result.table, *ranks, progress) : Certify(spec, result.table, progress);
   result.certificate_checked = true;

@@ -496,6 +496,16 @@ TEST(CertifyMemory, DoubleIntegratorAtMemoryTwo) {
   ExpectTamperedRefused(spec, ref, b, 2);
 }
 
+// A memory-1 machine table (one-cell windows, every next entry at a start node) is certified
+// like any other, and its tamperings refused.
+TEST(CertifyMemory, SampledMotorAtMemoryOne) {
+  const Spec spec = SmallSampledMotor();
+  const MemoryReference ref = ReferenceMemory(spec, 1);
+  const Built b = TableFromReference(spec, ref, 1);
+  ASSERT_FALSE(b.table.nodes.empty());
+  ExpectCertified(spec, ref, b, 1);
+}
+
 TEST(CertifyMemory, ReachWithoutInputAtSafeNodes) {
   const Spec spec = MemoryScalarReach();
   const MemoryReference ref = ReferenceMemory(spec, 2);

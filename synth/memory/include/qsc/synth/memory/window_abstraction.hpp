@@ -72,10 +72,11 @@ enum class WindowGeometry { kFiltered, kExact };
 /// Builds the nodes reachable from the start windows, with exact successors, out flags and Safe.
 /// Throws BudgetExceeded at $.synthesis.memory as soon as the nodes and transitions found so far make
 /// the synthesis's estimate (WindowSynthesisBytes) exceed `memory_budget` (0: the default).
-/// `progress` gets the step "nodes": nodes expanded of the nodes found so far.
+/// `progress` gets the step "nodes": nodes expanded of the nodes found so far. With `threads` other
+/// than 1 (0: all cores), the planar geometry of the next nodes is computed on a second thread.
 WindowAbstraction BuildWindowAbstraction(const Spec& spec, unsigned memory,
                                          std::uint64_t dense_index_budget = kDenseNodeIndexBudget,
                                          std::uint64_t memory_budget = 0, const StepProgress& progress = {},
-                                         WindowGeometry geometry = WindowGeometry::kFiltered);
+                                         WindowGeometry geometry = WindowGeometry::kFiltered, unsigned threads = 0);
 
 }  // namespace qsc::synth

@@ -77,6 +77,9 @@ struct MemorySummary {
 
 struct SynthesisResult {
   unsigned memory = 1;
+  /// The threads the synthesis was asked for (0: all cores); CertifyTable checks a memory-L table
+  /// on as many.
+  unsigned threads = 0;
   /// Memory > 1: the abstraction below is the node graph, and the sets are over nodes.
   WindowAbstraction windows;
   MemorySummary memory_summary;
