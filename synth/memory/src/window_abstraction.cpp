@@ -74,11 +74,6 @@ class Builder {
             return r.WindowOf(v);
           },
           AheadOf(v));
-      for (std::uint32_t u = 0; u < inputs; ++u)
-        if (!patterns_.Leaves(p, floor_a, u))
-          patterns_.ForEachSuccessor(p, floor_a, u, [&](std::uint32_t cell, std::uint32_t next_class) {
-            index_.Prefetch(cell, next_class);
-          });
       for (std::uint32_t u = 0; u < inputs; ++u) {
         const bool leaves = patterns_.Leaves(p, floor_a, u);
         out.push_back(leaves);

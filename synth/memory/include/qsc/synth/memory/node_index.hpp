@@ -42,14 +42,6 @@ class NodeIndex {
     }
     return Sparse((std::uint64_t{cell} << 32) | klass, fresh, found);
   }
-  // Asks the memory for the slot of (cell, klass) ahead of its FindOrInsert: with generic data the
-  // table is far larger than the caches, and a node's successors are looked up one after another.
-  void Prefetch(std::uint32_t cell, std::uint32_t klass) const {
-    if (dense_) return;
-    const std::size_t slot = Slot((std::uint64_t{cell} << 32) | klass);
-    __builtin_prefetch(&keys_[slot]);
-    __builtin_prefetch(&values_[slot]);
-  }
   // The bytes of its rows or its table (counted against the memory budget).
   std::uint64_t bytes() const {
     std::uint64_t row_bytes = 0;
